@@ -10,6 +10,7 @@ use tact_human as _;
 use tact_nao as _;
 use tact_pepper as _;
 use tact_pepper_tasks as _;
+use tact_phri as _;
 
 mod cli;
 

@@ -6,6 +6,7 @@
 pub mod bench;
 pub mod manifest;
 pub mod model;
+pub mod observer;
 pub mod plot;
 pub mod plugins;
 pub mod qp;
@@ -43,6 +44,9 @@ pub enum Command {
     /// Time whole control steps of a scenario.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Train and evaluate the contact observer's models.
+    #[command(subcommand)]
+    Observer(observer::ObserverCommand),
     /// List registered robots, tasks, constraints, states and observers (and load plugins).
     #[command(subcommand)]
     Plugins(plugins::PluginsCommand),
@@ -60,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Plugins(cmd) => plugins::run(cmd),
         Command::Manifest(cmd) => manifest::run(cmd),
+        Command::Observer(cmd) => observer::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
