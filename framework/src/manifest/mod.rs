@@ -44,6 +44,10 @@
 //! [states.Stand]
 //! base = "Posture"
 //! posture = "stance"
+//!
+//! [log]                   # extra log columns (see `runner::RunLogger`)
+//! datastore = ["intent.head_to_tablet_angle"]   # f64/bool datastore entries, by key
+//! datastore_prefixes = ["contact.pepper."]      # every f64/bool entry under a prefix
 //! ```
 //!
 //! Every error names the file, line and column, the key path and what was expected; an
@@ -132,6 +136,18 @@ pub struct Loaded {
     pub duration: Option<f64>,
     /// Shared-library plugins to load, resolved against the manifest's folder.
     pub plugins: Vec<PathBuf>,
+    /// Extra log columns from the `[log]` section.
+    pub log: LogSpec,
+}
+
+/// The `[log]` section: datastore entries to log as numeric columns.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LogSpec {
+    /// Keys of `f64` or `bool` entries, each logged as a column named by the key.
+    pub datastore: Vec<String>,
+    /// Prefixes: every `f64`/`bool` entry whose key starts with one, as present at the
+    /// first logged step, is logged too (sorted by key).
+    pub datastore_prefixes: Vec<String>,
 }
 
 const TOP_KEYS: &[&str] = &[
@@ -144,7 +160,7 @@ const TOP_KEYS: &[&str] = &[
     "simulation",
     "fsm",
     "states",
-    "logging",
+    "log",
 ];
 
 impl Manifest {
@@ -464,6 +480,7 @@ impl Manifest {
             };
             return Err(self.error(&key, e.to_string()));
         }
+        let log = self.log_spec()?;
         let fsm = self.build_fsm(factory)?;
         Ok(Loaded {
             controller,
@@ -473,6 +490,55 @@ impl Manifest {
             interface,
             duration,
             plugins,
+            log,
+        })
+    }
+
+    /// Reads and checks the `[log]` section (empty when absent).
+    pub fn log_spec(&self) -> Result<LogSpec, ManifestError> {
+        let t = match self.table.get("log") {
+            None => return Ok(LogSpec::default()),
+            Some(Value::Table(t)) => t,
+            Some(other) => {
+                return Err(self.error(
+                    "log",
+                    format!("expected a table ([log]), found {}", other.type_str()),
+                ))
+            }
+        };
+        let c = Config::new("[log]", t);
+        c.check_keys(&["datastore", "datastore_prefixes"])
+            .map_err(|e| self.config_error("log", e))?;
+        let list = |key: &str| -> Result<Vec<String>, ManifestError> {
+            let items = c
+                .opt_string_list(key)
+                .map_err(|e| self.config_error("log", e))?
+                .unwrap_or_default();
+            for (i, item) in items.iter().enumerate() {
+                let at = format!("log.{key}[{i}]");
+                if items[..i].contains(item) {
+                    return Err(self.error(&at, format!("\"{item}\" is listed twice")));
+                }
+                if key == "datastore" {
+                    // The key becomes a column name: the log's naming rules apply.
+                    if let Err(e) = crate::log::LogSchema::new().number(item, "") {
+                        return Err(self.error(&at, format!("not a valid log column: {e}")));
+                    }
+                } else if item.is_empty()
+                    || item.contains('*')
+                    || item.chars().any(char::is_control)
+                {
+                    return Err(self.error(
+                        &at,
+                        "a prefix must be non-empty, without `*` or control characters",
+                    ));
+                }
+            }
+            Ok(items)
+        };
+        Ok(LogSpec {
+            datastore: list("datastore")?,
+            datastore_prefixes: list("datastore_prefixes")?,
         })
     }
 

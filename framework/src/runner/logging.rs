@@ -11,10 +11,20 @@
 //! `timing.solve_us`, `timing.total_us` (µs) go to `DIR/timings/` so that `DIR/log.csv` is
 //! byte-identical for identical runs; `event.qp_failure` and `event.devices` (device commands:
 //! speech, display, grippers, LEDs) as events.
+//!
+//! The manifest's `[log]` section adds datastore entries ([`LogSpec`]): each key of
+//! `datastore` is a numeric column named by the key, holding the entry's value at the end of
+//! the step if it is an `f64`, 1 or 0 if it is a `bool`, and `NaN` when the entry is absent
+//! or of another type at that step. `datastore_prefixes` adds, after the explicit keys, every
+//! `f64`/`bool` entry whose key starts with a prefix, as present at the first logged step
+//! (sorted by key); with prefixes the CSV is therefore created at the first step. Entries
+//! that appear later under a prefix are not logged: list them in `datastore`.
 
 use crate::controller::Controller;
+use crate::datastore::DataStore;
 use crate::fsm::Fsm;
 use crate::log::{LogError, LogSchema, Logger, NumId, NumRange, TextId};
+use crate::manifest::LogSpec;
 use crate::model::RootJoint;
 use crate::qp::QpProblem;
 use std::path::{Path, PathBuf};
@@ -36,9 +46,39 @@ struct TaskColumns {
     error: Option<NumRange>,
 }
 
+/// A datastore entry logged as a numeric column.
+struct DatastoreColumn {
+    key: String,
+    id: NumId,
+}
+
+/// The log before its first step, when prefix columns are still to be found.
+struct PendingLog {
+    schema: LogSchema,
+    metadata: serde_json::Value,
+    prefixes: Vec<String>,
+}
+
+/// The value logged for datastore entry `key`: an `f64` as is, a `bool` as 1/0, else NaN.
+fn datastore_value(ds: &DataStore, key: &str) -> f64 {
+    // `contains_type` first: a failed `get` would build an error (and allocate) per step.
+    if ds.contains_type::<f64>(key) {
+        ds.get::<f64>(key).map_or(f64::NAN, |v| *v)
+    } else if ds.contains_type::<bool>(key) {
+        ds.get::<bool>(key)
+            .map_or(f64::NAN, |&b| if b { 1.0 } else { 0.0 })
+    } else {
+        f64::NAN
+    }
+}
+
 /// Records a run's signals into a [`Logger`].
 pub struct RunLogger {
-    log: Logger,
+    dir: PathBuf,
+    /// `None` only until the first step when prefix columns are pending.
+    log: Option<Logger>,
+    pending: Option<PendingLog>,
+    datastore: Vec<DatastoreColumn>,
     /// Wall-clock timings, kept apart so that `log.csv` is identical for identical runs.
     timing_log: Logger,
     robots: Vec<RobotColumns>,
@@ -76,6 +116,18 @@ impl RunLogger {
         dir: impl AsRef<Path>,
         ctl: &Controller,
         extra_tasks: &[String],
+        metadata: serde_json::Value,
+    ) -> Result<RunLogger, LogError> {
+        Self::with_spec(dir, ctl, extra_tasks, &LogSpec::default(), metadata)
+    }
+
+    /// Like [`RunLogger::create`], with the datastore columns of a manifest's `[log]`
+    /// section.
+    pub fn with_spec(
+        dir: impl AsRef<Path>,
+        ctl: &Controller,
+        extra_tasks: &[String],
+        spec: &LogSpec,
         metadata: serde_json::Value,
     ) -> Result<RunLogger, LogError> {
         let mut s = LogSchema::new();
@@ -137,14 +189,33 @@ impl RunLogger {
         let active = s.state("qp.active_constraints")?;
         let qp_failure = s.event("event.qp_failure")?;
         let devices = s.event("event.devices")?;
+        let mut datastore = Vec::new();
+        for key in &spec.datastore {
+            datastore.push(DatastoreColumn {
+                key: key.clone(),
+                id: s.number(key, "")?,
+            });
+        }
         let mut timing = LogSchema::new();
         let build = timing.number("timing.build_us", "µs")?;
         let solve = timing.number("timing.solve_us", "µs")?;
         let total = timing.number("timing.total_us", "µs")?;
         let timing_log = Logger::create(dir.as_ref().join("timings"), timing, metadata.clone())?;
-        let log = Logger::create(dir, s, metadata)?;
+        let (log, pending) = if spec.datastore_prefixes.is_empty() {
+            (Some(Logger::create(&dir, s, metadata)?), None)
+        } else {
+            let pending = PendingLog {
+                schema: s,
+                metadata,
+                prefixes: spec.datastore_prefixes.clone(),
+            };
+            (None, Some(pending))
+        };
         Ok(RunLogger {
+            dir: dir.as_ref().to_path_buf(),
             log,
+            pending,
+            datastore,
             timing_log,
             robots,
             tasks,
@@ -163,7 +234,34 @@ impl RunLogger {
 
     /// The log directory.
     pub fn dir(&self) -> PathBuf {
-        self.log.dir().to_path_buf()
+        self.dir.clone()
+    }
+
+    /// The CSV logger, created on first use when prefix columns were pending: the
+    /// datastore entries under the prefixes at that moment become columns.
+    fn logger(&mut self, ds: Option<&DataStore>) -> Result<&mut Logger, LogError> {
+        if let Some(p) = self.pending.take() {
+            let mut schema = p.schema;
+            if let Some(ds) = ds {
+                for key in ds.names() {
+                    let numeric = ds.contains_type::<f64>(key) || ds.contains_type::<bool>(key);
+                    let listed = self.datastore.iter().any(|c| c.key == key);
+                    if numeric && !listed && p.prefixes.iter().any(|pre| key.starts_with(pre)) {
+                        let id = schema.number(key, "")?;
+                        self.datastore.push(DatastoreColumn {
+                            key: key.to_string(),
+                            id,
+                        });
+                    }
+                }
+            }
+            self.log = Some(Logger::create(&self.dir, schema, p.metadata)?);
+        }
+        // Invariant: `log` is set whenever `pending` is not.
+        self.log.as_mut().ok_or_else(|| LogError::Format {
+            path: self.dir.clone(),
+            message: "the log was not created".into(),
+        })
     }
 
     /// Records the controller's state after a cycle.
@@ -173,8 +271,12 @@ impl RunLogger {
         fsm: Option<&Fsm<Controller>>,
         device_events: &[String],
     ) -> Result<(), LogError> {
+        self.logger(Some(&ctl.datastore))?;
+        let Some(log) = self.log.as_mut() else {
+            return Ok(());
+        };
         if !device_events.is_empty() {
-            self.log.set_text(self.devices, &device_events.join("; "));
+            log.set_text(self.devices, &device_events.join("; "));
         }
         for (cols, r) in self.robots.iter().zip(&ctl.robots) {
             let fill = |buf: &mut Vec<f64>, f: &dyn Fn(&crate::model::Joint) -> f64| {
@@ -182,22 +284,22 @@ impl RunLogger {
                 buf.extend(r.reference_joints.iter().map(|&b| f(&r.model.joints[b])));
             };
             fill(&mut self.scratch, &|j| r.q[j.q_index]);
-            self.log.set_range(cols.q_d, &self.scratch)?;
+            log.set_range(cols.q_d, &self.scratch)?;
             fill(&mut self.scratch, &|j| r.q_measured[j.q_index]);
-            self.log.set_range(cols.q, &self.scratch)?;
+            log.set_range(cols.q, &self.scratch)?;
             fill(&mut self.scratch, &|j| r.v[j.v_index]);
-            self.log.set_range(cols.qdot_d, &self.scratch)?;
+            log.set_range(cols.qdot_d, &self.scratch)?;
             fill(&mut self.scratch, &|j| r.a[j.v_index]);
-            self.log.set_range(cols.qddot_d, &self.scratch)?;
+            log.set_range(cols.qddot_d, &self.scratch)?;
             fill(&mut self.scratch, &|j| r.v_measured[j.v_index]);
-            self.log.set_range(cols.qdot, &self.scratch)?;
+            log.set_range(cols.qdot, &self.scratch)?;
             fill(&mut self.scratch, &|j| r.tau[j.v_index]);
-            self.log.set_range(cols.tau_d, &self.scratch)?;
+            log.set_range(cols.tau_d, &self.scratch)?;
             if let Some(base) = cols.base {
                 for ((xy, yaw), q) in base.iter().zip([&r.q, &r.q_measured]) {
                     let p = base_pose(q, r.model.root());
-                    self.log.set_range(*xy, &p[..2])?;
-                    self.log.set(*yaw, p[2]);
+                    log.set_range(*xy, &p[..2])?;
+                    log.set(*yaw, p[2]);
                 }
             }
         }
@@ -206,30 +308,33 @@ impl RunLogger {
             match ctl.task_entry(&t.name) {
                 Ok(e) => {
                     let m = e.measures(now);
-                    self.log.set(t.error_norm, m.error_norm);
-                    self.log.set(t.speed_norm, m.speed_norm);
+                    log.set(t.error_norm, m.error_norm);
+                    log.set(t.speed_norm, m.speed_norm);
                     if let Some(range) = t.error {
                         if e.rows.error.len() == range.len() {
-                            self.log.set_range(range, e.rows.error.as_slice())?;
+                            log.set_range(range, e.rows.error.as_slice())?;
                         }
                     }
                 }
                 Err(_) => {
-                    self.log.set(t.error_norm, f64::NAN);
-                    self.log.set(t.speed_norm, f64::NAN);
+                    log.set(t.error_norm, f64::NAN);
+                    log.set(t.speed_norm, f64::NAN);
                     if let Some(range) = t.error {
                         self.scratch.clear();
                         self.scratch.resize(range.len(), f64::NAN);
-                        self.log.set_range(range, &self.scratch)?;
+                        log.set_range(range, &self.scratch)?;
                     }
                 }
             }
         }
+        for c in &self.datastore {
+            log.set(c.id, datastore_value(&ctl.datastore, &c.key));
+        }
         let state = fsm.and_then(|f| f.current_state()).unwrap_or("");
-        self.log.set_text(self.fsm_state, state);
+        log.set_text(self.fsm_state, state);
         let active = ctl.active_constraints().join(" ");
         if active != self.last_active {
-            self.log.set_text(self.active, &active);
+            log.set_text(self.active, &active);
             self.last_active = active;
         }
         let t = ctl.timings();
@@ -237,18 +342,19 @@ impl RunLogger {
         self.timing_log.set(self.solve, t.solve_us);
         self.timing_log.set(self.total, t.total_us);
         self.timing_log.record(now)?;
-        self.log.record(now)
+        log.record(now)
     }
 
     /// Writes the failed QP to `qp_failure.json` beside the log (once) and marks the event.
     pub fn dump_problem(&mut self, p: &QpProblem) {
-        self.log
-            .set_text(self.qp_failure, "QP failed: see qp_failure.json");
+        if let Some(log) = self.log.as_mut() {
+            log.set_text(self.qp_failure, "QP failed: see qp_failure.json");
+        }
         if self.dump_written {
             return;
         }
         if let Ok(json) = p.to_json_string() {
-            let _ = std::fs::write(self.log.dir().join("qp_failure.json"), json);
+            let _ = std::fs::write(self.dir.join("qp_failure.json"), json);
             self.dump_written = true;
         }
     }
@@ -256,12 +362,20 @@ impl RunLogger {
     /// Flushes buffered rows.
     pub fn flush(&mut self) -> Result<(), LogError> {
         self.timing_log.flush()?;
-        self.log.flush()
+        match self.log.as_mut() {
+            Some(log) => log.flush(),
+            None => Ok(()),
+        }
     }
 
     /// Flushes and completes the header.
-    pub fn finish(self) -> Result<(), LogError> {
+    pub fn finish(mut self) -> Result<(), LogError> {
+        // A run that logged no step still leaves a (row-less) log with every column known.
+        self.logger(None)?;
         self.timing_log.finish()?;
-        self.log.finish()
+        match self.log {
+            Some(log) => log.finish(),
+            None => Ok(()),
+        }
     }
 }

@@ -127,12 +127,30 @@ impl Session {
                         "joint_order": r.reference_joints.iter().map(|&b| r.model.joints[b].name.clone()).collect::<Vec<_>>(),
                     })).collect::<Vec<_>>(),
                 });
-                Some(RunLogger::create(
+                let created = RunLogger::with_spec(
                     dir,
                     &loaded.controller,
                     &declared_tasks(&manifest),
+                    &loaded.log,
                     meta,
-                )?)
+                );
+                match created {
+                    Ok(logger) => Some(logger),
+                    // A `[log] datastore` key that names a built-in column: point at it.
+                    Err(crate::log::LogError::DuplicateName(name)) => {
+                        let i = loaded.log.datastore.iter().position(|k| *k == name);
+                        return Err(match i {
+                            Some(i) => manifest
+                                .error(
+                                    &format!("log.datastore[{i}]"),
+                                    format!("\"{name}\" is already a column of the run log"),
+                                )
+                                .into(),
+                            None => crate::log::LogError::DuplicateName(name).into(),
+                        });
+                    }
+                    Err(e) => return Err(e.into()),
+                }
             }
             None => None,
         };

@@ -41,6 +41,8 @@
 //! - `contact.<robot>.<joint>.residual` (`f64`): the filtered residual median(r) (rad),
 //!   the value the threshold is applied to;
 //! - `contact.<robot>.<joint>.contact` (`bool`): |median(r)| > δ;
+//! - `contact.<robot>.<joint>.error` (`f64`): the tracking error ε = q_d − q (rad);
+//! - `contact.<robot>.<joint>.expected` (`f64`): the model's expected error ε_exp (rad);
 //! - `contact.<robot>` ([`ContactReport`]): every joint's ε, ε_exp, raw and filtered r,
 //!   flag, direction, intensity, plus the isolated link and whether any joint is in
 //!   contact.
@@ -200,6 +202,8 @@ struct JointState {
     filter: MedianFilter,
     residual_key: String,
     contact_key: String,
+    error_key: String,
+    expected_key: String,
 }
 
 /// Everything resolved against the controller at reset.
@@ -377,6 +381,17 @@ impl ContactObserver {
         format!("contact.{robot}.{joint}.contact")
     }
 
+    /// The datastore key of a joint's tracking error ε: `contact.<robot>.<joint>.error`.
+    pub fn error_key(robot: &str, joint: &str) -> String {
+        format!("contact.{robot}.{joint}.error")
+    }
+
+    /// The datastore key of a joint's expected error ε_exp:
+    /// `contact.<robot>.<joint>.expected`.
+    pub fn expected_key(robot: &str, joint: &str) -> String {
+        format!("contact.{robot}.{joint}.expected")
+    }
+
     /// The registered factory: reads the config; `models` names a model-set file
     /// ([`crate::model_set`]).
     pub fn from_config(name: &str, config: &Table) -> Result<Box<dyn Observer>, ConfigError> {
@@ -530,6 +545,8 @@ impl ContactObserver {
                 filter: MedianFilter::new(self.window),
                 residual_key: Self::residual_key(&robot.name, &joint.name),
                 contact_key: Self::contact_key(&robot.name, &joint.name),
+                error_key: Self::error_key(&robot.name, &joint.name),
+                expected_key: Self::expected_key(&robot.name, &joint.name),
             });
         }
         Ok(Resolved {
@@ -620,6 +637,8 @@ impl Observer for ContactObserver {
         for j in &res.joints {
             ctl.datastore.insert(j.residual_key.clone(), 0.0_f64);
             ctl.datastore.insert(j.contact_key.clone(), false);
+            ctl.datastore.insert(j.error_key.clone(), 0.0_f64);
+            ctl.datastore.insert(j.expected_key.clone(), 0.0_f64);
         }
         ctl.datastore.insert(res.report_key.clone(), report);
         self.resolved = Some(res);
@@ -703,6 +722,8 @@ impl Observer for ContactObserver {
             }
             publish(&mut ctl.datastore, &j.residual_key, filtered);
             publish(&mut ctl.datastore, &j.contact_key, contact);
+            publish(&mut ctl.datastore, &j.error_key, error);
+            publish(&mut ctl.datastore, &j.expected_key, expected);
         }
         report.time = ctl.time;
         report.threshold = threshold;
