@@ -11,4 +11,5 @@ pub mod features;
 pub mod filter;
 pub mod model;
 pub mod model_set;
+pub mod motion;
 pub mod observer;

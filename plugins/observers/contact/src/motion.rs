@@ -1,0 +1,767 @@
+//! `RandomJointMotion`: the thesis' free-motion training sequences (§1.4) as an FSM state.
+//!
+//! The driven joints are exercised one after another. Each driven joint's sequence is
+//! made of `segments` segments of `segment_duration` seconds; segment `k` sends the joint
+//! - (`k mod 3 = 0`) towards its upper limit: `upper − margin − U(0, offset)`,
+//! - (`k mod 3 = 1`) towards its lower limit: `lower + margin + U(0, offset)`,
+//! - (`k mod 3 = 2`) to a random set-point `U(lower + margin, upper − margin)`,
+//!
+//! and half-way through every segment its neighbours jump to new random set-points
+//! `U(lower + margin, upper − margin)`, so that the training data also covers a joint's
+//! error while the joints around it move. The targets are steps on a posture task; its
+//! (low) stiffness turns them into the smooth, varied motions a Pepper joint sees.
+//!
+//! Configuration:
+//! - `robot` (default: the controller's first robot), `task` (default `<robot>_posture`);
+//! - `joints` (required): the driven joints, in order;
+//! - `neighbours` (optional): an array of joint names moved with every driven joint, or a
+//!   table `driven joint → array`; by default the actuated parent and children of each
+//!   driven joint in the kinematic chain;
+//! - `stiffness` (optional): the posture stiffness while the state runs (restored after);
+//! - `segments` (default 4), `segment_duration` (s, default 2.0);
+//! - `margin` (rad kept from the limits, default 0.1), `offset` (largest random offset
+//!   from a limit, rad, default 0.3, capped at half the usable range);
+//! - `seed` (integer, default [`DEFAULT_SEED`]): the same seed gives the same motion;
+//! - `duration` (s, optional): total time; the joint sequences repeat (with new random
+//!   numbers) until it has elapsed. Default: one sequence per driven joint.
+//!
+//! Outputs `"OK"` when the duration has elapsed.
+
+use std::collections::BTreeMap;
+
+use nalgebra::DVector;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use tact_framework::controller::Controller;
+use tact_framework::fsm::{State, StateConfig, StateError};
+use tact_framework::qp::task::Task;
+use tact_framework::robot::Robot;
+use tact_framework::tasks::PostureTask;
+use toml::{Table, Value};
+
+use crate::features::{actuated_children, actuated_parent};
+
+/// The seed used when the manifest gives none (any fixed value: runs are reproducible).
+pub const DEFAULT_SEED: u64 = 0x7AC7_2021;
+
+/// Default number of segments per driven joint.
+pub const DEFAULT_SEGMENTS: usize = 4;
+
+/// Default segment duration (s).
+pub const DEFAULT_SEGMENT_DURATION: f64 = 2.0;
+
+/// Default distance kept from the joint limits (rad).
+pub const DEFAULT_MARGIN: f64 = 0.1;
+
+/// Default largest random offset of a limit target from `limit ∓ margin` (rad).
+pub const DEFAULT_OFFSET: f64 = 0.3;
+
+/// A joint's usable range `[lower + margin, upper − margin]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointRange {
+    /// Joint name.
+    pub name: String,
+    /// Lowest target (rad).
+    pub lo: f64,
+    /// Highest target (rad).
+    pub hi: f64,
+}
+
+impl JointRange {
+    fn uniform(&self, rng: &mut StdRng) -> f64 {
+        if self.hi > self.lo {
+            rng.random_range(self.lo..=self.hi)
+        } else {
+            self.lo
+        }
+    }
+}
+
+/// A driven joint and the neighbours that move during its sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DrivenJoint {
+    /// The driven joint's range.
+    pub joint: JointRange,
+    /// The neighbours' ranges.
+    pub neighbours: Vec<JointRange>,
+}
+
+/// Timing and randomness of a motion plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionParams {
+    /// Segments per driven-joint sequence.
+    pub segments: usize,
+    /// Duration of one segment (s).
+    pub segment_duration: f64,
+    /// Largest random offset of a limit target (rad).
+    pub offset: f64,
+    /// Total duration (s).
+    pub duration: f64,
+    /// RNG seed.
+    pub seed: u64,
+}
+
+/// One set of posture targets, applied at time `at` (s from the state's start).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetEvent {
+    /// When (s since the start of the state).
+    pub at: f64,
+    /// Index of the driven joint whose sequence this event belongs to.
+    pub driven: usize,
+    /// Whether this is the mid-segment jump of the neighbours (else: a driven-joint target).
+    pub neighbours: bool,
+    /// `(joint, target rad)` pairs.
+    pub targets: Vec<(String, f64)>,
+}
+
+/// The whole sequence of targets of a `RandomJointMotion`, in time order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionPlan {
+    /// The events, sorted by time.
+    pub events: Vec<TargetEvent>,
+    /// Total duration (s).
+    pub duration: f64,
+}
+
+impl MotionPlan {
+    /// Draws the plan for `driven` joints (non-empty) with `params`.
+    pub fn generate(driven: &[DrivenJoint], params: &MotionParams) -> MotionPlan {
+        let mut rng = StdRng::seed_from_u64(params.seed);
+        let seg = params.segment_duration;
+        let mut events = Vec::new();
+        let mut t = 0.0;
+        let mut k = 0usize;
+        // Segment index over the whole plan; the driven joint changes every `segments`.
+        while t < params.duration - 1e-9 && !driven.is_empty() {
+            let d = (k / params.segments) % driven.len();
+            let kind = (k % params.segments) % 3;
+            let DrivenJoint { joint, neighbours } = &driven[d];
+            let offset = params.offset.min(0.5 * (joint.hi - joint.lo)).max(0.0);
+            let target = match kind {
+                0 => joint.hi - rng.random_range(0.0..=offset),
+                1 => joint.lo + rng.random_range(0.0..=offset),
+                _ => joint.uniform(&mut rng),
+            };
+            events.push(TargetEvent {
+                at: t,
+                driven: d,
+                neighbours: false,
+                targets: vec![(joint.name.clone(), target)],
+            });
+            let mid = t + 0.5 * seg;
+            if !neighbours.is_empty() && mid < params.duration {
+                events.push(TargetEvent {
+                    at: mid,
+                    driven: d,
+                    neighbours: true,
+                    targets: neighbours
+                        .iter()
+                        .map(|n| (n.name.clone(), n.uniform(&mut rng)))
+                        .collect(),
+                });
+            }
+            k += 1;
+            t = k as f64 * seg;
+        }
+        MotionPlan {
+            events,
+            duration: params.duration,
+        }
+    }
+}
+
+/// The `RandomJointMotion` FSM state (see the module docs).
+#[derive(Debug)]
+pub struct RandomJointMotion {
+    name: String,
+    config: StateConfig,
+    task: String,
+    plan: Option<MotionPlan>,
+    next_event: usize,
+    steps: u64,
+    dt: f64,
+    previous_gains: Option<(DVector<f64>, DVector<f64>)>,
+}
+
+impl RandomJointMotion {
+    /// The type name used in manifests (`base = "RandomJointMotion"`).
+    pub const TYPE_NAME: &'static str = "RandomJointMotion";
+
+    /// The configuration keys this state accepts.
+    pub const KEYS: [&'static str; 11] = [
+        "robot",
+        "task",
+        "joints",
+        "neighbours",
+        "stiffness",
+        "segments",
+        "segment_duration",
+        "margin",
+        "offset",
+        "seed",
+        "duration",
+    ];
+
+    /// A state named `name`.
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.into(),
+            config: StateConfig::new(name),
+            task: String::new(),
+            plan: None,
+            next_event: 0,
+            steps: 0,
+            dt: 0.0,
+            previous_gains: None,
+        }
+    }
+
+    /// The plan drawn at `start` (`None` before).
+    pub fn plan(&self) -> Option<&MotionPlan> {
+        self.plan.as_ref()
+    }
+
+    /// The posture task this state drives (known after `start`).
+    pub fn task(&self) -> &str {
+        &self.task
+    }
+
+    /// Builds the plan for `robot` from the configuration.
+    pub fn plan_for(&self, robot: &Robot) -> Result<MotionPlan, StateError> {
+        let cfg = &self.config;
+        let margin = cfg.opt_f64("margin")?.unwrap_or(DEFAULT_MARGIN);
+        if !(margin >= 0.0 && margin.is_finite()) {
+            return Err(cfg.error("margin", format!("must be >= 0 rad, got {margin}")));
+        }
+        let offset = cfg.opt_f64("offset")?.unwrap_or(DEFAULT_OFFSET);
+        if !(offset >= 0.0 && offset.is_finite()) {
+            return Err(cfg.error("offset", format!("must be >= 0 rad, got {offset}")));
+        }
+        let segments = match cfg.opt_i64("segments")? {
+            None => DEFAULT_SEGMENTS,
+            Some(n) if n >= 1 => n as usize,
+            Some(n) => return Err(cfg.error("segments", format!("must be >= 1, got {n}"))),
+        };
+        let segment_duration = cfg
+            .opt_f64("segment_duration")?
+            .unwrap_or(DEFAULT_SEGMENT_DURATION);
+        if !(segment_duration > 0.0 && segment_duration.is_finite()) {
+            return Err(cfg.error(
+                "segment_duration",
+                format!("must be > 0 s, got {segment_duration}"),
+            ));
+        }
+        let seed = match cfg.opt_i64("seed")? {
+            None => DEFAULT_SEED,
+            Some(s) if s >= 0 => s as u64,
+            Some(s) => return Err(cfg.error("seed", format!("must be >= 0, got {s}"))),
+        };
+        let joints = cfg
+            .opt_string_list("joints")?
+            .ok_or_else(|| cfg.error("joints", "missing (the driven joints, in order)"))?;
+        if joints.is_empty() {
+            return Err(cfg.error("joints", "empty: name at least one driven joint"));
+        }
+        let range = |key: &str, joint: &str| -> Result<JointRange, StateError> {
+            let b = robot.joint(joint).ok_or_else(|| {
+                cfg.error(
+                    key,
+                    format!("robot '{}' has no joint '{joint}'", robot.name),
+                )
+            })?;
+            let j = &robot.model.joints[b];
+            if j.is_mimic() || j.nq != 1 {
+                return Err(cfg.error(
+                    key,
+                    format!("joint '{joint}' is not an actuated one-axis joint"),
+                ));
+            }
+            if !(j.lower.is_finite() && j.upper.is_finite()) {
+                return Err(cfg.error(key, format!("joint '{joint}' has no finite limits")));
+            }
+            let (lo, hi) = (j.lower + margin, j.upper - margin);
+            if lo > hi {
+                return Err(cfg.error(
+                    "margin",
+                    format!(
+                        "{margin} rad leaves no range on joint '{joint}' (limits {} … {})",
+                        j.lower, j.upper
+                    ),
+                ));
+            }
+            Ok(JointRange {
+                name: joint.to_string(),
+                lo,
+                hi,
+            })
+        };
+        let explicit = self.explicit_neighbours(&joints)?;
+        let mut driven = Vec::with_capacity(joints.len());
+        for (i, joint) in joints.iter().enumerate() {
+            let main = range(&format!("joints[{i}]"), joint)?;
+            let neighbours = match &explicit {
+                Some((key, per_joint)) => {
+                    let names = per_joint(joint);
+                    names
+                        .iter()
+                        .map(|n| range(key, n))
+                        .collect::<Result<Vec<_>, _>>()?
+                }
+                None => {
+                    let b = robot.joint(joint).expect("checked by range()");
+                    let model = &robot.model;
+                    actuated_parent(model, b)
+                        .into_iter()
+                        .chain(actuated_children(model, b))
+                        .filter_map(|n| {
+                            let j = &model.joints[n];
+                            // Joints without finite limits (wheels) are left alone.
+                            (j.nq == 1 && j.lower.is_finite() && j.upper.is_finite())
+                                .then(|| range("neighbours", &j.name))
+                        })
+                        .collect::<Result<Vec<_>, _>>()?
+                }
+            };
+            driven.push(DrivenJoint {
+                joint: main,
+                neighbours,
+            });
+        }
+        let one_pass = joints.len() as f64 * segments as f64 * segment_duration;
+        let duration = cfg.opt_f64("duration")?.unwrap_or(one_pass);
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(cfg.error("duration", format!("must be > 0 s, got {duration}")));
+        }
+        Ok(MotionPlan::generate(
+            &driven,
+            &MotionParams {
+                segments,
+                segment_duration,
+                offset,
+                duration,
+                seed,
+            },
+        ))
+    }
+
+    /// The `neighbours` key: `None` for automatic neighbours, else the key to report errors
+    /// under and a lookup driven joint → neighbour names.
+    #[allow(clippy::type_complexity)]
+    fn explicit_neighbours(
+        &self,
+        joints: &[String],
+    ) -> Result<Option<(String, Box<dyn Fn(&str) -> Vec<String>>)>, StateError> {
+        let cfg = &self.config;
+        match cfg.get("neighbours") {
+            None => Ok(None),
+            Some(Value::Array(_)) => {
+                let list = cfg.opt_string_list("neighbours")?.unwrap_or_default();
+                Ok(Some((
+                    "neighbours".to_string(),
+                    Box::new(move |_: &str| list.clone()),
+                )))
+            }
+            Some(Value::Table(t)) => {
+                let mut map = BTreeMap::new();
+                for (k, v) in t {
+                    if !joints.contains(k) {
+                        return Err(cfg.error(
+                            &format!("neighbours.{k}"),
+                            format!("'{k}' is not one of the driven `joints`"),
+                        ));
+                    }
+                    let Value::Array(items) = v else {
+                        return Err(cfg.error(
+                            &format!("neighbours.{k}"),
+                            format!("expected an array of joint names, found {}", v.type_str()),
+                        ));
+                    };
+                    let names = items
+                        .iter()
+                        .enumerate()
+                        .map(|(i, x)| {
+                            x.as_str().map(str::to_string).ok_or_else(|| {
+                                cfg.error(&format!("neighbours.{k}[{i}]"), "expected a string")
+                            })
+                        })
+                        .collect::<Result<Vec<_>, _>>()?;
+                    map.insert(k.clone(), names);
+                }
+                Ok(Some((
+                    "neighbours".to_string(),
+                    Box::new(move |j: &str| map.get(j).cloned().unwrap_or_default()),
+                )))
+            }
+            Some(v) => Err(cfg.error(
+                "neighbours",
+                format!(
+                    "expected an array of joint names or a table driven joint → array, found {}",
+                    v.type_str()
+                ),
+            )),
+        }
+    }
+
+    fn robot_name(&self, ctl: &Controller) -> Result<String, StateError> {
+        match self.config.opt_str("robot")? {
+            Some(r) => Ok(r.to_string()),
+            None => ctl
+                .robots
+                .first()
+                .map(|r| r.name.clone())
+                .ok_or_else(|| StateError::failed(&self.name, "the controller has no robot")),
+        }
+    }
+
+    /// Sends every event due at the current time to the posture task.
+    fn apply_due(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let Some(plan) = &self.plan else {
+            return Ok(());
+        };
+        // Half a period of slack so an event at t lands on the step nearest to t.
+        let now = self.steps as f64 * self.dt + 0.5 * self.dt;
+        let mut due = Vec::new();
+        while self.next_event < plan.events.len() && plan.events[self.next_event].at <= now {
+            due.extend(plan.events[self.next_event].targets.iter().cloned());
+            self.next_event += 1;
+        }
+        if !due.is_empty() {
+            ctl.task_mut::<PostureTask>(&self.task)
+                .map_err(|e| StateError::failed(&self.name, e.to_string()))?
+                .set_targets(&due);
+        }
+        Ok(())
+    }
+}
+
+impl State<Controller> for RandomJointMotion {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
+        self.config.merge(config);
+        self.config.check_keys(&Self::KEYS)
+    }
+
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let robot = self.robot_name(ctl)?;
+        self.task = self
+            .config
+            .opt_str("task")?
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("{robot}_posture"));
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| self.config.error("robot", e.to_string()))?;
+        let plan = self.plan_for(r)?;
+        // Fail now, naming the key, rather than at the first target.
+        ctl.task_mut::<PostureTask>(&self.task)
+            .map_err(|e| self.config.error("task", e.to_string()))?;
+        if let Some(k) = self.config.opt_f64("stiffness")? {
+            if !(k > 0.0 && k.is_finite()) {
+                return Err(self
+                    .config
+                    .error("stiffness", format!("must be > 0, got {k}")));
+            }
+            let task = ctl
+                .task_mut::<PostureTask>(&self.task)
+                .map_err(|e| self.config.error("task", e.to_string()))?;
+            let g = task.gains();
+            if g.stiffness.is_empty() {
+                // Not resolved yet (the state starts before the task's first update): set
+                // the stiffness the task applies at resolution. Nothing to restore then
+                // beyond the task's own default, which is lost; the FSM usually starts
+                // after a first posture state anyway.
+                let weight = g.weight;
+                *task = task.clone().with_gains(k, weight);
+            } else {
+                self.previous_gains = Some((g.stiffness.clone(), g.damping.clone()));
+                task.gains_mut().set_stiffness(k);
+            }
+        }
+        self.dt = ctl.dt;
+        self.steps = 0;
+        self.next_event = 0;
+        self.plan = Some(plan);
+        // The first targets go out with the start step, so no step is spent idle.
+        self.apply_due(ctl)
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
+        self.steps += 1;
+        let duration = self.plan.as_ref().map_or(0.0, |p| p.duration);
+        if self.steps as f64 * self.dt >= duration - 0.5 * self.dt {
+            return Ok(Some("OK".into()));
+        }
+        self.apply_due(ctl)?;
+        Ok(None)
+    }
+
+    fn teardown(&mut self, ctl: &mut Controller) {
+        if let Some((k, d)) = self.previous_gains.take() {
+            if let Ok(t) = ctl.task_entry_mut(&self.task) {
+                let g = t.task.gains_mut();
+                if g.stiffness.len() == k.len() && g.damping.len() == d.len() {
+                    g.stiffness = k;
+                    g.damping = d;
+                }
+            }
+        }
+    }
+}
+
+tact_framework::register_state!(RandomJointMotion::TYPE_NAME, |spec| Ok(Box::new(
+    RandomJointMotion::new(&spec.name)
+)));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Arc;
+    use tact_framework::{Model, RootJoint};
+
+    const DT: f64 = 0.012;
+
+    /// torso ─ J0 ─ J1 ─ J2 (a 3-joint chain) and torso ─ Head; limits chosen per joint so
+    /// that a mix-up of ranges shows.
+    fn urdf() -> String {
+        let link = |n: &str| {
+            format!(
+                "<link name=\"{n}\"><inertial><origin xyz=\"0 0 -0.05\"/><mass value=\"0.5\"/>\
+                 <inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.001\"/>\
+                 </inertial></link>\n"
+            )
+        };
+        let joint = |n: &str, p: &str, c: &str, lo: f64, hi: f64| {
+            format!(
+                "<joint name=\"{n}\" type=\"revolute\"><parent link=\"{p}\"/><child link=\"{c}\"/>\
+                 <origin xyz=\"0 0 -0.1\"/><axis xyz=\"0 1 0\"/>\
+                 <limit lower=\"{lo}\" upper=\"{hi}\" effort=\"10\" velocity=\"5\"/></joint>\n"
+            )
+        };
+        let mut s = String::from("<robot name=\"arm\">\n");
+        for l in ["torso", "L0", "L1", "L2", "Head"] {
+            s += &link(l);
+        }
+        s += &joint("J0", "torso", "L0", -2.0, 2.0);
+        s += &joint("J1", "L0", "L1", 0.0, 1.5);
+        s += &joint("J2", "L1", "L2", -1.5, -0.1);
+        s += &joint("HeadYaw", "torso", "Head", -0.5, 0.5);
+        s += "</robot>\n";
+        s
+    }
+
+    fn controller() -> Controller {
+        let model = Model::from_urdf_str(&urdf(), RootJoint::Fixed, "arm.urdf").unwrap();
+        let mut ctl = Controller::new(DT);
+        ctl.add_robot(Robot::from_model("arm", Arc::new(model)));
+        ctl.add_task(
+            Box::new(PostureTask::new("arm_posture", "arm").with_gains(1.0, 10.0)),
+            None,
+        )
+        .unwrap();
+        ctl
+    }
+
+    fn state(config: &str) -> RandomJointMotion {
+        let mut s = RandomJointMotion::new("Motion");
+        s.configure(&toml::from_str(config).unwrap()).unwrap();
+        s
+    }
+
+    fn plan(config: &str) -> MotionPlan {
+        let ctl = controller();
+        state(config).plan_for(&ctl.robots[0]).unwrap()
+    }
+
+    fn limits(joint: &str) -> (f64, f64) {
+        match joint {
+            "J0" => (-2.0, 2.0),
+            "J1" => (0.0, 1.5),
+            "J2" => (-1.5, -0.1),
+            "HeadYaw" => (-0.5, 0.5),
+            _ => panic!("{joint}"),
+        }
+    }
+
+    #[test]
+    fn targets_stay_inside_the_limits_minus_the_margin() {
+        for seed in 0..50 {
+            let margin = 0.05 + 0.002 * seed as f64;
+            let p = plan(&format!(
+                "joints = ['J0', 'J1', 'J2', 'HeadYaw']\nmargin = {margin}\nseed = {seed}\n\
+                 offset = 0.4\nsegments = 5"
+            ));
+            assert!(!p.events.is_empty());
+            for e in &p.events {
+                for (j, t) in &e.targets {
+                    let (lo, hi) = limits(j);
+                    assert!(
+                        *t >= lo + margin - 1e-12 && *t <= hi - margin + 1e-12,
+                        "seed {seed}: {j} target {t} outside [{lo}+{margin}, {hi}-{margin}]"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn limit_segments_go_near_the_limits_and_the_sequence_covers_the_range() {
+        let p = plan("joints = ['J0']\nsegments = 6\nmargin = 0.1\noffset = 0.2");
+        let driven: Vec<f64> = p
+            .events
+            .iter()
+            .filter(|e| !e.neighbours)
+            .map(|e| e.targets[0].1)
+            .collect();
+        assert_eq!(driven.len(), 6);
+        // Segments 0 and 3 aim at the upper limit, 1 and 4 at the lower one, within the
+        // offset of 0.2 rad from limit ∓ margin (J0's limits are ±2).
+        for k in [0, 3] {
+            assert!(driven[k] <= 1.9 && driven[k] >= 1.7, "{driven:?}");
+        }
+        for k in [1, 4] {
+            assert!(driven[k] >= -1.9 && driven[k] <= -1.7, "{driven:?}");
+        }
+    }
+
+    #[test]
+    fn a_seed_reproduces_the_motion_and_another_seed_changes_it() {
+        let cfg = "joints = ['J1', 'J0']\nseed = 7";
+        assert_eq!(plan(cfg), plan(cfg));
+        let other = plan("joints = ['J1', 'J0']\nseed = 8");
+        assert_ne!(plan(cfg), other);
+        // Without a seed the default one is used: still reproducible.
+        assert_eq!(plan("joints = ['J1']"), plan("joints = ['J1']"));
+        assert_eq!(
+            plan("joints = ['J1']"),
+            plan(&format!("joints = ['J1']\nseed = {DEFAULT_SEED}"))
+        );
+    }
+
+    #[test]
+    fn neighbours_jump_mid_segment_and_default_to_the_chain() {
+        let p = plan("joints = ['J1']\nsegments = 4\nsegment_duration = 1.5");
+        // J1's automatic neighbours: its parent J0 and its child J2 (not HeadYaw).
+        let jumps: Vec<&TargetEvent> = p.events.iter().filter(|e| e.neighbours).collect();
+        assert_eq!(jumps.len(), 4, "one jump per segment");
+        for (k, e) in jumps.iter().enumerate() {
+            assert!(
+                (e.at - (k as f64 * 1.5 + 0.75)).abs() < 1e-12,
+                "mid-segment"
+            );
+            let names: Vec<&str> = e.targets.iter().map(|(n, _)| n.as_str()).collect();
+            assert_eq!(names, ["J0", "J2"]);
+        }
+        // Each jump moves every neighbour to a new value (continuous draws never repeat).
+        for w in jumps.windows(2) {
+            for (a, b) in w[0].targets.iter().zip(&w[1].targets) {
+                assert_ne!(a.1, b.1, "{} did not move", a.0);
+            }
+        }
+        // Explicit neighbours: a list for all, or a table per driven joint.
+        let p = plan("joints = ['J0', 'J1']\nneighbours = ['HeadYaw']");
+        assert!(p
+            .events
+            .iter()
+            .filter(|e| e.neighbours)
+            .all(|e| e.targets.len() == 1 && e.targets[0].0 == "HeadYaw"));
+        let p = plan("joints = ['J0', 'J1']\nneighbours = { J1 = ['J2'] }");
+        let jumps: Vec<&TargetEvent> = p.events.iter().filter(|e| e.neighbours).collect();
+        assert!(jumps
+            .iter()
+            .all(|e| e.driven == 1 && e.targets[0].0 == "J2"));
+    }
+
+    #[test]
+    fn joints_are_driven_one_after_another_and_duration_repeats_them() {
+        let p = plan("joints = ['J0', 'J1']\nsegments = 2\nsegment_duration = 1.0");
+        let order: Vec<(f64, &str)> = p
+            .events
+            .iter()
+            .filter(|e| !e.neighbours)
+            .map(|e| (e.at, e.targets[0].0.as_str()))
+            .collect();
+        assert_eq!(order, [(0.0, "J0"), (1.0, "J0"), (2.0, "J1"), (3.0, "J1")]);
+        assert_eq!(p.duration, 4.0);
+        let p = plan("joints = ['J0', 'J1']\nsegments = 2\nsegment_duration = 1.0\nduration = 6.5");
+        let driven: Vec<&str> = p
+            .events
+            .iter()
+            .filter(|e| !e.neighbours)
+            .map(|e| e.targets[0].0.as_str())
+            .collect();
+        assert_eq!(driven, ["J0", "J0", "J1", "J1", "J0", "J0", "J1"]);
+    }
+
+    #[test]
+    fn the_state_drives_the_posture_task_and_ends_after_its_duration() {
+        let mut ctl = controller();
+        ctl.step().unwrap(); // resolves the posture task (stiffness 1)
+        let mut s = state("joints = ['J0']\nsegments = 2\nsegment_duration = 0.6\nstiffness = 4.0");
+        s.start(&mut ctl).unwrap();
+        let stiffness = |ctl: &Controller| {
+            ctl.task_entry("arm_posture")
+                .unwrap()
+                .task
+                .gains()
+                .stiffness
+                .clone()
+        };
+        assert!(stiffness(&ctl).iter().all(|&k| k == 4.0));
+        let events = s.plan().unwrap().events.clone();
+        let mut steps = 0;
+        let mut seen = Vec::new();
+        loop {
+            ctl.step().unwrap();
+            let t = ctl
+                .task_mut::<PostureTask>("arm_posture")
+                .unwrap()
+                .target()
+                .clone();
+            seen.push(t);
+            steps += 1;
+            if s.run(&mut ctl).unwrap().is_some() {
+                break;
+            }
+            assert!(steps < 1000);
+        }
+        // 1.2 s at 12 ms: 100 steps.
+        assert_eq!(steps, 100);
+        // The first segment's J0 target (J0 is the task's first joint) reaches the task in
+        // the first step; the second one, due at 0.6 s = 50 periods, in step 51 (sent by
+        // the 50th `run`, applied by the next QP step).
+        let j0 = |e: &TargetEvent| e.targets[0].1;
+        let first = events.iter().find(|e| !e.neighbours).unwrap();
+        let second = events.iter().filter(|e| !e.neighbours).nth(1).unwrap();
+        assert_eq!(seen[0][0], j0(first));
+        assert_eq!(seen[49][0], j0(first));
+        assert_eq!(seen[50][0], j0(second));
+        s.teardown(&mut ctl);
+        assert!(
+            stiffness(&ctl).iter().all(|&k| k == 1.0),
+            "stiffness restored"
+        );
+    }
+
+    #[test]
+    fn bad_configuration_names_the_key() {
+        let ctl = controller();
+        let err = |cfg: &str| {
+            let mut s = RandomJointMotion::new("Motion");
+            match s.configure(&toml::from_str(cfg).unwrap()) {
+                Err(e) => e.to_string(),
+                Ok(()) => s.plan_for(&ctl.robots[0]).unwrap_err().to_string(),
+            }
+        };
+        assert!(err("joints = ['Nope']").contains("joints[0]"));
+        assert!(err("joints = ['Nope']").contains("no joint 'Nope'"));
+        assert!(err("").contains("`joints`"));
+        assert!(err("joints = ['J2']\nmargin = 0.8").contains("`margin`"));
+        assert!(err("joints = ['J0']\nneighbours = ['X']").contains("no joint 'X'"));
+        assert!(err("joints = ['J0']\nneighbours = { J1 = ['J2'] }").contains("neighbours.J1"));
+        assert!(err("joints = ['J0']\nsegmets = 3").contains("did you mean `segments`"));
+        assert!(err("joints = ['J0']\nsegment_duration = 0").contains("segment_duration"));
+    }
+}
