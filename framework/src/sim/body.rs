@@ -26,6 +26,10 @@ use crate::model::{Model, RootJoint};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
+/// Default deceleration of a bumper stop (m/s², rad/s²): a wheel brake, ten times the
+/// base's normal acceleration limit: from 0.1 m/s the base stops in 33 ms over 1.7 mm.
+pub(crate) const DEFAULT_BUMPER_BRAKE: f64 = 3.0;
+
 /// How a simulated robot's joints are driven.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Drive {
@@ -136,6 +140,11 @@ pub(crate) struct PlantBody {
     pub base: Option<BaseLimits>,
     /// Commanded base twist (base frame).
     pub base_command: [f64; 3],
+    /// Deceleration (m/s², and rad/s² for the yaw rate) with which a pressed bumper stops
+    /// the base; `None`: bumpers do not stop it.
+    pub bumper_brake: Option<f64>,
+    /// Bumpers pressed at this step: (front, back).
+    pub bumpers: (bool, bool),
     /// Commanded configuration and velocity (for `Drive::Kinematic`).
     pub command_q: DVector<f64>,
     /// Commanded velocity (for `Drive::Kinematic`).
@@ -182,6 +191,8 @@ impl PlantBody {
             human: None,
             base,
             base_command: [0.0; 3],
+            bumper_brake: Some(DEFAULT_BUMPER_BRAKE),
+            bumpers: (false, false),
             command_q: q.clone(),
             command_v: DVector::zeros(nv),
             tau_ext: DVector::zeros(nv),
@@ -213,6 +224,25 @@ impl PlantBody {
             self.model.root_nv()
         } else {
             0
+        }
+    }
+
+    /// The base command and limits in force: a command driving into a pressed bumper
+    /// (forward with a front bumper pressed, backward with the back one) is replaced by a
+    /// stop at the bumper deceleration; moving away from the obstacle stays allowed.
+    fn base_target(&self, limits: BaseLimits) -> ([f64; 3], BaseLimits) {
+        let (front, back) = self.bumpers;
+        let vx = self.base_command[0];
+        match self.bumper_brake {
+            Some(brake) if (front && vx > 0.0) || (back && vx < 0.0) => {
+                let stop = BaseLimits {
+                    max_acceleration: limits.max_acceleration.max(brake),
+                    max_angular_acceleration: limits.max_angular_acceleration.max(brake),
+                    ..limits
+                };
+                ([0.0; 3], stop)
+            }
+            _ => (self.base_command, limits),
         }
     }
 
@@ -277,7 +307,8 @@ impl PlantBody {
         let r = self.prescribed();
         if let Some(limits) = self.base {
             let cur = [self.v[0], self.v[1], self.v[2]];
-            let next = limits.track(cur, self.base_command, h);
+            let (command, limits) = self.base_target(limits);
+            let next = limits.track(cur, command, h);
             for k in 0..3 {
                 self.accel[k] = (next[k] - cur[k]) / h;
             }

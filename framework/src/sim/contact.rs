@@ -61,8 +61,8 @@ pub(crate) enum Owner {
         body: usize,
         frame: usize,
     },
-    /// A static obstacle.
-    Obstacle,
+    /// A static obstacle (index into the simulation's obstacle names).
+    Obstacle(usize),
 }
 
 /// A shape taking part in penalty contacts.
@@ -107,6 +107,85 @@ pub(crate) struct AppliedForce {
     pub body: usize,
     /// Force magnitude (N).
     pub magnitude: f64,
+    /// Application point, world frame (m).
+    pub point: Vector3<f64>,
+}
+
+/// One penalty contact of this step: the two owners and the force between them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ContactRecord {
+    /// First shape's owner.
+    pub a: Owner,
+    /// Second shape's owner.
+    pub b: Owner,
+    /// Magnitude of the force (normal and friction) one applies on the other (N).
+    pub force: f64,
+}
+
+/// Datastore name of the largest total contact force robots applied on the human during
+/// the last control period (`f64`, N).
+pub const HUMAN_CONTACT_FORCE: &str = "sim.human_contact_force";
+/// Datastore name of the penalty contacts of the last control period (`Vec<SimContact>`).
+pub const SIM_CONTACTS: &str = "sim.contacts";
+
+/// One side of a penalty contact.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ContactParty {
+    /// A body (link) of a robot (the human included).
+    Robot {
+        /// Robot instance name.
+        robot: String,
+        /// Body (link) name.
+        body: String,
+    },
+    /// A static obstacle, by its `[[simulation.obstacles]]` name.
+    Obstacle(String),
+}
+
+impl ContactParty {
+    /// The robot's name, if the party is a robot body.
+    pub fn robot(&self) -> Option<&str> {
+        match self {
+            ContactParty::Robot { robot, .. } => Some(robot),
+            ContactParty::Obstacle(_) => None,
+        }
+    }
+
+    /// Whether this party is robot `robot` (any body) or obstacle `robot`.
+    pub fn is(&self, name: &str) -> bool {
+        match self {
+            ContactParty::Robot { robot, .. } => robot == name,
+            ContactParty::Obstacle(o) => o == name,
+        }
+    }
+}
+
+impl std::fmt::Display for ContactParty {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ContactParty::Robot { robot, body } => write!(f, "{robot}/{body}"),
+            ContactParty::Obstacle(o) => write!(f, "obstacle {o}"),
+        }
+    }
+}
+
+/// A penalty contact between two parties during one control period.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimContact {
+    /// One party.
+    pub first: ContactParty,
+    /// The other party.
+    pub second: ContactParty,
+    /// Largest force magnitude between them over the period's physics steps (N; the sum
+    /// over their touching shape pairs within a step).
+    pub force: f64,
+}
+
+impl SimContact {
+    /// Whether the contact is between `a` and `b` (robot or obstacle names, either order).
+    pub fn between(&self, a: &str, b: &str) -> bool {
+        (self.first.is(a) && self.second.is(b)) || (self.first.is(b) && self.second.is(a))
+    }
 }
 
 /// The penalty-contact world: shapes and candidate pairs.
@@ -128,7 +207,7 @@ impl ContactWorld {
         for i in 0..shapes.len() {
             for j in i + 1..shapes.len() {
                 let ok = match (shapes[i].owner, shapes[j].owner) {
-                    (Owner::Obstacle, Owner::Obstacle) => false,
+                    (Owner::Obstacle(_), Owner::Obstacle(_)) => false,
                     (Owner::Robot { robot: a, .. }, Owner::Robot { robot: b, .. }) => a != b,
                     _ => true,
                 };
@@ -146,12 +225,14 @@ impl ContactWorld {
     }
 
     /// Adds the contact forces of the current plant states into the bodies' `tau_ext`;
-    /// pushes every nonzero force on a robot body into `applied`.
+    /// pushes every nonzero force on a robot body into `applied` and every contact into
+    /// `records`.
     pub fn apply(
         &mut self,
         bodies: &mut [PlantBody],
         law: &ContactLaw,
         applied: &mut Vec<AppliedForce>,
+        records: &mut Vec<ContactRecord>,
     ) {
         for (s, pose) in self.shapes.iter().zip(self.poses.iter_mut()) {
             *pose = match s.owner {
@@ -159,7 +240,7 @@ impl ContactWorld {
                     let b = &bodies[robot];
                     dynamics::frame_placement(&b.model, &b.data, frame).compose(&s.placement)
                 }
-                Owner::Obstacle => s.placement,
+                Owner::Obstacle(_) => s.placement,
             };
         }
         for &(i, j) in &self.pairs {
@@ -175,7 +256,7 @@ impl ContactWorld {
             let (xa, xb) = (prox.point_a.coords, prox.point_b.coords);
             let vel = |owner: Owner, p: &Vector3<f64>| match owner {
                 Owner::Robot { robot, body, .. } => point_velocity(&bodies[robot].data, body, p),
-                Owner::Obstacle => Vector3::zeros(),
+                Owner::Obstacle(_) => Vector3::zeros(),
             };
             let rel = vel(b.owner, &xb) - vel(a.owner, &xa);
             let n = prox.normal;
@@ -193,6 +274,11 @@ impl ContactWorld {
             };
             // Force on b; a receives the opposite.
             let f = n * fn_ + ft;
+            records.push(ContactRecord {
+                a: a.owner,
+                b: b.owner,
+                force: f.norm(),
+            });
             for (owner, point, force) in [(b.owner, xb, f), (a.owner, xa, -f)] {
                 if let Owner::Robot { robot, body, .. } = owner {
                     let pb = &mut bodies[robot];
@@ -201,6 +287,7 @@ impl ContactWorld {
                         robot,
                         body,
                         magnitude: force.norm(),
+                        point,
                     });
                 }
             }
@@ -229,6 +316,7 @@ pub(crate) fn apply_touches(
             robot: touch.robot,
             body: touch.body,
             magnitude: f.norm(),
+            point: p,
         });
     }
 }

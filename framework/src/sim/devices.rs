@@ -77,6 +77,49 @@ pub(crate) struct TouchSensor {
     pub peak_force: f64,
     /// Last published state.
     pub pressed: bool,
+    /// For a bumper, the part of its body it covers.
+    pub bumper: Option<BumperSector>,
+}
+
+/// The part of the base a bumper covers, from its device name: a touch sensor whose name
+/// contains `Bumper` senses only forces whose point, in its body frame, is in front
+/// (`x > 0`, name with `Front`) or behind (`x < 0`, `Back` or `Rear`), and on the left
+/// (`y > 0`, `Left`) or right (`y < 0`, `Right`) when the name says so.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BumperSector {
+    /// `Some(true)` front, `Some(false)` back, `None` either.
+    pub front: Option<bool>,
+    /// `Some(true)` left, `Some(false)` right, `None` either.
+    pub left: Option<bool>,
+}
+
+impl BumperSector {
+    /// The sector of a touch sensor named `name`, if it is a bumper.
+    pub fn from_name(name: &str) -> Option<Self> {
+        if !name.contains("Bumper") {
+            return None;
+        }
+        let front = if name.contains("Front") {
+            Some(true)
+        } else if name.contains("Back") || name.contains("Rear") {
+            Some(false)
+        } else {
+            None
+        };
+        let left = if name.contains("Left") {
+            Some(true)
+        } else if name.contains("Right") {
+            Some(false)
+        } else {
+            None
+        };
+        Some(Self { front, left })
+    }
+
+    /// Whether a force at `p` (body frame) is on this bumper.
+    pub fn covers(&self, p: &nalgebra::Vector3<f64>) -> bool {
+        self.front.is_none_or(|f| (p.x > 0.0) == f) && self.left.is_none_or(|l| (p.y > 0.0) == l)
+    }
 }
 
 /// A gripper of a simulated robot.

@@ -10,20 +10,26 @@
 //!   internal step inside each control period; scripted touches and penalty contacts
 //!   between robots, the human and static obstacles push on them; a body tracker publishes
 //!   the human's pelvis and head in a robot camera frame; device commands are recorded and
-//!   touch sensors fire on contact. See [`simulation`] for the keys and the datastore names.
+//!   touch sensors fire on contact (bumpers by side, stopping the base). See
+//!   [`simulation`] for the keys and the datastore names.
+//! - [`human_behaviour`]: what the simulated person does of their own accord (looks at the
+//!   tablet, offers a hand when asked, shifts slightly).
 
 pub mod actuator;
 mod body;
 mod contact;
 pub mod devices;
 mod human;
+pub mod human_behaviour;
 mod linalg;
 mod settings;
 pub mod simulation;
 pub mod tracker;
 
 pub use body::{BaseLimits, Drive};
+pub use contact::{ContactParty, SimContact, HUMAN_CONTACT_FORCE, SIM_CONTACTS};
 pub use devices::{DeviceAction, DeviceCommand, DeviceEvent, DEVICE_COMMANDS};
 pub use human::TorqueProfile;
+pub use human_behaviour::HandOfferStatus;
 pub use simulation::Simulation;
 pub use tracker::{TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE};

@@ -74,6 +74,8 @@ pub(crate) fn base_limits(cfg: &Config<'_>) -> Result<BaseLimits, ConfigError> {
         "max_angular_speed",
         "max_acceleration",
         "max_angular_acceleration",
+        "bumper_stop",
+        "bumper_deceleration",
     ])?;
     Ok(BaseLimits {
         max_speed: t.f64_at_least("max_speed", d.max_speed, 0.0)?,
@@ -85,6 +87,23 @@ pub(crate) fn base_limits(cfg: &Config<'_>) -> Result<BaseLimits, ConfigError> {
             0.0,
         )?,
     })
+}
+
+/// `base = { bumper_stop = true, bumper_deceleration = 3.0 }`: the deceleration with which
+/// a pressed bumper stops the base, or `None` when bumpers do not stop it.
+pub(crate) fn bumper_brake(cfg: &Config<'_>) -> Result<Option<f64>, ConfigError> {
+    let d = super::body::DEFAULT_BUMPER_BRAKE;
+    let Some(t) = cfg.opt_table("base")? else {
+        return Ok(Some(d));
+    };
+    if !t.opt_bool("bumper_stop")?.unwrap_or(true) {
+        return Ok(None);
+    }
+    let v = t.f64_at_least("bumper_deceleration", d, 0.0)?;
+    if v <= 0.0 {
+        return Err(t.error("bumper_deceleration", format!("must be > 0, found {v}")));
+    }
+    Ok(Some(v))
 }
 
 /// A pose from `position = [x, y, z]` (m) and `rpy = [roll, pitch, yaw]` (rad).

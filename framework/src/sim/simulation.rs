@@ -10,11 +10,14 @@
 //! | `contact_damping` | 30 | penalty normal damping and tangential viscous slope (N·s/m) |
 //! | `contact_friction` | 0.5 | Coulomb coefficient of penalty contacts |
 //! | `touch_threshold` | 0.5 | force (N) above which a touch sensor reads pressed |
-//! | `[simulation.robots.<name>]` | | per robot: `drive` = `"actuators"` (default; `"human"` for the `[simulation.human]` robot), `"passive"`, `"kinematic"`; `motors` = `"auto"` (Pepper's motor table when every actuated joint is a Pepper joint, else sized from each joint's effort limit), `"pepper"`, `"default"`; `feedback` = `"motor"`/`"link"`; `effects` (overrides); `base = { max_speed 0.1, max_angular_speed 0.5, max_acceleration 0.3, max_angular_acceleration 0.75 }` for a planar root; `[...joints.<joint>]` = `{ kp, kd, backlash }` |
-//! | `[[simulation.touches]]` | | `robot`, `frame`, `point` [3] in the frame (m, default 0), `force` [3] world (N), `start`, `duration` (s), `ramp` (s, default 0) |
-//! | `[[simulation.obstacles]]` | | `name`, `shape` = box/sphere/capsule/cylinder, `half_extents` [3] or `radius` (+ `half_length`), `position` [3], `rpy` [3] (rad) |
-//! | `[simulation.human]` | | `robot`, `mode` = `"hold"` / `"torque_profile"`, `stiffness` 100 N·m/rad, `damping` 10 N·m·s/rad, `gravity_compensation` true, `profile_damping` 0.5, `[[simulation.human.profile]]` = `{ joint, times [..], torques [..] }` |
-//! | `[simulation.tracker]` | | `robot` (first non-human robot), `camera_frame` (the robot's first camera device), `human` (the human robot), `pelvis_frame` `"base_link"`, `head_frame` `"HeadLink"`, `rate` 15 Hz, `latency` 0.1 s, `noise_position` 0.01 m, `noise_angle` 0.02 rad, `dropout_probability` 0.02, `min_range` 0.3 m, `max_range` ∞, `field_of_view_deg` 360 (no limit) |
+//! | `[simulation.robots.<name>]` | | per robot: `drive` = `"actuators"` (default; `"human"` for the `[simulation.human]` robot), `"passive"`, `"kinematic"`; `motors` = `"auto"` (Pepper's motor table when every actuated joint is a Pepper joint, else sized from each joint's effort limit), `"pepper"`, `"default"`; `feedback` = `"motor"`/`"link"`; `effects` (overrides); `base = { max_speed 0.1, max_angular_speed 0.5, max_acceleration 0.3, max_angular_acceleration 0.75, bumper_stop true, bumper_deceleration 3.0 }` for a planar root (a pressed bumper stops a base command that drives into it, see *Bumpers*); `[...joints.<joint>]` = `{ kp, kd, backlash }` |
+//! | `[[simulation.touches]]` | | `robot`, `frame`, `point` (3 numbers) in the frame (m, default 0), `force` (3 numbers) world (N), `start`, `duration` (s), `ramp` (s, default 0) |
+//! | `[[simulation.obstacles]]` | | `name`, `shape` = box/sphere/capsule/cylinder, `half_extents` (3 numbers) or `radius` (+ `half_length`), `position` (3 numbers), `rpy` (3 numbers) (rad) |
+//! | `[simulation.human]` | | `robot`, `mode` = `"hold"` / `"torque_profile"`, `stiffness` 100 N·m/rad, `damping` 10 N·m·s/rad, `gravity_compensation` true, `profile_damping` 0.5, `[[simulation.human.profile]]` = `{ joint, times [..], torques [..] }`, `head_frame` `"HeadLink"` (the gaze frame, +x = gaze direction) |
+//! | `[simulation.human.look_at]` | none: never looks | `robot`, `frame` (required), `delay` 3 s, `duration` 3 s, `after` = `"display"` (the robot's first display command) / `"start"`, `retrigger` false (true: every display command after the current window has ended opens a new one), `time_constant` 0.3 s (first-order approach of the head targets), `joints` `["Head_0", "Head_1", "Head_2"]`; afterwards the head returns to its initial posture (straight ahead) |
+//! | `[[simulation.human.hand_offer]]` | none | one table or an array of tables: `when_said` (required; case-insensitive substring of a text the robot's speaker says), `robot`, `frame` (required: the robot frame to reach), `hand` = `"right"` (`r_gripper`) / `"left"` (`l_gripper`), `hand_frame` (any human frame, overrides `hand`), `offset` (3 numbers) m in the robot frame (default 0), `delay` 1 s, `duration` 2 s (minimum-jerk), `hold` s (default ∞: the hand stays), `stiffness` N·m/rad of the arm's joints while the hand is out (default: the human's); each offer fires once |
+//! | `[[simulation.human.sway]]` | | `joint`, `amplitude` (rad), `period` 7 s, `phase` 0 rad: adds `amplitude · sin(2π (t − t₀) / period + phase)` (t₀ the start time) to the joint's hold target |
+//! | `[simulation.tracker]` | | `robot` (first non-human robot), `camera_frame` (the robot's first camera device), `human` (the human robot), `pelvis_frame` `"base_link"`, `head_frame` `"HeadLink"`, `rate` 15 Hz, `latency` 0.1 s, `noise_position` 0.01 m, `noise_angle` 0.02 rad, `dropout_probability` 0.02, `min_range` 0.3 m, `max_range` ∞, `field_of_view_deg` 360 (no limit), `[[simulation.tracker.occlusions]]` = `{ start, duration }` (s; every capture in `[start, start + duration)` is lost as `Occluded`) |
 //!
 //! # Plant and sensors
 //! Each robot has a plant state of its own (`q`, `v`, actuator states), separate from the
@@ -28,12 +31,36 @@
 //! odometry).
 //!
 //! # Datastore names
-//! - `tracker.pelvis`, `tracker.head` ([`TrackedFrame`](super::TrackedFrame)),
+//! - `tracker.pelvis`, `tracker.head` ([`TrackedFrame`]),
 //!   `tracker.visible` (`bool`): see [`tracker`](super::tracker);
 //! - `"<robot>.touch.<device>"` (`bool`) for every touch sensor a robot module declares;
 //! - `"<robot>.motor_currents"` (`Vec<f64>`, A, reference joint order) for actuated robots;
 //! - `devices.commands` (`Vec<DeviceCommand>`): the queue `write` drains, see
-//!   [`devices`](super::devices).
+//!   [`devices`](super::devices);
+//! - `sim.human_contact_force` (`f64`, N; [`HUMAN_CONTACT_FORCE`]): over the physics steps
+//!   of the last control period, the largest sum of the magnitudes of the penalty forces
+//!   that robots (not obstacles, not scripted touches) applied on the human (the
+//!   `[simulation.human]` robot, else the tracker's). Magnitudes are summed so that two
+//!   opposite presses do not cancel; 0 when nothing touches;
+//! - `sim.contacts` (`Vec<SimContact>`; [`SIM_CONTACTS`]): the penalty contacts of the
+//!   last control period, one per pair of bodies (robot body or obstacle), with the largest
+//!   force magnitude between them over the period's steps.
+//!
+//! # The person's behaviour
+//! `look_at`, `hand_offer` and `sway` move the human drive's hold targets; see
+//! [`human_behaviour`](super::human_behaviour) for what each does. The human model's
+//! `HeadLink` +x axis is the gaze direction (the model faces +x at q = 0; the head joints
+//! rotate about the frame's origin, so the direction from `tracker.head`'s position to a
+//! frame does not depend on where the head turns). [`Simulation::gaze_windows`] and
+//! [`Simulation::hand_offers`] report what happened.
+//!
+//! # Bumpers
+//! A touch sensor whose device name contains `Bumper` (Pepper's `FrontLeftBumper`,
+//! `FrontRightBumper`, `BackBumper`) senses only forces on the part of its body its name
+//! says (front `x > 0` / back `x < 0`, left `y > 0` / right `y < 0`, body frame). While a
+//! front bumper senses more than `touch_threshold`, a base command with a forward
+//! component (`v_x > 0`) is replaced by a stop at `bumper_deceleration` (a back bumper:
+//! `v_x < 0`); commands that move away pass, so the controller can back off.
 //!
 //! # Determinism
 //! All randomness (tracker noise and dropouts) comes from one `StdRng` seeded with the
@@ -43,14 +70,15 @@
 use super::actuator::{pepper_params_for_joint, Actuator, EffectSwitches, MotorParams};
 use super::body::{Drive, JointActuator, PlantBody};
 use super::contact::{
-    apply_touches, bounding_radius, AppliedForce, ContactLaw, ContactShape, ContactWorld, Owner,
-    Touch,
+    apply_touches, bounding_radius, AppliedForce, ContactLaw, ContactParty, ContactRecord,
+    ContactShape, ContactWorld, Owner, SimContact, Touch, HUMAN_CONTACT_FORCE, SIM_CONTACTS,
 };
 use super::devices::{
-    device_set_key, DeviceAction, DeviceCommand, DeviceEvent, GripperDevice, TouchSensor,
-    DEVICE_COMMANDS,
+    device_set_key, BumperSector, DeviceAction, DeviceCommand, DeviceEvent, GripperDevice,
+    TouchSensor, DEVICE_COMMANDS,
 };
 use super::human::{HumanDrive, HumanJoint, TorqueProfile};
+use super::human_behaviour::{Behaviour, HandOfferStatus};
 use super::settings;
 use super::tracker::{
     TrackedFrame, Tracker, TrackerSample, TrackerSettings, TRACKER_HEAD, TRACKER_PELVIS,
@@ -88,6 +116,16 @@ pub struct Simulation {
     applied: Vec<AppliedForce>,
     current_keys: Vec<String>,
     human: Option<usize>,
+    /// The robot whose contact forces are summed in `sim.human_contact_force`.
+    contact_human: Option<usize>,
+    behaviour: Option<Behaviour>,
+    obstacle_names: Vec<String>,
+    records: Vec<ContactRecord>,
+    /// Largest total robot force on the human over the current period's steps (N).
+    period_human_force: f64,
+    /// Contacts of the current period: owners and their largest force (N).
+    period_contacts: Vec<(Owner, Owner, f64)>,
+    step_contacts: Vec<(Owner, Owner, f64)>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -185,6 +223,10 @@ impl Simulation {
                     "gravity_compensation",
                     "profile_damping",
                     "profile",
+                    "head_frame",
+                    "look_at",
+                    "hand_offer",
+                    "sway",
                 ])?;
                 Some(robot_index(h, "robot", h.str("robot")?)?)
             }
@@ -226,6 +268,7 @@ impl Simulation {
             let mut body = PlantBody::new(&robot.name, robot.model.clone(), &robot.q, drive);
             if body.base.is_some() {
                 body.base = Some(settings::base_limits(&rcfg)?);
+                body.bumper_brake = settings::bumper_brake(&rcfg)?;
             }
             if drive == Drive::Actuators {
                 body.set_actuators(Self::build_actuators(robot, &rcfg, effects)?);
@@ -295,6 +338,13 @@ impl Simulation {
             }
             bodies[hi].human = Some(HumanDrive::new(joints.into_iter().map(|j| j.1).collect()));
         }
+        let behaviour = match (human, &human_cfg) {
+            (Some(hi), Some(h)) => match &bodies[hi].human {
+                Some(drive) => Behaviour::from_config(h, ctl, hi, drive)?,
+                None => None,
+            },
+            _ => None,
+        };
 
         // Touches.
         let mut touches = Vec::new();
@@ -336,6 +386,7 @@ impl Simulation {
                 });
             }
         }
+        let mut obstacle_names = Vec::new();
         for (i, o) in settings::table_list(&cfg, "obstacles", OWNER)?
             .into_iter()
             .enumerate()
@@ -355,11 +406,12 @@ impl Simulation {
             let shape = Shape::new(&name, &settings::geometry(&o)?)
                 .map_err(|e| o.error("shape", e.to_string()))?;
             shapes.push(ContactShape {
-                owner: Owner::Obstacle,
+                owner: Owner::Obstacle(obstacle_names.len()),
                 placement: settings::pose(&o)?,
                 radius: bounding_radius(&shape),
                 shape,
             });
+            obstacle_names.push(name);
         }
         let contacts = ContactWorld::new(shapes);
 
@@ -386,6 +438,7 @@ impl Simulation {
                         body: robot.model.frames[frame].body,
                         peak_force: 0.0,
                         pressed: false,
+                        bumper: BumperSector::from_name(&d.name),
                     }),
                     DeviceKind::Gripper { joint } => {
                         let found = bodies[ri].actuators.iter().position(|a| &a.name == joint);
@@ -413,6 +466,7 @@ impl Simulation {
                 ctl.time,
             )),
         };
+        let contact_human = human.or(tracker.as_ref().map(|t| t.settings.human));
 
         Ok(Simulation {
             bodies,
@@ -431,6 +485,13 @@ impl Simulation {
             applied: Vec::new(),
             current_keys,
             human,
+            contact_human,
+            behaviour,
+            obstacle_names,
+            records: Vec::new(),
+            period_human_force: 0.0,
+            period_contacts: Vec::new(),
+            step_contacts: Vec::new(),
         })
     }
 
@@ -521,6 +582,7 @@ impl Simulation {
             "min_range",
             "max_range",
             "field_of_view_deg",
+            "occlusions",
         ])?;
         let find = |key: &str, name: &str| {
             ctl.robot_index(name)
@@ -561,6 +623,16 @@ impl Simulation {
             })
         };
         let h = &ctl.robots[human];
+        let mut occlusions = Vec::new();
+        for o in settings::table_list(t, "occlusions", "simulation `tracker`")? {
+            o.check_keys(&["start", "duration"])?;
+            let start = o.f64("start")?;
+            let duration = o.f64_at_least("duration", 0.0, 0.0)?;
+            if o.get("duration").is_none() {
+                return Err(o.error("duration", "missing (expected a number of seconds)"));
+            }
+            occlusions.push((start, start + duration));
+        }
         let probability = t.f64_at_least("dropout_probability", 0.02, 0.0)?;
         if probability > 1.0 {
             return Err(t.error("dropout_probability", "must be ≤ 1"));
@@ -589,6 +661,7 @@ impl Simulation {
             field_of_view: t
                 .f64_at_least("field_of_view_deg", 360.0, 0.0)?
                 .to_radians(),
+            occlusions,
         })
     }
 
@@ -605,6 +678,18 @@ impl Simulation {
     /// Every device command and touch-sensor change so far, in time order.
     pub fn events(&self) -> &[DeviceEvent] {
         &self.events
+    }
+
+    /// The gaze windows of `[simulation.human.look_at]` scheduled so far, `(start, end)` (s).
+    pub fn gaze_windows(&self) -> &[(f64, f64)] {
+        self.behaviour.as_ref().map_or(&[], |b| b.gaze_windows())
+    }
+
+    /// What each `[simulation.human.hand_offer]` has done so far, in manifest order.
+    pub fn hand_offers(&self) -> Vec<HandOfferStatus> {
+        self.behaviour
+            .as_ref()
+            .map_or_else(Vec::new, |b| b.offer_statuses())
     }
 
     /// Every tracker capture so far (published or not), in time order.
@@ -765,6 +850,13 @@ impl Simulation {
 
     /// Executes a device action of robot `ri` (grippers move) and records it.
     fn execute(&mut self, ri: usize, device: String, action: DeviceAction) {
+        if let Some(b) = &mut self.behaviour {
+            match &action {
+                DeviceAction::Say(text) => b.on_say(ri, text, self.time),
+                DeviceAction::Show(_) => b.on_display(ri, self.time),
+                _ => {}
+            }
+        }
         if let DeviceAction::Gripper(opening) = action {
             if let Some(g) = self
                 .grippers
@@ -811,11 +903,62 @@ impl Simulation {
         }
     }
 
-    /// One physics step of length `h`.
-    fn physics_step(&mut self, h: f64) -> Result<(), InterfaceError> {
+    /// Folds this step's penalty contacts into the period's records.
+    fn record_contacts(&mut self) {
+        // Per pair of bodies (or body and obstacle), the sum over their shape pairs.
+        self.step_contacts.clear();
+        let mut on_human = 0.0;
+        for r in &self.records {
+            let is_human = |o: Owner| matches!(o, Owner::Robot { robot, .. } if Some(robot) == self.contact_human);
+            let is_robot = |o: Owner| matches!(o, Owner::Robot { .. });
+            if (is_human(r.a) && is_robot(r.b)) || (is_human(r.b) && is_robot(r.a)) {
+                on_human += r.force;
+            }
+            let (a, b) = (body_owner(r.a), body_owner(r.b));
+            match self
+                .step_contacts
+                .iter_mut()
+                .find(|c| (c.0 == a && c.1 == b) || (c.0 == b && c.1 == a))
+            {
+                Some(c) => c.2 += r.force,
+                None => self.step_contacts.push((a, b, r.force)),
+            }
+        }
+        self.period_human_force = self.period_human_force.max(on_human);
+        for &(a, b, f) in &self.step_contacts {
+            match self
+                .period_contacts
+                .iter_mut()
+                .find(|c| (c.0 == a && c.1 == b) || (c.0 == b && c.1 == a))
+            {
+                Some(c) => c.2 = c.2.max(f),
+                None => self.period_contacts.push((a, b, f)),
+            }
+        }
+    }
+
+    /// The public name of a contact owner.
+    fn party(&self, o: Owner) -> ContactParty {
+        match o {
+            Owner::Robot { robot, body, .. } => {
+                let b = &self.bodies[robot];
+                ContactParty::Robot {
+                    robot: b.name.clone(),
+                    body: b.model.body_names[body].clone(),
+                }
+            }
+            Owner::Obstacle(i) => ContactParty::Obstacle(self.obstacle_names[i].clone()),
+        }
+    }
+
+    /// One physics step of length `h`; `new_period` on the first step of a control period.
+    fn physics_step(&mut self, h: f64, new_period: bool) -> Result<(), InterfaceError> {
         for b in &mut self.bodies {
             b.update_kinematics();
             b.tau_ext.fill(0.0);
+        }
+        if let Some(b) = &mut self.behaviour {
+            b.step(self.time, h, &mut self.bodies, new_period);
         }
         if let Some(tr) = &mut self.tracker {
             if tr.due(self.time) {
@@ -834,15 +977,41 @@ impl Simulation {
             &mut self.bodies,
             &mut self.applied,
         );
-        self.contacts
-            .apply(&mut self.bodies, &self.law, &mut self.applied);
+        self.records.clear();
+        self.contacts.apply(
+            &mut self.bodies,
+            &self.law,
+            &mut self.applied,
+            &mut self.records,
+        );
+        for b in &mut self.bodies {
+            b.bumpers = (false, false);
+        }
         for f in &self.applied {
             for s in &mut self.sensors {
-                if s.robot == f.robot && s.body == f.body {
-                    s.peak_force = s.peak_force.max(f.magnitude);
+                if s.robot != f.robot || s.body != f.body {
+                    continue;
                 }
+                let body = &self.bodies[s.robot];
+                if let Some(sector) = &s.bumper {
+                    let p = body.data.o_mi[s.body].inverse_transform_point(&f.point);
+                    if !sector.covers(&p) {
+                        continue;
+                    }
+                    if f.magnitude > self.touch_threshold {
+                        let b = &mut self.bodies[s.robot];
+                        if sector.front != Some(false) {
+                            b.bumpers.0 = true;
+                        }
+                        if sector.front != Some(true) {
+                            b.bumpers.1 = true;
+                        }
+                    }
+                }
+                s.peak_force = s.peak_force.max(f.magnitude);
             }
         }
+        self.record_contacts();
         let t = self.time;
         for b in &mut self.bodies {
             if b.step(h, t).is_err() {
@@ -858,6 +1027,18 @@ impl Simulation {
         }
         self.time += h;
         Ok(())
+    }
+}
+
+/// The owner with the shape's frame dropped: contacts are reported per body.
+fn body_owner(o: Owner) -> Owner {
+    match o {
+        Owner::Robot { robot, body, .. } => Owner::Robot {
+            robot,
+            body,
+            frame: 0,
+        },
+        other => other,
     }
 }
 
@@ -925,6 +1106,18 @@ impl Interface for Simulation {
             ctl.datastore.insert(s.key.clone(), pressed);
         }
         self.report_device_sets(ctl);
+        ctl.datastore
+            .insert(HUMAN_CONTACT_FORCE, self.period_human_force);
+        let contacts: Vec<SimContact> = self
+            .period_contacts
+            .iter()
+            .map(|&(a, b, force)| SimContact {
+                first: self.party(a),
+                second: self.party(b),
+                force,
+            })
+            .collect();
+        ctl.datastore.insert(SIM_CONTACTS, contacts);
         if let Some(tr) = &mut self.tracker {
             for sample in tr.publish(self.time) {
                 let published_at = self.time;
@@ -992,8 +1185,10 @@ impl Interface for Simulation {
         }
         let n = (ctl.dt / self.physics_dt).round().max(1.0) as usize;
         let h = ctl.dt / n as f64;
-        for _ in 0..n {
-            self.physics_step(h)?;
+        self.period_human_force = 0.0;
+        self.period_contacts.clear();
+        for k in 0..n {
+            self.physics_step(h, k == 0)?;
         }
         Ok(())
     }

@@ -4,7 +4,8 @@
 //! each capture instant), from the true plant states. Each capture is lost when the pelvis
 //! is closer to the camera than `min_range`, farther than `max_range` or outside the
 //! camera's field of view (optical frame: +z forward), and dropped at random with
-//! `dropout_probability`; otherwise both poses get Gaussian noise (per-axis position
+//! `dropout_probability`, and every capture inside a scripted occlusion window (someone
+//! walks between the camera and the person) is lost; otherwise both poses get Gaussian noise (per-axis position
 //! `noise_position` m, rotation vector `noise_angle` rad). The result is published
 //! `latency` seconds after the capture, that is at the first control-step read at or after
 //! that time. Published into the datastore:
@@ -46,6 +47,8 @@ pub enum LossReason {
     TooFar,
     /// Outside the field of view.
     OutOfView,
+    /// In a scripted occlusion window (`[[simulation.tracker.occlusions]]`).
+    Occluded,
 }
 
 /// One capture of the tracker, as logged by the simulation.
@@ -88,6 +91,8 @@ pub(crate) struct TrackerSettings {
     pub max_range: f64,
     /// Full field-of-view angle (rad) of a cone about the optical axis.
     pub field_of_view: f64,
+    /// Occlusion windows `[start, end)` (s): every capture inside is lost.
+    pub occlusions: Vec<(f64, f64)>,
 }
 
 /// The tracker's state.
@@ -154,7 +159,10 @@ impl Tracker {
         } else {
             0.0
         };
-        let detection = if range < s.min_range {
+        let occluded = s.occlusions.iter().any(|&(a, b)| t >= a && t < b);
+        let detection = if occluded {
+            Err(LossReason::Occluded)
+        } else if range < s.min_range {
             Err(LossReason::TooClose)
         } else if range > s.max_range {
             Err(LossReason::TooFar)

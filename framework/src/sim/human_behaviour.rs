@@ -1,0 +1,716 @@
+//! What the simulated person does of their own accord: looks at a robot frame, offers a
+//! hand, shifts slightly (SPEC §6; thesis §4.4–4.5 and A.4).
+//!
+//! Every behaviour acts only through the hold targets of the human drive
+//! (the `human` module): the joints stay compliant springs about a moving posture, so the
+//! robot can still push the person and feels the person push back.
+//!
+//! - **Gaze** (`look_at`): during a window of `duration` s starting `delay` s after the
+//!   robot's first display command (or after the start), the head joints' targets approach,
+//!   first-order with time constant `time_constant`, the angles that point the head frame's
+//!   +x axis (the gaze direction of the human model, which faces +x at q = 0) at the robot
+//!   frame, recomputed every control period from the current poses (a damped least-squares
+//!   pointing IK on the head joints, within their limits). Outside the window the targets
+//!   return, with the same time constant, to the initial posture: the person looks straight
+//!   ahead again.
+//! - **Hand offer** (`hand_offer`): `delay` s after a speaker of the robot says a text that
+//!   contains `when_said` (case-insensitive), the hand frame's target is the robot frame's
+//!   position at that instant (plus `offset`, robot-frame axes), solved once by a
+//!   damped least-squares IK of the arm (the joints between the hand frame and the trunk,
+//!   projected on their limits each iteration); the arm's targets then follow a minimum-jerk
+//!   profile from the current posture to the solution over `duration` s and stay there
+//!   (compliant) for `hold` s (default for ever), then return the same way.
+//! - **Sway** (`sway`): `amplitude · sin(2π (t − t₀) / period + phase)` is added to a
+//!   joint's target.
+
+use super::body::PlantBody;
+use super::human::HumanDrive;
+use super::settings;
+use crate::config::{Config, ConfigError};
+use crate::controller::Controller;
+use crate::dynamics::{self, Data};
+use crate::model::Model;
+use crate::robot::Robot;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use std::sync::Arc;
+
+/// What starts the gaze window.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LookTrigger {
+    /// The robot's first display command.
+    Display,
+    /// The start of the simulation.
+    Start,
+}
+
+/// One joint of a kinematic chain of the human.
+#[derive(Clone, Copy, Debug)]
+struct ChainJoint {
+    /// Index into the human drive's joints (and `Behaviour::base`).
+    drive: usize,
+    /// Configuration index.
+    q_index: usize,
+    /// Velocity column.
+    v_index: usize,
+    /// Position limits (rad).
+    lower: f64,
+    upper: f64,
+}
+
+/// The gaze behaviour.
+#[derive(Clone, Debug)]
+struct LookAt {
+    robot: usize,
+    frame: usize,
+    head_frame: usize,
+    delay: f64,
+    duration: f64,
+    trigger: LookTrigger,
+    retrigger: bool,
+    time_constant: f64,
+    joints: Vec<ChainJoint>,
+    /// Start of the current (or next) window.
+    start: Option<f64>,
+    /// Head angles that point at the frame, per joint (updated every control period).
+    desired: Vec<f64>,
+    /// Every window scheduled so far.
+    windows: Vec<(f64, f64)>,
+}
+
+/// Where a hand offer is in its course.
+#[derive(Clone, Debug, PartialEq)]
+enum OfferPhase {
+    Waiting,
+    Triggered {
+        at: f64,
+    },
+    Moving {
+        start: f64,
+        from: Vec<f64>,
+        to: Vec<f64>,
+        back: bool,
+    },
+    Holding {
+        since: f64,
+    },
+    Done,
+}
+
+/// A hand offer.
+#[derive(Clone, Debug)]
+struct HandOffer {
+    when_said: String,
+    robot: usize,
+    frame: usize,
+    hand_frame: usize,
+    offset: Vector3<f64>,
+    delay: f64,
+    duration: f64,
+    hold: f64,
+    stiffness: Option<f64>,
+    joints: Vec<ChainJoint>,
+    phase: OfferPhase,
+    status: HandOfferStatus,
+}
+
+/// What a hand offer has done so far (for tests and reports).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HandOfferStatus {
+    /// Time of the matching speech (s).
+    pub triggered_at: Option<f64>,
+    /// Time the hand started to move (s): when the target was computed.
+    pub started_at: Option<f64>,
+    /// The hand frame's target position, world frame (m).
+    pub target: Option<Vector3<f64>>,
+    /// Distance (m) between the IK solution's hand position and the target.
+    pub ik_residual: Option<f64>,
+    /// The arm joints' targets from the IK, `(joint name, rad)`.
+    pub joint_targets: Vec<(String, f64)>,
+}
+
+/// A slow sinusoidal shift of one joint's target.
+#[derive(Clone, Copy, Debug)]
+struct Sway {
+    drive: usize,
+    amplitude: f64,
+    period: f64,
+    phase: f64,
+}
+
+/// The person's behaviour; see the module documentation.
+#[derive(Clone, Debug)]
+pub(crate) struct Behaviour {
+    human: usize,
+    model: Arc<Model>,
+    data: Data,
+    jac: DMatrix<f64>,
+    q_work: DVector<f64>,
+    /// Joint names of the drive joints.
+    names: Vec<String>,
+    /// Initial hold targets (the posture the person returns to).
+    rest: Vec<f64>,
+    /// Current targets before sway.
+    base: Vec<f64>,
+    /// The drive joints' own stiffnesses (N·m/rad).
+    rest_stiffness: Vec<f64>,
+    t0: f64,
+    look: Option<LookAt>,
+    offers: Vec<HandOffer>,
+    sways: Vec<Sway>,
+}
+
+/// Minimum-jerk profile `10 s³ − 15 s⁴ + 6 s⁵` of the normalised time, clamped to [0, 1].
+pub(crate) fn min_jerk(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+}
+
+/// The tables of `key`: one table or an array of tables.
+fn table_or_list<'a>(cfg: &Config<'a>, key: &str) -> Result<Vec<Config<'a>>, ConfigError> {
+    match cfg.get(key) {
+        Some(toml::Value::Table(_)) => Ok(cfg.opt_table(key)?.into_iter().collect()),
+        _ => settings::table_list(cfg, key, "simulation `human`"),
+    }
+}
+
+/// A number > 0.
+fn positive(cfg: &Config<'_>, key: &str, default: f64) -> Result<f64, ConfigError> {
+    let v = cfg.f64_at_least(key, default, 0.0)?;
+    if v <= 0.0 {
+        return Err(cfg.error(key, format!("must be > 0, found {v}")));
+    }
+    Ok(v)
+}
+
+impl Behaviour {
+    /// The behaviour from `[simulation.human]` (`h`), or `None` when it configures none.
+    pub fn from_config(
+        h: &Config<'_>,
+        ctl: &Controller,
+        human: usize,
+        drive: &HumanDrive,
+    ) -> Result<Option<Behaviour>, ConfigError> {
+        let has = |k: &str| h.get(k).is_some();
+        if !has("look_at") && !has("hand_offer") && !has("sway") {
+            return Ok(None);
+        }
+        let robot = &ctl.robots[human];
+        let model = Arc::clone(&robot.model);
+        let names: Vec<String> = drive
+            .joints()
+            .iter()
+            .map(|j| {
+                model
+                    .actuated_joints()
+                    .find(|a| a.q_index == j.q_index)
+                    .map_or_else(String::new, |a| a.name.clone())
+            })
+            .collect();
+        let rest: Vec<f64> = drive.joints().iter().map(|j| j.hold).collect();
+        let chain_of =
+            |cfg: &Config<'_>, key: &str, joint: &str| -> Result<ChainJoint, ConfigError> {
+                let i = names.iter().position(|n| n == joint).ok_or_else(|| {
+                    cfg.error(
+                        key,
+                        format!("robot '{}' has no actuated joint '{joint}'", robot.name),
+                    )
+                })?;
+                let b = model.joint_index(joint).unwrap_or(0);
+                let j = &model.joints[b];
+                Ok(ChainJoint {
+                    drive: i,
+                    q_index: j.q_index,
+                    v_index: j.v_index,
+                    lower: j.lower,
+                    upper: j.upper,
+                })
+            };
+        let robot_of = |cfg: &Config<'_>| -> Result<usize, ConfigError> {
+            let name = cfg.str("robot")?;
+            ctl.robot_index(name).ok_or_else(|| {
+                let all: Vec<&str> = ctl.robots.iter().map(|r| r.name.as_str()).collect();
+                cfg.error(
+                    "robot",
+                    format!("no robot '{name}' (robots: {})", all.join(", ")),
+                )
+            })
+        };
+        let frame_of = |cfg: &Config<'_>, key: &str, r: &Robot, name: &str| {
+            r.frame(name)
+                .ok_or_else(|| cfg.error(key, format!("robot '{}' has no frame '{name}'", r.name)))
+        };
+        let head_name = h.opt_str("head_frame")?.unwrap_or("HeadLink");
+        let head_frame = frame_of(h, "head_frame", robot, head_name)?;
+
+        let look = match h.opt_table("look_at")? {
+            None => None,
+            Some(l) => {
+                l.check_keys(&[
+                    "robot",
+                    "frame",
+                    "delay",
+                    "duration",
+                    "after",
+                    "retrigger",
+                    "time_constant",
+                    "joints",
+                ])?;
+                let ri = robot_of(&l)?;
+                let frame = frame_of(&l, "frame", &ctl.robots[ri], l.str("frame")?)?;
+                let trigger = match l.opt_str("after")?.unwrap_or("display") {
+                    "display" => LookTrigger::Display,
+                    "start" => LookTrigger::Start,
+                    other => {
+                        return Err(l.error(
+                            "after",
+                            format!("unknown trigger '{other}' (expected display or start)"),
+                        ))
+                    }
+                };
+                let joint_names = l
+                    .opt_string_list("joints")?
+                    .unwrap_or_else(|| ["Head_0", "Head_1", "Head_2"].map(String::from).to_vec());
+                let mut joints = Vec::new();
+                for n in &joint_names {
+                    let c = chain_of(&l, "joints", n)?;
+                    if !model.supports[model.frames[head_frame].body]
+                        .contains(&model.joint_index(n).unwrap_or(usize::MAX))
+                    {
+                        return Err(l.error(
+                            "joints",
+                            format!("joint '{n}' does not move the head frame '{head_name}'"),
+                        ));
+                    }
+                    joints.push(c);
+                }
+                let delay = l.f64_at_least("delay", 3.0, 0.0)?;
+                let start = (trigger == LookTrigger::Start).then_some(ctl.time + delay);
+                let duration = positive(&l, "duration", 3.0)?;
+                Some(LookAt {
+                    robot: ri,
+                    frame,
+                    head_frame,
+                    delay,
+                    duration,
+                    trigger,
+                    retrigger: l.opt_bool("retrigger")?.unwrap_or(false),
+                    time_constant: positive(&l, "time_constant", 0.3)?,
+                    desired: joints.iter().map(|j| rest[j.drive]).collect(),
+                    joints,
+                    start,
+                    windows: start.map(|s| vec![(s, s + duration)]).unwrap_or_default(),
+                })
+            }
+        };
+
+        let mut offers = Vec::new();
+        for o in table_or_list(h, "hand_offer")? {
+            o.check_keys(&[
+                "when_said",
+                "robot",
+                "frame",
+                "hand",
+                "hand_frame",
+                "offset",
+                "delay",
+                "duration",
+                "hold",
+                "stiffness",
+            ])?;
+            let when_said = o.str("when_said")?.to_lowercase();
+            if when_said.is_empty() {
+                return Err(o.error("when_said", "must not be empty"));
+            }
+            let ri = robot_of(&o)?;
+            let frame = frame_of(&o, "frame", &ctl.robots[ri], o.str("frame")?)?;
+            let default_hand = match o.opt_str("hand")?.unwrap_or("right") {
+                "left" => "l_gripper",
+                "right" => "r_gripper",
+                other => {
+                    return Err(o.error(
+                        "hand",
+                        format!("unknown hand '{other}' (expected left or right)"),
+                    ))
+                }
+            };
+            let hand_name = o.opt_str("hand_frame")?.unwrap_or(default_hand);
+            let key = if o.get("hand_frame").is_some() {
+                "hand_frame"
+            } else {
+                "hand"
+            };
+            let hand_frame = frame_of(&o, key, robot, hand_name)?;
+            // The arm: the joints that move the hand but not the head (the trunk moves both).
+            let hand_body = model.frames[hand_frame].body;
+            let head_support = &model.supports[model.frames[head_frame].body];
+            let mut joints = Vec::new();
+            for &b in &model.supports[hand_body] {
+                if head_support.contains(&b) {
+                    continue;
+                }
+                let name = &model.joints[b].name;
+                if let Some(i) = names.iter().position(|n| n == name) {
+                    joints.push(chain_of(&o, key, &names[i])?);
+                }
+            }
+            if joints.is_empty() {
+                return Err(o.error(
+                    key,
+                    format!("no arm joint moves '{hand_name}' apart from the head"),
+                ));
+            }
+            let stiffness = match o.opt_f64("stiffness")? {
+                None => None,
+                Some(_) => Some(o.f64_at_least("stiffness", 0.0, 0.0)?),
+            };
+            offers.push(HandOffer {
+                when_said,
+                robot: ri,
+                frame,
+                hand_frame,
+                offset: o.opt_vector3("offset")?.unwrap_or_else(Vector3::zeros),
+                delay: o.f64_at_least("delay", 1.0, 0.0)?,
+                duration: positive(&o, "duration", 2.0)?,
+                hold: settings::at_least_or_unbounded(&o, "hold", f64::INFINITY, 0.0)?,
+                stiffness,
+                joints,
+                phase: OfferPhase::Waiting,
+                status: HandOfferStatus::default(),
+            });
+        }
+
+        let mut sways = Vec::new();
+        for s in settings::table_list(h, "sway", "simulation `human`")? {
+            s.check_keys(&["joint", "amplitude", "period", "phase"])?;
+            let c = chain_of(&s, "joint", s.str("joint")?)?;
+            sways.push(Sway {
+                drive: c.drive,
+                amplitude: s.f64("amplitude")?,
+                period: positive(&s, "period", 7.0)?,
+                phase: s.opt_f64("phase")?.unwrap_or(0.0),
+            });
+        }
+
+        let nv = model.nv;
+        Ok(Some(Behaviour {
+            human,
+            data: Data::new(&model),
+            jac: DMatrix::zeros(6, nv),
+            q_work: robot.q.clone(),
+            names,
+            base: rest.clone(),
+            rest,
+            rest_stiffness: drive.joints().iter().map(|j| j.stiffness).collect(),
+            t0: ctl.time,
+            look,
+            offers,
+            sways,
+            model,
+        }))
+    }
+
+    /// A robot's display showed something at time `t`.
+    pub fn on_display(&mut self, robot: usize, t: f64) {
+        let Some(l) = &mut self.look else { return };
+        if l.trigger != LookTrigger::Display || l.robot != robot {
+            return;
+        }
+        let free = match l.start {
+            None => true,
+            Some(s) => l.retrigger && t >= s + l.duration,
+        };
+        if free {
+            let s = t + l.delay;
+            l.start = Some(s);
+            l.windows.push((s, s + l.duration));
+        }
+    }
+
+    /// A robot's speaker said `text` at time `t`.
+    pub fn on_say(&mut self, robot: usize, text: &str, t: f64) {
+        let lower = text.to_lowercase();
+        for o in &mut self.offers {
+            if o.phase == OfferPhase::Waiting && o.robot == robot && lower.contains(&o.when_said) {
+                o.phase = OfferPhase::Triggered { at: t };
+                o.status.triggered_at = Some(t);
+            }
+        }
+    }
+
+    /// The gaze windows scheduled so far, `(start, end)` in s.
+    pub fn gaze_windows(&self) -> &[(f64, f64)] {
+        self.look.as_ref().map_or(&[], |l| &l.windows)
+    }
+
+    /// The hand offers' statuses, in manifest order.
+    pub fn offer_statuses(&self) -> Vec<HandOfferStatus> {
+        self.offers.iter().map(|o| o.status.clone()).collect()
+    }
+
+    /// Advances the behaviour over one physics step `[t, t + h)` and writes the drive's
+    /// hold targets; `new_period` on the first step of a control period (when the gaze
+    /// angles are recomputed). The bodies' kinematics must be current.
+    pub fn step(&mut self, t: f64, h: f64, bodies: &mut [PlantBody], new_period: bool) {
+        self.step_look(t, h, bodies, new_period);
+        self.step_offers(t, bodies);
+        let hb = &mut bodies[self.human];
+        let Some(drive) = hb.human.as_mut() else {
+            return;
+        };
+        for (i, j) in drive.joints_mut().iter_mut().enumerate() {
+            j.hold = self.base[i];
+        }
+        // An offered arm may be held softer or firmer than the rest of the body while the
+        // hand is out (moving there or resting on the robot).
+        for o in &self.offers {
+            let out = matches!(
+                o.phase,
+                OfferPhase::Moving { back: false, .. } | OfferPhase::Holding { .. }
+            );
+            if let Some(k) = o.stiffness {
+                for j in &o.joints {
+                    drive.joints_mut()[j.drive].stiffness =
+                        if out { k } else { self.rest_stiffness[j.drive] };
+                }
+            }
+        }
+        for s in &self.sways {
+            let phase = std::f64::consts::TAU * (t - self.t0) / s.period + s.phase;
+            drive.joints_mut()[s.drive].hold += s.amplitude * phase.sin();
+        }
+    }
+
+    fn step_look(&mut self, t: f64, h: f64, bodies: &[PlantBody], new_period: bool) {
+        let Some(l) = &self.look else { return };
+        let active = l.start.is_some_and(|s| t >= s && t < s + l.duration);
+        if active && new_period {
+            let target = {
+                let b = &bodies[l.robot];
+                dynamics::frame_placement(&b.model, &b.data, l.frame).translation
+            };
+            let (joints, head_frame) = (l.joints.clone(), l.head_frame);
+            let start: Vec<f64> = self
+                .look
+                .as_ref()
+                .map_or_else(Vec::new, |l| l.desired.clone());
+            let q = &bodies[self.human].q;
+            let desired = self.point_head(q, &joints, head_frame, &target, &start);
+            if let Some(l) = &mut self.look {
+                l.desired = desired;
+            }
+        }
+        let Some(l) = &self.look else { return };
+        let alpha = 1.0 - (-h / l.time_constant).exp();
+        for (k, j) in l.joints.iter().enumerate() {
+            let goal = if active {
+                l.desired[k]
+            } else {
+                self.rest[j.drive]
+            };
+            self.base[j.drive] += alpha * (goal - self.base[j.drive]);
+        }
+    }
+
+    fn step_offers(&mut self, t: f64, bodies: &[PlantBody]) {
+        for k in 0..self.offers.len() {
+            let phase = self.offers[k].phase.clone();
+            match phase {
+                OfferPhase::Waiting | OfferPhase::Done => {}
+                OfferPhase::Triggered { at } => {
+                    if t + 1e-9 < at + self.offers[k].delay {
+                        continue;
+                    }
+                    let o = &self.offers[k];
+                    let b = &bodies[o.robot];
+                    let target = dynamics::frame_placement(&b.model, &b.data, o.frame)
+                        .transform_point(&o.offset);
+                    let (joints, hand) = (o.joints.clone(), o.hand_frame);
+                    let (to, residual) = self.reach(&bodies[self.human].q, &joints, hand, &target);
+                    let from: Vec<f64> = joints.iter().map(|j| self.base[j.drive]).collect();
+                    let o = &mut self.offers[k];
+                    o.status.started_at = Some(t);
+                    o.status.target = Some(target);
+                    o.status.ik_residual = Some(residual);
+                    o.status.joint_targets = joints
+                        .iter()
+                        .zip(&to)
+                        .map(|(j, &q)| (self.names[j.drive].clone(), q))
+                        .collect();
+                    o.phase = OfferPhase::Moving {
+                        start: t,
+                        from,
+                        to,
+                        back: false,
+                    };
+                }
+                OfferPhase::Moving {
+                    start,
+                    from,
+                    to,
+                    back,
+                } => {
+                    let o = &mut self.offers[k];
+                    let s = min_jerk((t - start) / o.duration);
+                    for (i, j) in o.joints.iter().enumerate() {
+                        self.base[j.drive] = from[i] + s * (to[i] - from[i]);
+                    }
+                    if t - start >= o.duration {
+                        o.phase = if back {
+                            OfferPhase::Done
+                        } else {
+                            OfferPhase::Holding { since: t }
+                        };
+                    }
+                }
+                OfferPhase::Holding { since } => {
+                    let o = &mut self.offers[k];
+                    if t - since >= o.hold {
+                        let from: Vec<f64> = o.joints.iter().map(|j| self.base[j.drive]).collect();
+                        let to: Vec<f64> = o.joints.iter().map(|j| self.rest[j.drive]).collect();
+                        o.phase = OfferPhase::Moving {
+                            start: t,
+                            from,
+                            to,
+                            back: true,
+                        };
+                    }
+                }
+            }
+        }
+    }
+
+    /// Joint angles of `joints` (starting from `start`, the rest of the body at `q`) that
+    /// point the head frame's +x axis at `target`, within the joints' limits.
+    fn point_head(
+        &mut self,
+        q: &DVector<f64>,
+        joints: &[ChainJoint],
+        head_frame: usize,
+        target: &Vector3<f64>,
+        start: &[f64],
+    ) -> Vec<f64> {
+        self.q_work.copy_from(q);
+        for (j, &x) in joints.iter().zip(start) {
+            self.q_work[j.q_index] = x.clamp(j.lower, j.upper);
+        }
+        // Damping 0.05: small against the unit-scale angular Jacobian columns, enough to
+        // keep the steps bounded when the target is behind the head.
+        for _ in 0..30 {
+            dynamics::forward_kinematics(&self.model, &mut self.data, &self.q_work);
+            let pose = dynamics::frame_placement(&self.model, &self.data, head_frame);
+            let to = target - pose.translation;
+            if to.norm() < 1e-9 {
+                break;
+            }
+            let d = to.normalize();
+            let x = pose.rotation.column(0).into_owned();
+            let c = x.cross(&d);
+            let s = c.norm();
+            let angle = s.atan2(x.dot(&d));
+            if angle < 1e-6 {
+                break;
+            }
+            let axis = if s > 1e-12 {
+                c / s
+            } else {
+                pose.rotation.column(2).into_owned()
+            };
+            let e = axis * angle;
+            dynamics::compute_joint_jacobians(&self.model, &mut self.data);
+            dynamics::frame_jacobian(&self.model, &self.data, head_frame, &mut self.jac);
+            let rows = |m: &DMatrix<f64>, j: &ChainJoint| {
+                Vector3::new(m[(3, j.v_index)], m[(4, j.v_index)], m[(5, j.v_index)])
+            };
+            let dq = dls(joints, &self.jac, rows, &e, 0.05);
+            for (j, dx) in joints.iter().zip(dq) {
+                let v = self.q_work[j.q_index] + dx;
+                self.q_work[j.q_index] = v.clamp(j.lower, j.upper);
+            }
+        }
+        joints.iter().map(|j| self.q_work[j.q_index]).collect()
+    }
+
+    /// Joint angles of `joints` (from the plant posture `q`) that put the origin of
+    /// `hand_frame` at `target`, within the joints' limits, and the distance left (m).
+    fn reach(
+        &mut self,
+        q: &DVector<f64>,
+        joints: &[ChainJoint],
+        hand_frame: usize,
+        target: &Vector3<f64>,
+    ) -> (Vec<f64>, f64) {
+        self.q_work.copy_from(q);
+        for j in joints {
+            self.q_work[j.q_index] = self.q_work[j.q_index].clamp(j.lower, j.upper);
+        }
+        let mut residual = f64::INFINITY;
+        // Damping 0.03 m: well below the arm's 0.6 m reach, so the steps stay nearly
+        // Gauss–Newton away from singularities and bounded next to them (a stretched arm).
+        for _ in 0..300 {
+            dynamics::forward_kinematics(&self.model, &mut self.data, &self.q_work);
+            let p = dynamics::frame_placement(&self.model, &self.data, hand_frame).translation;
+            let e = target - p;
+            residual = e.norm();
+            if residual < 1e-5 {
+                break;
+            }
+            // Steps of at most 5 cm keep the linearisation honest.
+            let e = if residual > 0.05 {
+                e * (0.05 / residual)
+            } else {
+                e
+            };
+            dynamics::compute_joint_jacobians(&self.model, &mut self.data);
+            dynamics::frame_jacobian(&self.model, &self.data, hand_frame, &mut self.jac);
+            let rows = |m: &DMatrix<f64>, j: &ChainJoint| {
+                Vector3::new(m[(0, j.v_index)], m[(1, j.v_index)], m[(2, j.v_index)])
+            };
+            let dq = dls(joints, &self.jac, rows, &e, 0.03);
+            for (j, dx) in joints.iter().zip(dq) {
+                let v = self.q_work[j.q_index] + dx;
+                self.q_work[j.q_index] = v.clamp(j.lower, j.upper);
+            }
+        }
+        dynamics::forward_kinematics(&self.model, &mut self.data, &self.q_work);
+        let p = dynamics::frame_placement(&self.model, &self.data, hand_frame).translation;
+        residual = residual.min((target - p).norm());
+        (
+            joints.iter().map(|j| self.q_work[j.q_index]).collect(),
+            residual,
+        )
+    }
+}
+
+/// One damped least-squares step `Jᵀ (J Jᵀ + λ² I)⁻¹ e` on the 3-row Jacobian whose
+/// column for each joint `rows` extracts from `jac`.
+fn dls(
+    joints: &[ChainJoint],
+    jac: &DMatrix<f64>,
+    rows: impl Fn(&DMatrix<f64>, &ChainJoint) -> Vector3<f64>,
+    e: &Vector3<f64>,
+    lambda: f64,
+) -> Vec<f64> {
+    let cols: Vec<Vector3<f64>> = joints.iter().map(|j| rows(jac, j)).collect();
+    let mut jjt = Matrix3::identity() * (lambda * lambda);
+    for c in &cols {
+        jjt += c * c.transpose();
+    }
+    let y = jjt.try_inverse().map_or_else(Vector3::zeros, |inv| inv * e);
+    cols.iter().map(|c| c.dot(&y)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_jerk_starts_and_ends_at_rest() {
+        assert_eq!(min_jerk(0.0), 0.0);
+        assert_eq!(min_jerk(1.0), 1.0);
+        assert!((min_jerk(0.5) - 0.5).abs() < 1e-12);
+        // Zero slope at both ends: finite differences vanish to first order.
+        assert!(min_jerk(1e-3) < 1e-8 && 1.0 - min_jerk(1.0 - 1e-3) < 1e-8);
+        assert_eq!(min_jerk(-1.0), 0.0);
+        assert_eq!(min_jerk(2.0), 1.0);
+    }
+}
