@@ -383,3 +383,428 @@ fn clear_errors() {
     assert!(err.contains("--width"), "{err}");
     assert!(!fig.exists(), "no figure is written on error");
 }
+
+// ---------------------------------------------------------------------------------------
+// `--figure` presets.
+
+/// The threshold colour (tab10 red) of the ±δ lines.
+const RED: [u8; 3] = [0xd6, 0x27, 0x28];
+
+/// The manifest saved in the header of the figure logs: a contact observer with threshold
+/// `threshold` (a TOML key = value), a PBVS task and a scripted touch.
+fn figure_manifest(threshold: &str) -> String {
+    format!(
+        r#"[[robots]]
+name = "pepper"
+module = "pepper"
+
+[[tasks]]
+name = "pepper_posture"
+type = "posture"
+robot = "pepper"
+
+[[tasks]]
+name = "nav"
+type = "pbvs"
+robot = "pepper"
+frame = "base_link"
+
+[[observers]]
+name = "contact"
+type = "ContactObserver"
+robot = "pepper"
+{threshold}
+
+[[simulation.touches]]
+robot = "pepper"
+frame = "l_wrist"
+force = [0.0, 0.0, -6.0]
+start = 1.0
+duration = 1.0
+"#
+    )
+}
+
+/// A 3 s log at 12 ms with what the presets read: one joint's q_d/q, the contact observer's
+/// ε, ε_exp and residual of two joints (residuals ±6° so the threshold lines sit inside the
+/// data range), a PBVS error with z and rx, ry masked to zero, the head-to-tablet angle and
+/// the FSM state. `skip` leaves one column out.
+fn write_figure_log(dir: &Path, threshold: &str, skip: Option<&str>) {
+    let mut schema = LogSchema::new();
+    let mut names: Vec<String> = vec![
+        "pepper.q_d.LShoulderPitch".into(),
+        "pepper.q.LShoulderPitch".into(),
+    ];
+    for j in ["LShoulderPitch", "LElbowRoll"] {
+        for what in ["error", "expected", "residual"] {
+            names.push(format!("contact.pepper.{j}.{what}"));
+        }
+    }
+    names.extend((0..6).map(|i| format!("task.nav.error.{i}")));
+    names.push("intent.head_to_tablet_angle".into());
+    names.retain(|n| Some(n.as_str()) != skip);
+    let ids: Vec<_> = names
+        .iter()
+        .map(|n| schema.number(n, "").expect("column"))
+        .collect();
+    let state = schema.state("fsm.state").expect("state");
+    let meta = json!({
+        "manifest": figure_manifest(threshold),
+        "robots": [{"name": "pepper"}],
+    });
+    let mut log = Logger::create(dir, schema, meta).expect("create log");
+    let six = 6f64.to_radians();
+    for step in 0..=250 {
+        let t = step as f64 * 0.012;
+        for (name, &id) in names.iter().zip(&ids) {
+            let v = match name.as_str() {
+                n if n.ends_with("q_d.LShoulderPitch") => 0.5 * (t * 2.0).sin(),
+                n if n.ends_with("q.LShoulderPitch") => 0.5 * (t * 2.0 - 0.1).sin(),
+                n if n.ends_with(".error") => 0.05 * (t * 2.0).cos(),
+                n if n.ends_with(".expected") => 0.045 * (t * 2.0).cos(),
+                n if n.contains("LShoulderPitch.residual") => six * (t * 3.0).sin(),
+                n if n.ends_with(".residual") => -six * (t * 3.0).cos(),
+                "task.nav.error.0" => -1.0 + t / 3.0,
+                "task.nav.error.1" => 0.4 * (-t).exp(),
+                "task.nav.error.5" => 0.3 * (t * 1.5).cos(),
+                n if n.starts_with("task.nav.error.") => 0.0,
+                _ => 0.6 * (-t).exp(),
+            };
+            log.set(id, v);
+        }
+        log.set_text(state, if t < 1.2 { "Navigate" } else { "Engage" });
+        log.record(t).expect("record");
+    }
+    log.finish().expect("finish");
+}
+
+/// The mean pixel row of each horizontal band of rows holding more than 100 `color`
+/// pixels (the dashed threshold lines), top to bottom.
+fn line_rows(px: &[[u8; 3]], width: usize, color: [u8; 3]) -> Vec<f64> {
+    let rows: Vec<usize> = px
+        .chunks(width)
+        .enumerate()
+        .filter(|(_, row)| count(row, color) > 100)
+        .map(|(i, _)| i)
+        .collect();
+    let mut bands: Vec<Vec<usize>> = Vec::new();
+    for r in rows {
+        match bands.last_mut() {
+            Some(b) if r - b[b.len() - 1] <= 3 => b.push(r),
+            _ => bands.push(vec![r]),
+        }
+    }
+    bands
+        .iter()
+        .map(|b| b.iter().sum::<usize>() as f64 / b.len() as f64)
+        .collect()
+}
+
+#[test]
+fn figure_presets_draw_pngs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let log = dir.path().join("run");
+    write_figure_log(&log, "threshold_deg = 2.0", None);
+    let log_s = log.to_str().expect("utf-8");
+    let fig = |name: &str| dir.path().join(name);
+    // (arguments, file, expected size, whether ±δ lines are drawn): stacked panels default
+    // to 250 px each, at least 700.
+    type Case<'a> = (Vec<&'a str>, &'a str, (u32, u32), bool);
+    let cases: Vec<Case> = vec![
+        (
+            vec!["--figure", "contact", "--joint", "LShoulderPitch"],
+            "contact.png",
+            (1200, 750),
+            true,
+        ),
+        (vec!["--figure", "pbvs"], "pbvs.png", (1200, 700), false),
+        (
+            vec!["--figure", "pbvs", "--task", "nav", "--height", "600"],
+            "pbvs2.png",
+            (1200, 600),
+            false,
+        ),
+        (
+            vec!["--figure", "tablet-angle", "--width", "800"],
+            "tablet.png",
+            (800, 700),
+            false,
+        ),
+        (
+            vec!["--figure", "contact-residuals"],
+            "res.png",
+            (1200, 700),
+            true,
+        ),
+        (
+            vec![
+                "--figure",
+                "contact-residuals",
+                "-j",
+                "LElbowRoll",
+                "--robot",
+                "pepper",
+                "--from",
+                "0.5",
+            ],
+            "res1.png",
+            (1200, 700),
+            true,
+        ),
+    ];
+    for (args, name, size, red) in cases {
+        let out = fig(name);
+        let mut all = vec![log_s];
+        all.extend(args.iter().copied());
+        all.extend(["-o", out.to_str().expect("utf-8")]);
+        plot_ok(&all);
+        assert_eq!(ihdr_size(&out), size, "{args:?}");
+        let px = pixels(&out);
+        assert!(distinct(&px) > 50, "{args:?}: {} colours", distinct(&px));
+        assert!(count(&px, BLUE) > 300, "{args:?}: first line drawn");
+        // Only the contact figures have the ±δ lines; no data line is ever red.
+        assert_eq!(count(&px, RED) > 300, red, "{args:?}: threshold lines");
+    }
+    // Figures with several panels keep a figure for people to look at.
+    let sample = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_plot_contact_figure.png");
+    std::fs::copy(fig("contact.png"), &sample).expect("copy sample");
+}
+
+#[test]
+fn contact_threshold_comes_from_the_manifest() {
+    // Residuals span ±6°, so the axis is the same in every figure and the distance between
+    // the two dashed ±δ lines is proportional to δ: 2° (threshold_deg), 4° (threshold in
+    // rad) and the observer's default 2.5° (no key).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut gaps = Vec::new();
+    for (k, threshold) in [
+        "threshold_deg = 2.0",
+        &format!("threshold = {}", 4f64.to_radians()),
+        "",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let log = dir.path().join(format!("run{k}"));
+        write_figure_log(&log, threshold, None);
+        let out = dir.path().join(format!("res{k}.png"));
+        plot_ok(&[
+            log.to_str().expect("utf-8"),
+            "--figure",
+            "contact-residuals",
+            "--joint",
+            "LShoulderPitch",
+            "-o",
+            out.to_str().expect("utf-8"),
+            "--width",
+            "1000",
+            "--height",
+            "600",
+        ]);
+        let rows = line_rows(&pixels(&out), 1000, RED);
+        assert_eq!(rows.len(), 2, "two threshold lines: {rows:?}");
+        gaps.push(rows[1] - rows[0]);
+    }
+    // Within a pixel or two of rounding on gaps of ~150–300 px.
+    assert!((gaps[1] / gaps[0] - 2.0).abs() < 0.03, "{gaps:?}");
+    assert!((gaps[2] / gaps[0] - 1.25).abs() < 0.03, "{gaps:?}");
+}
+
+#[test]
+fn figure_errors_name_the_missing_column_and_setting() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("x.png");
+    let out_s = out.to_str().expect("utf-8");
+    let cases = [
+        (
+            Some("contact.pepper.LShoulderPitch.expected"),
+            vec!["--figure", "contact", "--joint", "LShoulderPitch"],
+            vec![
+                "no numeric column `contact.pepper.LShoulderPitch.expected`",
+                "`[log] datastore`",
+                "datastore_prefixes = [\"contact.pepper.\"]",
+            ],
+        ),
+        (
+            Some("intent.head_to_tablet_angle"),
+            vec!["--figure", "tablet-angle"],
+            vec!["`intent.head_to_tablet_angle`", "`[log] datastore`"],
+        ),
+        (
+            Some("task.nav.error.3"),
+            vec!["--figure", "pbvs"],
+            vec!["`task.nav.error.3`", "declared in a state's `tasks` table"],
+        ),
+        (
+            None,
+            vec!["--figure", "pbvs", "--task", "walk"],
+            vec!["`task.walk.error.0`"],
+        ),
+        (
+            None,
+            vec!["--figure", "contact", "--joint", "HeadYaw"],
+            vec!["`pepper.q_d.HeadYaw`", "joints: LShoulderPitch"],
+        ),
+        (
+            None,
+            vec!["--figure", "contact-residuals", "--robot", "nao"],
+            vec![
+                "no `contact.nao.<joint>.residual` column",
+                "datastore_prefixes",
+            ],
+        ),
+        (None, vec!["--figure", "contact"], vec!["needs --joint J"]),
+    ];
+    for (k, (skip, args, texts)) in cases.into_iter().enumerate() {
+        let log = dir.path().join(format!("run{k}"));
+        write_figure_log(&log, "threshold_deg = 2.0", skip);
+        let mut all = vec![log.to_str().expect("utf-8")];
+        all.extend(args.iter().copied());
+        all.extend(["-o", out_s]);
+        let err = plot_err(&all);
+        for text in texts {
+            assert!(err.contains(text), "{args:?}: {err}");
+        }
+    }
+    // Presets and -s do not mix; --joint only goes with a preset.
+    let log = dir.path().join("run0");
+    let o = tact(&[
+        "plot",
+        log.to_str().expect("utf-8"),
+        "--figure",
+        "pbvs",
+        "-s",
+        "x",
+        "-o",
+        out_s,
+    ]);
+    assert!(!o.status.success());
+    let o = tact(&[
+        "plot",
+        log.to_str().expect("utf-8"),
+        "-s",
+        "x",
+        "--joint",
+        "J",
+        "-o",
+        out_s,
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--figure"), "{}", stderr(&o));
+    assert!(!out.exists(), "no figure is written on error");
+}
+
+/// A contact run on the simulator: the observer's ε, ε_exp and residual reach the log
+/// through `[log] datastore_prefixes` with the relations of its module doc, and the
+/// contact figure draws them.
+#[test]
+fn contact_figure_from_a_simulated_run() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let manifest = dir.path().join("contact.toml");
+    std::fs::write(
+        &manifest,
+        r#"[controller]
+dt = 0.012
+duration = 2.5
+
+[[robots]]
+name = "pepper"
+module = "pepper"
+
+[[constraints]]
+name = "limits"
+type = "joint_limits"
+robot = "pepper"
+
+[[tasks]]
+name = "pepper_posture"
+type = "posture"
+robot = "pepper"
+stiffness = 8.0
+weight = 10.0
+
+[[observers]]
+name = "contact"
+type = "ContactObserver"
+robot = "pepper"
+joints = ["LShoulderPitch", "LElbowRoll"]
+threshold_deg = 2.0
+
+[fsm]
+init = "Raise"
+
+[states.Raise]
+base = "Posture"
+posture = { LShoulderPitch = 0.2, LShoulderRoll = 0.4 }
+threshold = 0.001
+
+[[simulation.touches]]
+robot = "pepper"
+frame = "l_wrist"
+force = [0.0, 0.0, -8.0]
+start = 1.0
+duration = 1.0
+ramp = 0.1
+
+[log]
+datastore_prefixes = ["contact.pepper."]
+"#,
+    )
+    .expect("write manifest");
+    let log = dir.path().join("run");
+    let o = tact(&[
+        "run",
+        manifest.to_str().expect("utf-8"),
+        "--log",
+        log.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reader = tact_framework::log::LogReader::open(&log).expect("read log");
+    let col = |n: &str| {
+        reader
+            .numbers(n)
+            .unwrap_or_else(|| panic!("no {n}"))
+            .to_vec()
+    };
+    let j = "LShoulderPitch";
+    let q_d = col(&format!("pepper.q_d.{j}"));
+    let q = col(&format!("pepper.q.{j}"));
+    let e = col(&format!("contact.pepper.{j}.error"));
+    let e_exp = col(&format!("contact.pepper.{j}.expected"));
+    let r = col(&format!("contact.pepper.{j}.residual"));
+    let flag = col(&format!("contact.pepper.{j}.contact"));
+    assert!(q.len() > 200);
+    for k in 0..q.len() {
+        // ε compares this cycle's reading with the command of the cycle before (the
+        // posture stays inside the limits, so the clamp does nothing): same bits.
+        if k > 0 {
+            assert_eq!(e[k], q_d[k - 1] - q[k], "ε at row {k}");
+        }
+        // No learned model: ε_exp = 0, so r is the median of the last 11 ε, the window
+        // starting full of zeros.
+        assert_eq!(e_exp[k], 0.0);
+        let mut window: Vec<f64> = (k as i64 - 10..=k as i64)
+            .map(|i| if i < 0 { 0.0 } else { e[i as usize] })
+            .collect();
+        window.sort_by(f64::total_cmp);
+        assert_eq!(r[k], window[5], "median at row {k}");
+        let over = r[k].abs() > 2f64.to_radians();
+        assert_eq!(flag[k], if over { 1.0 } else { 0.0 }, "flag at row {k}");
+    }
+    // The push on the wrist holds the shoulder away from its command: some contact.
+    assert!(flag.contains(&1.0));
+    let out = dir.path().join("contact.png");
+    plot_ok(&[
+        log.to_str().expect("utf-8"),
+        "--figure",
+        "contact",
+        "--joint",
+        j,
+        "-o",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(ihdr_size(&out), (1200, 750));
+    let px = pixels(&out);
+    assert!(count(&px, RED) > 300, "threshold lines");
+    assert!(count(&px, ORANGE) > 300, "q and ε_exp lines");
+}

@@ -237,7 +237,11 @@ fn the_log_spec_is_read_from_the_manifest() {
         ["test.value", "test.flag", "test.other_type", "test.never"]
     );
     assert_eq!(spec.datastore_prefixes, ["pre."]);
-    // The old, never-read `[logging]` name is refused with a hint.
+    // The old, never-read `[logging]` name is refused, listing `log`.
     let e = Manifest::parse("m.toml", "[logging]\n".to_string()).unwrap_err();
     assert!(e.to_string().contains("unknown section"), "{e}");
+    assert!(
+        e.to_string().contains("known sections:") && e.to_string().ends_with(", log"),
+        "{e}"
+    );
 }

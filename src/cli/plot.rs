@@ -41,6 +41,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 use tact_framework::log::{ColumnData, ColumnInfo, ColumnKind, LogReader};
 
+mod figures;
+
 /// DejaVu Sans (Bitstream Vera licence, see assets/fonts/DejaVuSans-LICENSE.txt).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
@@ -77,12 +79,31 @@ pub struct PlotArgs {
         long = "signal",
         short = 's',
         value_name = "NAME",
-        required_unless_present = "list"
+        required_unless_present_any = ["list", "figure"],
+        conflicts_with = "figure"
     )]
     pub signals: Vec<String>,
     /// A string column to draw as shaded spans (states) or vertical markers (events).
-    #[arg(long = "events", short = 'e', value_name = "NAME")]
+    #[arg(
+        long = "events",
+        short = 'e',
+        value_name = "NAME",
+        conflicts_with = "figure"
+    )]
     pub events: Vec<String>,
+    /// A thesis figure preset: contact (Fig. 1.4/1.5), pbvs (Fig. 4.5), tablet-angle
+    /// (Fig. 4.7), contact-residuals (Fig. 4.8–4.9).
+    #[arg(long, value_name = "NAME", value_parser = figures::NAMES)]
+    pub figure: Option<String>,
+    /// The joint of a contact figure (repeatable for contact-residuals).
+    #[arg(long = "joint", short = 'j', value_name = "J")]
+    pub joints: Vec<String>,
+    /// The robot of a contact figure (default: the contact observer's, else the first).
+    #[arg(long, value_name = "R")]
+    pub robot: Option<String>,
+    /// The PBVS task of the pbvs figure (default: the manifest's first task of type pbvs).
+    #[arg(long, value_name = "T")]
+    pub task: Option<String>,
     /// Start of the time window, in seconds.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub from: Option<f64>,
@@ -93,7 +114,7 @@ pub struct PlotArgs {
     #[arg(long, value_name = "T")]
     pub title: Option<String>,
     /// The y-axis label (default: from the signals' units).
-    #[arg(long, value_name = "L")]
+    #[arg(long, value_name = "L", conflicts_with = "figure")]
     pub ylabel: Option<String>,
     /// The PNG file to write.
     #[arg(
@@ -103,12 +124,12 @@ pub struct PlotArgs {
         required_unless_present = "list"
     )]
     pub out: Option<PathBuf>,
-    /// Image width in pixels.
-    #[arg(long, value_name = "W", default_value_t = 1200)]
-    pub width: u32,
-    /// Image height in pixels.
-    #[arg(long, value_name = "H", default_value_t = 700)]
-    pub height: u32,
+    /// Image width in pixels [default: 1200].
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+    /// Image height in pixels [default: 700; 250 per panel for a figure of several].
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
     /// Print the log's columns (name, kind, unit) and time span instead of plotting.
     #[arg(long)]
     pub list: bool,
@@ -128,19 +149,39 @@ pub fn run(args: PlotArgs) -> Result<()> {
         .ok_or_else(|| anyhow!("--out FIG.png is required"))?;
     check_output(out)?;
     for (what, v) in [("--width", args.width), ("--height", args.height)] {
-        if !(200..=8000).contains(&v) {
+        if let Some(v) = v.filter(|v| !(200..=8000).contains(v)) {
             bail!("{what} {v} is out of range (200 … 8000 pixels)");
         }
     }
-    if args.signals.is_empty() {
-        bail!("no --signal given");
-    }
-    let signals = resolve(&log, &args.signals, false)?;
-    let events = resolve(&log, &args.events, true)?;
+    let width = args.width.unwrap_or(1200);
     let rows = time_window(&log, args.from, args.to)?;
-    let plot = Plot::new(&log, &signals, &events, rows, &args)?;
+    let plot = match &args.figure {
+        Some(name) => figures::build(name, &log, rows, &args, width)?,
+        None => {
+            let preset_only = [
+                ("--joint", !args.joints.is_empty()),
+                ("--robot", args.robot.is_some()),
+                ("--task", args.task.is_some()),
+            ];
+            if let Some((flag, _)) = preset_only.iter().find(|(_, given)| *given) {
+                bail!("{flag} only applies to a --figure preset");
+            }
+            if args.signals.is_empty() {
+                bail!("no --signal given");
+            }
+            let signals = resolve(&log, &args.signals, false)?;
+            let events = resolve(&log, &args.events, true)?;
+            Plot::new(&log, &signals, &events, rows, &args, width)?
+        }
+    };
+    // Several stacked panels need more height than one to stay readable.
+    let height = args.height.unwrap_or(if plot.panels.len() > 1 {
+        (250 * plot.panels.len() as u32).max(700)
+    } else {
+        700
+    });
     register_font()?;
-    plot.draw(out, (args.width, args.height))
+    plot.draw(out, (width, height))
         .with_context(|| format!("cannot write {}", out.display()))
 }
 
@@ -292,16 +333,32 @@ enum Swatch {
     Fill(RGBColor),
 }
 
-/// Everything to draw, computed before touching the image.
-struct Plot {
+/// One chart of a figure: lines, shaded spans and markers over the shared time axis, with
+/// its own y axis and legend.
+struct Panel {
     series: Vec<Series>,
     spans: Vec<Span>,
     markers: Vec<Marker>,
     legend: Vec<(Swatch, String)>,
-    x: Range<f64>,
     y: Range<f64>,
     ylabel: String,
+}
+
+/// Everything to draw, computed before touching the image: panels stacked top to bottom
+/// over one time axis.
+struct Plot {
+    panels: Vec<Panel>,
+    x: Range<f64>,
     title: Option<String>,
+}
+
+/// The time axis of the window: `--from`/`--to` when given, else the rows' span.
+fn time_axis(t: &[f64], args: &PlotArgs) -> Range<f64> {
+    axis_range(
+        args.from.unwrap_or(t[0]),
+        args.to.unwrap_or(t[t.len() - 1]),
+        false,
+    )
 }
 
 impl Plot {
@@ -311,13 +368,10 @@ impl Plot {
         events: &[usize],
         rows: Range<usize>,
         args: &PlotArgs,
+        width: u32,
     ) -> Result<Self> {
         let t = &log.time()[rows.clone()];
-        let x = axis_range(
-            args.from.unwrap_or(t[0]),
-            args.to.unwrap_or(t[t.len() - 1]),
-            false,
-        );
+        let x = time_axis(t, args);
         let infos: Vec<&ColumnInfo> = signals.iter().map(|&i| &log.columns()[i]).collect();
         // Units in order of first appearance, so the label follows the --signal order.
         let mut units: Vec<&str> = Vec::new();
@@ -335,7 +389,7 @@ impl Plot {
         };
 
         // About four points per pixel column is as much as a line plot can show.
-        let budget = (args.width as usize).saturating_mul(4);
+        let budget = (width as usize).saturating_mul(4);
         let mut series = Vec::new();
         let mut legend = Vec::new();
         let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -379,14 +433,17 @@ impl Plot {
         let y = axis_range(ymin, ymax, true);
 
         let (spans, markers) = events_of(log, events, t, rows.clone(), &x, &mut legend);
-        Ok(Self {
+        let panel = Panel {
             series,
             spans,
             markers,
             legend,
-            x,
             y,
             ylabel,
+        };
+        Ok(Self {
+            panels: vec![panel],
+            x,
             title: args.title.clone(),
         })
     }
@@ -405,14 +462,42 @@ impl Plot {
                 .map_err(draw_error)?,
             None => root,
         };
-        let legend_width = self.legend_width(&font(14.0), size.0);
-        let (chart_area, legend_area) = root.split_horizontally(size.0 - legend_width);
+        // One legend width for all panels, so that their time axes line up.
+        let legend_width = self
+            .panels
+            .iter()
+            .map(|p| p.legend_width(&font(14.0), size.0))
+            .max()
+            .unwrap_or(0);
+        let areas = root.split_evenly((self.panels.len().max(1), 1));
+        for (k, (panel, area)) in self.panels.iter().zip(&areas).enumerate() {
+            let bottom = k + 1 == self.panels.len();
+            panel.draw(area, &self.x, legend_width, scale, bottom)?;
+        }
+        root.present().map_err(draw_error)?;
+        Ok(())
+    }
+}
+
+impl Panel {
+    /// Draws the panel into `area`; only the bottom panel names the time axis.
+    fn draw(
+        &self,
+        area: &DrawingArea<BitMapBackend<'_>, Shift>,
+        x: &Range<f64>,
+        legend_width: u32,
+        scale: f64,
+        bottom: bool,
+    ) -> Result<()> {
+        let font = |pt: f64| (FAMILY, (pt * scale).round()).into_font();
+        let (width, _) = area.dim_in_pixel();
+        let (chart_area, legend_area) = area.split_horizontally(width.saturating_sub(legend_width));
 
         let mut chart = ChartBuilder::on(&chart_area)
             .margin((12.0 * scale) as u32)
-            .x_label_area_size((50.0 * scale) as u32)
+            .x_label_area_size((if bottom { 50.0 } else { 30.0 } * scale) as u32)
             .y_label_area_size((80.0 * scale) as u32)
-            .build_cartesian_2d(self.x.clone(), self.y.clone())
+            .build_cartesian_2d(x.clone(), self.y.clone())
             .map_err(draw_error)?;
         // About one tick label per 70 px across and 50 px up: plotters' default of ten
         // crowds small images.
@@ -421,8 +506,8 @@ impl Plot {
         chart
             .configure_mesh()
             .x_labels(ticks(plot_w, 70.0))
-            .y_labels(ticks(plot_h, 50.0))
-            .x_desc("time (s)")
+            .y_labels(ticks(plot_h, 40.0))
+            .x_desc(if bottom { "time (s)" } else { "" })
             .y_desc(self.ylabel.as_str())
             .axis_desc_style(font(17.0))
             .label_style(font(14.0))
@@ -507,7 +592,6 @@ impl Plot {
             }
         }
         self.draw_legend(&legend_area, &font(14.0), scale)?;
-        root.present().map_err(draw_error)?;
         Ok(())
     }
 
