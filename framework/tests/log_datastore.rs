@@ -165,6 +165,26 @@ fn a_run_without_prefixes_logs_from_the_start() {
     assert_eq!(log.numbers("x").unwrap(), &[2.5]);
 }
 
+#[test]
+fn a_session_dropped_before_its_first_step_leaves_a_log() {
+    // With prefixes the CSV waits for the first step; a run that never gets there still
+    // leaves a row-less log with the explicit columns.
+    let tmp = tempfile::tempdir().unwrap();
+    let m = manifest(tmp.path(), SPEC);
+    let log_dir = tmp.path().join("log");
+    let options = SessionOptions {
+        log: Some(log_dir.clone()),
+        ..SessionOptions::default()
+    };
+    let session = Session::open(&m, &options).unwrap();
+    assert!(!log_dir.join("log.csv").exists());
+    drop(session);
+    let log = LogReader::open(&log_dir).unwrap();
+    assert_eq!(log.len(), 0);
+    assert!(log.index_of("test.never").is_some());
+    assert!(log.index_of("pre.a").is_none());
+}
+
 /// Opens a manifest whose `[log]` section is `log` and returns the error text.
 fn open_error(log: &str) -> String {
     let tmp = tempfile::tempdir().unwrap();

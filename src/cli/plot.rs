@@ -6,6 +6,8 @@
 //! tact plot LOG --signal NAME [--signal NAME …] --out FIG.png
 //!           [--from S] [--to S] [--events NAME …] [--title T] [--ylabel L]
 //!           [--width W] [--height H]
+//! tact plot LOG --figure NAME [--joint J …] [--robot R] [--task T] --out FIG.png
+//!           [--from S] [--to S] [--title T] [--width W] [--height H]
 //! tact plot LOG --list
 //! ```
 //!
@@ -19,7 +21,11 @@
 //! * `--from`/`--to` crop the time axis (seconds, inclusive).
 //! * The x axis is "time (s)"; the y label is `--ylabel`, else the signals' unit (`rad`),
 //!   else `value (mixed units: rad, N·m)` and then each legend entry names its unit.
-//! * `--width`/`--height` in pixels (default 1200 × 700, each 200 … 8000).
+//! * `--width`/`--height` in pixels (default 1200 × 700, each 200 … 8000; a figure of
+//!   several stacked panels defaults to 250 px of height per panel).
+//! * `--figure` draws a thesis figure preset instead of `--signal`s (see [`figures`]):
+//!   `contact`, `pbvs`, `tablet-angle`, `contact-residuals`; `--joint`, `--robot` and
+//!   `--task` only apply to presets.
 //! * `--list` prints the columns (name, kind, unit) and the time span, and draws nothing.
 //!
 //! The text is drawn with DejaVu Sans, shipped in `assets/fonts/` and built into the

@@ -80,7 +80,8 @@ pub struct RunLogger {
     pending: Option<PendingLog>,
     datastore: Vec<DatastoreColumn>,
     /// Wall-clock timings, kept apart so that `log.csv` is identical for identical runs.
-    timing_log: Logger,
+    /// `None` only once [`RunLogger::finish`] has taken it.
+    timing_log: Option<Logger>,
     robots: Vec<RobotColumns>,
     tasks: Vec<TaskColumns>,
     fsm_state: TextId,
@@ -216,7 +217,7 @@ impl RunLogger {
             log,
             pending,
             datastore,
-            timing_log,
+            timing_log: Some(timing_log),
             robots,
             tasks,
             fsm_state,
@@ -338,10 +339,12 @@ impl RunLogger {
             self.last_active = active;
         }
         let t = ctl.timings();
-        self.timing_log.set(self.build, t.build_us);
-        self.timing_log.set(self.solve, t.solve_us);
-        self.timing_log.set(self.total, t.total_us);
-        self.timing_log.record(now)?;
+        if let Some(timing) = self.timing_log.as_mut() {
+            timing.set(self.build, t.build_us);
+            timing.set(self.solve, t.solve_us);
+            timing.set(self.total, t.total_us);
+            timing.record(now)?;
+        }
         log.record(now)
     }
 
@@ -361,7 +364,9 @@ impl RunLogger {
 
     /// Flushes buffered rows.
     pub fn flush(&mut self) -> Result<(), LogError> {
-        self.timing_log.flush()?;
+        if let Some(timing) = self.timing_log.as_mut() {
+            timing.flush()?;
+        }
         match self.log.as_mut() {
             Some(log) => log.flush(),
             None => Ok(()),
@@ -372,10 +377,22 @@ impl RunLogger {
     pub fn finish(mut self) -> Result<(), LogError> {
         // A run that logged no step still leaves a (row-less) log with every column known.
         self.logger(None)?;
-        self.timing_log.finish()?;
-        match self.log {
+        if let Some(timing) = self.timing_log.take() {
+            timing.finish()?;
+        }
+        match self.log.take() {
             Some(log) => log.finish(),
             None => Ok(()),
+        }
+    }
+}
+
+impl Drop for RunLogger {
+    /// A run that failed before its first step (with prefix columns pending) still
+    /// leaves a readable, row-less log; errors are ignored as in [`Logger`]'s drop.
+    fn drop(&mut self) {
+        if self.pending.is_some() {
+            let _ = self.logger(None);
         }
     }
 }
