@@ -1,1 +1,265 @@
-//! (in progress)
+//! Handing objects over (thesis Appendix A.4, medicine delivery): `Gripper` opens or
+//! closes a gripper to an opening; `WaitTouch` waits for a touch sensor.
+//!
+//! | type | outputs | what |
+//! |---|---|---|
+//! | `Gripper` | `OK`, `Timeout` | sends an opening, waits until the hand gets there |
+//! | `WaitTouch` | `OK`, `Timeout` | waits for a press of a touch sensor |
+//!
+//! In the bottle handover the person takes the bottle from Pepper's left hand: their
+//! hand presses `LeftHandTouch`, `WaitTouch` outputs `OK`, and a `Gripper` state opens
+//! `LeftGripper` so the bottle comes out easily.
+
+use tact_framework::controller::Controller;
+use tact_framework::devices::{device_set_key, DeviceSet, Gripper, TouchSensor};
+use tact_framework::fsm::{State, StateConfig, StateError};
+use toml::Table;
+
+use crate::contact_states::common::{device_set, number, robot_name};
+
+/// Default time a gripper may take to reach its opening (s): a full stroke at the
+/// default speed takes 1 s.
+pub const DEFAULT_GRIPPER_TIMEOUT: f64 = 3.0;
+
+/// Sends an opening to a gripper and outputs `"OK"` once the interface reports it there
+/// (within `tolerance`), or at once with `wait = false`; `"Timeout"` after `timeout` s.
+///
+/// Config: `robot` (the controller's first), `device` (required, e.g. `RightGripper`),
+/// `opening` (required, 0 closed … 1 open), `speed` (ratio/s, the device's default 1),
+/// `wait` (true), `tolerance` (0.02), `timeout` (3 s).
+#[derive(Debug)]
+pub struct GripperState {
+    name: String,
+    config: StateConfig,
+    robot: String,
+    device: String,
+    wait: bool,
+    timeout: f64,
+    elapsed: f64,
+}
+
+impl GripperState {
+    /// The keys the state accepts.
+    pub const KEYS: [&'static str; 7] = [
+        "robot",
+        "device",
+        "opening",
+        "speed",
+        "wait",
+        "tolerance",
+        "timeout",
+    ];
+
+    /// A gripper state named `name`.
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.into(),
+            config: StateConfig::new(name),
+            robot: String::new(),
+            device: String::new(),
+            wait: true,
+            timeout: DEFAULT_GRIPPER_TIMEOUT,
+            elapsed: 0.0,
+        }
+    }
+}
+
+impl State<Controller> for GripperState {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
+        self.config.merge(config);
+        self.config.check_keys(&Self::KEYS)
+    }
+
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let c = &self.config;
+        let robot = robot_name(c, ctl)?;
+        let device = c
+            .opt_str("device")?
+            .ok_or_else(|| c.error("device", "missing (a gripper device, e.g. \"LeftGripper\")"))?
+            .to_string();
+        let opening = c
+            .get("opening")
+            .and_then(number)
+            .filter(|x| (0.0..=1.0).contains(x))
+            .ok_or_else(|| c.error("opening", "expected a ratio in [0, 1] (0 closed, 1 open)"))?;
+        let speed = c.opt_f64("speed")?.unwrap_or(Gripper::DEFAULT_SPEED);
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(c.error("speed", "must be a number > 0 (ratio/s)"));
+        }
+        let tolerance = c.opt_f64("tolerance")?.unwrap_or(0.02);
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(c.error("tolerance", "must be a number > 0"));
+        }
+        self.wait = c.opt_bool("wait")?.unwrap_or(true);
+        self.timeout = c.opt_f64("timeout")?.unwrap_or(DEFAULT_GRIPPER_TIMEOUT);
+        let set = device_set(ctl, &self.name, &robot)?;
+        let g = set
+            .get_mut::<Gripper>(&device)
+            .map_err(|e| self.config.error("device", e.to_string()))?;
+        g.set_tolerance(tolerance);
+        g.set_target(opening, speed)
+            .map_err(|e| self.config.error("opening", e.to_string()))?;
+        self.robot = robot;
+        self.device = device;
+        self.elapsed = 0.0;
+        Ok(())
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
+        self.elapsed += ctl.dt;
+        if !self.wait {
+            return Ok(Some("OK".into()));
+        }
+        let set = device_set(ctl, &self.name, &self.robot)?;
+        let g = set
+            .get::<Gripper>(&self.device)
+            .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+        if !g.is_moving() {
+            return Ok(Some("OK".into()));
+        }
+        if self.elapsed >= self.timeout - 1e-9 {
+            return Ok(Some("Timeout".into()));
+        }
+        Ok(None)
+    }
+
+    fn teardown(&mut self, _ctl: &mut Controller) {}
+}
+
+/// Where a touch is read from.
+#[derive(Debug, Clone)]
+enum TouchSource {
+    /// The robot's `TouchSensor` device: presses counted since start.
+    Device { presses_at_start: u64 },
+    /// A `bool` in the datastore (`<robot>.touch.<sensor>`, written by the simulator).
+    Datastore(String),
+}
+
+/// Waits for a touch sensor and outputs `"OK"` when it is pressed (a press after the
+/// start, or already touched at start), `"Timeout"` after `timeout` s.
+///
+/// Config: `robot` (the controller's first), `sensor` (required, a touch-sensor device,
+/// e.g. `LeftHandTouch`), `timeout` (s; none: wait for ever).
+///
+/// The sensor is read from the robot's device set (presses are counted, so a touch
+/// shorter than a control step is not missed); without a device set, from the
+/// datastore's `<robot>.touch.<sensor>` flag.
+#[derive(Debug)]
+pub struct WaitTouch {
+    name: String,
+    config: StateConfig,
+    robot: String,
+    sensor: String,
+    source: Option<TouchSource>,
+    timeout: Option<f64>,
+    elapsed: f64,
+}
+
+impl WaitTouch {
+    /// The keys the state accepts.
+    pub const KEYS: [&'static str; 3] = ["robot", "sensor", "timeout"];
+
+    /// A WaitTouch state named `name`.
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.into(),
+            config: StateConfig::new(name),
+            robot: String::new(),
+            sensor: String::new(),
+            source: None,
+            timeout: None,
+            elapsed: 0.0,
+        }
+    }
+
+    fn touched(&self, ctl: &Controller) -> Result<bool, StateError> {
+        match &self.source {
+            Some(TouchSource::Device { presses_at_start }) => {
+                let set = ctl
+                    .datastore
+                    .get::<DeviceSet>(&device_set_key(&self.robot))
+                    .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+                let s = set
+                    .get::<TouchSensor>(&self.sensor)
+                    .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+                Ok(s.is_touched() || s.presses() > *presses_at_start)
+            }
+            Some(TouchSource::Datastore(key)) => {
+                Ok(ctl.datastore.get::<bool>(key).copied().unwrap_or(false))
+            }
+            None => Err(StateError::failed(&self.name, "run before start")),
+        }
+    }
+}
+
+impl State<Controller> for WaitTouch {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
+        self.config.merge(config);
+        self.config.check_keys(&Self::KEYS)
+    }
+
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let c = &self.config;
+        let robot = robot_name(c, ctl)?;
+        let sensor = c
+            .opt_str("sensor")?
+            .ok_or_else(|| c.error("sensor", "missing (a touch sensor, e.g. \"LeftHandTouch\")"))?
+            .to_string();
+        self.timeout = match c.opt_f64("timeout")? {
+            Some(t) if !(t.is_finite() && t > 0.0) => {
+                return Err(c.error("timeout", format!("must be a number > 0 (s), found {t}")))
+            }
+            t => t,
+        };
+        let key = format!("{robot}.touch.{sensor}");
+        self.source = Some(
+            match ctl.datastore.get::<DeviceSet>(&device_set_key(&robot)) {
+                Ok(set) => {
+                    let s = set
+                        .get::<TouchSensor>(&sensor)
+                        .map_err(|e| self.config.error("sensor", e.to_string()))?;
+                    TouchSource::Device {
+                        presses_at_start: s.presses(),
+                    }
+                }
+                Err(_) if ctl.datastore.contains_type::<bool>(&key) => TouchSource::Datastore(key),
+                Err(_) => {
+                    return Err(self.config.error(
+                        "sensor",
+                        format!("robot '{robot}' has no device set and no `{key}` flag"),
+                    ))
+                }
+            },
+        );
+        self.robot = robot;
+        self.sensor = sensor;
+        self.elapsed = 0.0;
+        Ok(())
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
+        self.elapsed += ctl.dt;
+        if self.touched(ctl)? {
+            return Ok(Some("OK".into()));
+        }
+        if self.timeout.is_some_and(|t| self.elapsed >= t - 1e-9) {
+            return Ok(Some("Timeout".into()));
+        }
+        Ok(None)
+    }
+
+    fn teardown(&mut self, _ctl: &mut Controller) {}
+}
+
+tact_framework::register_state!("Gripper", |spec| Ok(Box::new(GripperState::new(
+    &spec.name
+))));
+tact_framework::register_state!("WaitTouch", |spec| Ok(Box::new(WaitTouch::new(&spec.name))));

@@ -1,0 +1,408 @@
+//! Pieces shared by the contact and handover states: robot and arm names, joint goals,
+//! gripper commands, posture-task access and frame positions.
+
+use nalgebra::{DVector, Vector3};
+use tact_framework::controller::Controller;
+use tact_framework::devices::{device_set_key, DeviceSet, Gripper};
+use tact_framework::dynamics::{self, Data};
+use tact_framework::fsm::{StateConfig, StateError};
+use tact_framework::robot::Robot;
+use tact_framework::tasks::PostureTask;
+use toml::Value;
+
+/// The joint-near-target tolerance of the thesis' controller (rad).
+pub const JOINT_NEAR_TARGET: f64 = 0.05;
+
+/// The posture stiffness the thesis' contact states use while they move an arm.
+pub const ARM_STIFFNESS: f64 = 3.0;
+
+/// A joint goal: joint names and target angles (rad).
+pub type JointGoal = Vec<(String, f64)>;
+
+/// A number > 0 at `key` (`default` when absent).
+pub fn positive(config: &StateConfig, key: &str, default: f64) -> Result<f64, StateError> {
+    let x = config.opt_f64(key)?.unwrap_or(default);
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(config.error(key, format!("must be a number > 0, found {x}")))
+    }
+}
+
+/// Which of Pepper's arms a state moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arm {
+    /// The left arm (the back contact in thesis Ch. 4).
+    Left,
+    /// The right arm (the hand contact in thesis Ch. 4).
+    Right,
+}
+
+impl Arm {
+    /// Reads `arm` ("left" or "right"), `Right` when absent.
+    pub fn from_config(config: &StateConfig) -> Result<Arm, StateError> {
+        match config.opt_str("arm")? {
+            None | Some("right") => Ok(Arm::Right),
+            Some("left") => Ok(Arm::Left),
+            Some(other) => Err(config.error(
+                "arm",
+                format!("expected \"left\" or \"right\", found \"{other}\""),
+            )),
+        }
+    }
+
+    /// `L` or `R`, the prefix of the arm's joint names.
+    pub fn prefix(self) -> &'static str {
+        match self {
+            Arm::Left => "L",
+            Arm::Right => "R",
+        }
+    }
+
+    /// The arm's five joints, shoulder to wrist.
+    pub fn joints(self) -> Vec<String> {
+        [
+            "ShoulderPitch",
+            "ShoulderRoll",
+            "ElbowYaw",
+            "ElbowRoll",
+            "WristYaw",
+        ]
+        .iter()
+        .map(|j| format!("{}{j}", self.prefix()))
+        .collect()
+    }
+
+    /// The arm's gripper device on Pepper.
+    pub fn gripper(self) -> &'static str {
+        match self {
+            Arm::Left => "LeftGripper",
+            Arm::Right => "RightGripper",
+        }
+    }
+
+    /// The arm's wrist frame on Pepper (carries the hand and forearm surfaces).
+    pub fn wrist(self) -> &'static str {
+        match self {
+            Arm::Left => "l_wrist",
+            Arm::Right => "r_wrist",
+        }
+    }
+}
+
+/// The robot a state acts on: `robot`, else the controller's first robot.
+pub fn robot_name(config: &StateConfig, ctl: &Controller) -> Result<String, StateError> {
+    match config.opt_str("robot")? {
+        Some(r) => {
+            ctl.robot(r)
+                .map_err(|e| config.error("robot", e.to_string()))?;
+            Ok(r.to_string())
+        }
+        None => ctl
+            .robots
+            .first()
+            .map(|r| r.name.clone())
+            .ok_or_else(|| StateError::failed(config.state(), "the controller has no robot")),
+    }
+}
+
+/// The posture task a state retargets: `task`, else `<robot>_posture`.
+pub fn posture_task_name(config: &StateConfig, robot: &str) -> Result<String, StateError> {
+    Ok(config
+        .opt_str("task")?
+        .map(str::to_string)
+        .unwrap_or_else(|| format!("{robot}_posture")))
+}
+
+/// A number from a TOML value (integers accepted).
+pub fn number(value: &Value) -> Option<f64> {
+    value
+        .as_float()
+        .or_else(|| value.as_integer().map(|i| i as f64))
+}
+
+/// A joint goal (joint → rad) read from `value`, every joint checked against `robot`.
+pub fn joint_goal(
+    config: &StateConfig,
+    key: &str,
+    value: &Value,
+    robot: &Robot,
+) -> Result<Vec<(String, f64)>, StateError> {
+    let Value::Table(t) = value else {
+        return Err(config.error(
+            key,
+            format!(
+                "expected a table of joint angles (rad), found {}",
+                value.type_str()
+            ),
+        ));
+    };
+    let mut out = Vec::with_capacity(t.len());
+    for (joint, v) in t {
+        let x = number(v)
+            .ok_or_else(|| config.error(&format!("{key}.{joint}"), "expected a number (rad)"))?;
+        let Some(b) = robot.joint(joint) else {
+            return Err(config.error(
+                &format!("{key}.{joint}"),
+                format!("robot '{}' has no joint '{joint}'", robot.name),
+            ));
+        };
+        let j = &robot.model.joints[b];
+        if !(j.lower..=j.upper).contains(&x) {
+            return Err(config.error(
+                &format!("{key}.{joint}"),
+                format!(
+                    "{x} rad is outside the joint's limits [{}, {}]",
+                    j.lower, j.upper
+                ),
+            ));
+        }
+        out.push((joint.clone(), x));
+    }
+    Ok(out)
+}
+
+/// A sequence of joint goals: `key` holds one table or an array of tables.
+pub fn joint_goals(
+    config: &StateConfig,
+    key: &str,
+    robot: &Robot,
+) -> Result<Option<Vec<JointGoal>>, StateError> {
+    match config.get(key) {
+        None => Ok(None),
+        Some(v @ Value::Table(_)) => Ok(Some(vec![joint_goal(config, key, v, robot)?])),
+        Some(Value::Array(items)) => {
+            if items.is_empty() {
+                return Err(config.error(key, "the list of postures is empty"));
+            }
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, v)| joint_goal(config, &format!("{key}[{i}]"), v, robot))
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some)
+        }
+        Some(v) => Err(config.error(
+            key,
+            format!(
+                "expected a table of joint angles or an array of them, found {}",
+                v.type_str()
+            ),
+        )),
+    }
+}
+
+/// The largest |target − q| over `goal`, on the control configuration (rad).
+pub fn goal_error(robot: &Robot, goal: &[(String, f64)]) -> f64 {
+    goal.iter()
+        .filter_map(|(joint, target)| {
+            let b = robot.joint(joint)?;
+            Some((target - robot.q[robot.model.joints[b].q_index]).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The control angle of each named joint (joints the robot lacks are skipped).
+pub fn current_angles(robot: &Robot, joints: &[String]) -> Vec<(String, f64)> {
+    joints
+        .iter()
+        .filter_map(|j| {
+            let b = robot.joint(j)?;
+            Some((j.clone(), robot.q[robot.model.joints[b].q_index]))
+        })
+        .collect()
+}
+
+/// The robot module's stance angle of each named joint.
+pub fn stance_angles(robot: &Robot, joints: &[String]) -> Vec<(String, f64)> {
+    joints
+        .iter()
+        .filter_map(|j| {
+            let b = robot.joint(j)?;
+            Some((j.clone(), robot.stance[robot.model.joints[b].q_index]))
+        })
+        .collect()
+}
+
+/// Sets joint targets on posture task `task`.
+pub fn set_posture(
+    ctl: &mut Controller,
+    state: &str,
+    task: &str,
+    goal: &[(String, f64)],
+) -> Result<(), StateError> {
+    ctl.task_mut::<PostureTask>(task)
+        .map_err(|e| StateError::failed(state, format!("posture task: {e}")))?
+        .set_targets(goal);
+    Ok(())
+}
+
+/// A posture task's stiffness, to restore it later; `None` if the task is missing.
+pub fn stiffness_of(ctl: &Controller, task: &str) -> Option<DVector<f64>> {
+    ctl.task_entry(task)
+        .ok()
+        .map(|t| t.task.gains().stiffness.clone())
+}
+
+/// Sets every dimension of `task`'s stiffness to `k` (damping 2√k).
+pub fn set_stiffness(ctl: &mut Controller, task: &str, k: f64) {
+    if let Ok(t) = ctl.task_entry_mut(task) {
+        t.task.gains_mut().set_stiffness(k);
+    }
+}
+
+/// Restores a stiffness saved by [`stiffness_of`] (damping 2√k per dimension).
+pub fn restore_stiffness(ctl: &mut Controller, task: &str, k: DVector<f64>) {
+    if let Ok(t) = ctl.task_entry_mut(task) {
+        let g = t.task.gains_mut();
+        // A task resized since (its joints resolved) keeps its gains: the saved vector no
+        // longer matches its dimensions.
+        if g.stiffness.len() == k.len() {
+            g.damping = k.map(|x| 2.0 * x.sqrt());
+            g.stiffness = k;
+        }
+    }
+}
+
+/// A gripper opening command: which device, the ratio (0 closed … 1 open), the speed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GripperGoal {
+    /// The gripper device's name.
+    pub device: String,
+    /// Opening ratio in [0, 1].
+    pub opening: f64,
+    /// Speed (ratio/s).
+    pub speed: f64,
+}
+
+impl GripperGoal {
+    /// Reads `{ device, opening, speed }` at `key` (`device` defaults to `default_device`,
+    /// `speed` to the device's default); `false` means no command. `None` when absent.
+    pub fn read(
+        config: &StateConfig,
+        key: &str,
+        value: Option<&Value>,
+        default_device: Option<&str>,
+    ) -> Result<Option<GripperGoal>, StateError> {
+        let t = match value {
+            None | Some(Value::Boolean(false)) => return Ok(None),
+            Some(Value::Table(t)) => t,
+            Some(v) => {
+                return Err(config.error(
+                    key,
+                    format!(
+                        "expected {{ device, opening, speed }} or false, found {}",
+                        v.type_str()
+                    ),
+                ))
+            }
+        };
+        for k in t.keys() {
+            if !["device", "opening", "speed"].contains(&k.as_str()) {
+                return Err(config.error(
+                    &format!("{key}.{k}"),
+                    "unknown key; allowed keys: device, opening, speed",
+                ));
+            }
+        }
+        let device = match t.get("device") {
+            Some(Value::String(s)) => s.clone(),
+            Some(v) => {
+                return Err(config.error(
+                    &format!("{key}.device"),
+                    format!("expected a device name, found {}", v.type_str()),
+                ))
+            }
+            None => default_device
+                .ok_or_else(|| config.error(&format!("{key}.device"), "missing"))?
+                .to_string(),
+        };
+        let opening = match t.get("opening") {
+            Some(v) => number(v)
+                .filter(|x| (0.0..=1.0).contains(x))
+                .ok_or_else(|| {
+                    config.error(
+                        &format!("{key}.opening"),
+                        "expected a ratio in [0, 1] (0 closed, 1 open)",
+                    )
+                })?,
+            None => return Err(config.error(&format!("{key}.opening"), "missing")),
+        };
+        let speed = match t.get("speed") {
+            Some(v) => number(v)
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .ok_or_else(|| {
+                    config.error(&format!("{key}.speed"), "expected a number > 0 (ratio/s)")
+                })?,
+            None => Gripper::DEFAULT_SPEED,
+        };
+        Ok(Some(GripperGoal {
+            device,
+            opening,
+            speed,
+        }))
+    }
+
+    /// Reads a list of gripper commands at `key` (one table or an array of tables).
+    pub fn read_list(config: &StateConfig, key: &str) -> Result<Vec<GripperGoal>, StateError> {
+        match config.get(key) {
+            None => Ok(Vec::new()),
+            Some(Value::Array(items)) => items
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    Self::read(config, &format!("{key}[{i}]"), Some(v), None)
+                        .map(|g| g.into_iter().collect::<Vec<_>>())
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(|v| v.into_iter().flatten().collect()),
+            v => Ok(Self::read(config, key, v, None)?.into_iter().collect()),
+        }
+    }
+
+    /// Sends the command to the robot's gripper (controller side of the mailbox).
+    pub fn send(&self, ctl: &mut Controller, state: &str, robot: &str) -> Result<(), StateError> {
+        let set = device_set(ctl, state, robot)?;
+        set.get_mut::<Gripper>(&self.device)
+            .map_err(|e| StateError::failed(state, e.to_string()))?
+            .set_target(self.opening, self.speed)
+            .map_err(|e| StateError::failed(state, e.to_string()))
+    }
+}
+
+/// Robot `robot`'s device set in the datastore.
+pub fn device_set<'c>(
+    ctl: &'c mut Controller,
+    state: &str,
+    robot: &str,
+) -> Result<&'c mut DeviceSet, StateError> {
+    ctl.datastore
+        .get_mut::<DeviceSet>(&device_set_key(robot))
+        .map_err(|e| StateError::failed(state, format!("robot '{robot}' has no devices ({e})")))
+}
+
+/// World positions of robot frames for a configuration, with buffers sized once.
+pub struct FrameProbe {
+    data: Data,
+}
+
+impl FrameProbe {
+    /// Buffers for `robot`'s model.
+    pub fn new(robot: &Robot) -> Self {
+        Self {
+            data: Data::new(&robot.model),
+        }
+    }
+
+    /// The world position of `point` (in frame `frame`) for configuration `q`.
+    pub fn position(
+        &mut self,
+        robot: &Robot,
+        q: &DVector<f64>,
+        frame: usize,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        dynamics::forward_kinematics(&robot.model, &mut self.data, q);
+        dynamics::frame_placement(&robot.model, &self.data, frame).transform_point(point)
+    }
+}

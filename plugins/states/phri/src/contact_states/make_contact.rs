@@ -1,0 +1,681 @@
+//! `MakeContact`: a guarded motion of a hand towards a point on the person, stopped by the
+//! contact observer (thesis §4.3.4, Fig. 4.4, 4.8, 4.9).
+//!
+//! # Where the target comes from
+//! The goal point is fixed in a frame of another robot of the controller — the human
+//! model (`target = { robot = "human", surface = "RightShoulder", offset = [..] }`) —
+//! evaluated once, at start, on that robot's *measured* configuration (what the sensors
+//! report of the person, not the controller's model of it). The controller knows the
+//! person's frames exactly in simulation; with a real person the human robot would be
+//! fitted to the body tracker (`tracker.pelvis`) by the navigation states. Any robot of
+//! the controller may carry the target, the moving robot included (a point fixed in its
+//! own `base_link` where the person is expected), which is how a run without a person is
+//! written.
+//!
+//! # The guarded motion
+//! Two ways to approach, one per state:
+//! - towards `target` (end effector): a position task on the hand point (`frame` +
+//!   `point`, arm joints only) follows a target that slides from the hand's start
+//!   position towards the goal at `speed` m/s for at most `max_travel` m (default: the
+//!   whole distance);
+//! - towards `goal` (joint space, the thesis controller's way: "posture QP tasks to move
+//!   robot's right or left hand links towards the surface of the human body", §4.3.4):
+//!   the posture task's targets of the joints in `goal` slide from the current angles to
+//!   the goal, the joint with the longest way moving at `joint_speed` rad/s. The goal is
+//!   chosen past the body surface, so that the arm meets the person on its way.
+//!
+//! Each step the state checks the contact observer's joints (`contact_joints`):
+//! - `detection = "observer"` (default): contact when any joint's
+//!   `contact.<robot>.<joint>.contact` flag is set (the observer's threshold, window and
+//!   learned expected-error model decide);
+//! - `detection = "relative"`: contact when any joint's filtered residual
+//!   `contact.<robot>.<joint>.residual` moved more than `threshold` rad from its value at
+//!   the state's start. This is for observers without a learned model, whose residual
+//!   still carries the arm's static gravity sag (several hundredths of a radian on
+//!   Pepper): only the change the contact adds is tested.
+//!
+//! On contact the target stops where the command is (the thesis resets the posture to the
+//! current command: no further push), the gripper command is sent if configured,
+//! and the contact is held `hold` s before `"OK"`. When the target has travelled its
+//! limit, the state waits `wait` s more for a contact, then outputs `"NoContact"`; the
+//! caller retreats.
+//!
+//! On teardown the position task is removed and the arm's posture targets are set to the
+//! current command, so the arm stays where the state left it (in contact, or at the
+//! travel limit) until the next state moves it.
+//!
+//! The state publishes `phri.<state>.detected` (`bool`) and `phri.<state>.travel` (`f64`,
+//! m travelled by the target) for logs and tests.
+
+use nalgebra::Vector3;
+use tact_framework::controller::Controller;
+use tact_framework::fsm::{State, StateConfig, StateError};
+use tact_framework::spatial::Transform;
+use tact_framework::tasks::{ControlFrame, PositionTask};
+use toml::{Table, Value};
+
+use super::common::{
+    current_angles, joint_goal, posture_task_name, robot_name, set_posture, Arm, FrameProbe,
+    GripperGoal,
+};
+
+/// Default approach speed of the target (m/s): slow enough that the 50-sample median
+/// (0.3 s delay at 12 ms) sees the contact before the command is 1 cm into the body.
+pub const DEFAULT_SPEED: f64 = 0.03;
+/// Default speed of the longest joint way of a `goal` approach (rad/s): at Pepper's arm
+/// length (≈ 0.4 m) the hand then moves at ≈ 4 cm/s.
+pub const DEFAULT_JOINT_SPEED: f64 = 0.1;
+/// Default contact hold (s), the thesis controller's `inContactDuration`.
+pub const DEFAULT_HOLD: f64 = 2.0;
+/// Default wait for a contact after the travel limit (s): a filter window and a half.
+pub const DEFAULT_WAIT: f64 = 1.0;
+/// Default residual change counted as contact in `"relative"` detection (rad), the
+/// thesis controller's `residualThreshold`.
+pub const DEFAULT_RELATIVE_THRESHOLD: f64 = 0.015;
+
+/// How contact is decided from the observer's outputs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Detection {
+    /// The observer's contact flags.
+    Observer,
+    /// The filtered residual's change since the start, over a threshold (rad).
+    Relative(f64),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phase {
+    /// The target slides towards the goal.
+    Approach,
+    /// The target reached its travel limit; waiting for a contact.
+    Wait(f64),
+    /// In contact, holding (time held).
+    Hold(f64),
+}
+
+/// How the arm approaches.
+enum Motion {
+    /// A position task `task` on the point `point` of `frame`, its target sliding from
+    /// `start` along `direction` for `limit` m at `speed` m/s.
+    Point {
+        task: String,
+        frame: usize,
+        point: Vector3<f64>,
+        start: Vector3<f64>,
+        direction: Vector3<f64>,
+        speed: f64,
+        probe: Box<FrameProbe>,
+    },
+    /// Posture targets sliding from `start` to `goal` (same joints, same order) over
+    /// `duration` s.
+    Joints {
+        start: Vec<(String, f64)>,
+        goal: Vec<(String, f64)>,
+        /// The longest joint way (rad).
+        span: f64,
+        duration: f64,
+    },
+}
+
+/// Everything resolved at start.
+struct Run {
+    robot: String,
+    posture_task: String,
+    arm_joints: Vec<String>,
+    motion: Motion,
+    /// Progress of the approach: m (point) or rad of the longest joint way (joints).
+    limit: f64,
+    hold: f64,
+    wait: f64,
+    detection: Detection,
+    residual_keys: Vec<String>,
+    contact_keys: Vec<String>,
+    baseline: Vec<f64>,
+    gripper: Option<GripperGoal>,
+    travel: f64,
+    phase: Phase,
+    detected_key: String,
+    travel_key: String,
+}
+
+/// The guarded-motion contact state; see the module documentation.
+///
+/// Config (defaults from the thesis controller where it has them):
+/// - `robot` (the controller's first), `task` (posture task, `<robot>_posture`);
+/// - `arm`: `"left"` / `"right"` (default), which picks the defaults of `frame`,
+///   `joints` and `contact_joints`;
+/// - `frame` (`l_wrist` / `r_wrist`) and `point` [3] (m, in `frame`, default 0): the
+///   moved point;
+/// - either `target = { robot, frame | surface, offset [3] (m, in that frame) }`, the
+///   goal point, approached at `speed` (0.03 m/s) by a position task of `stiffness` (3)
+///   and `weight` (300);
+/// - or `goal = { joint = rad }`, approached at `joint_speed` (0.1 rad/s) on the posture
+///   task;
+/// - `max_travel` (m or rad, default the whole way), `wait` (1 s), `joints` (the arm's
+///   five: what a `target` approach may move, and what teardown holds);
+/// - `contact_joints` (left `["LShoulderRoll"]`, right `["RElbowRoll"]`), `detection`
+///   (`"observer"` | `"relative"`), `threshold` (0.015 rad, relative detection only);
+/// - `hold` (2 s); `gripper = { device, opening, speed }` sent on contact (default none;
+///   `device` defaults to the arm's gripper), e.g. `{ opening = 0.7 }` for the hand.
+pub struct MakeContact {
+    name: String,
+    config: StateConfig,
+    run: Option<Run>,
+}
+
+impl std::fmt::Debug for MakeContact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MakeContact")
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+impl MakeContact {
+    /// The keys the state accepts.
+    pub const KEYS: [&'static str; 19] = [
+        "robot",
+        "task",
+        "arm",
+        "frame",
+        "point",
+        "target",
+        "goal",
+        "joint_speed",
+        "speed",
+        "max_travel",
+        "wait",
+        "stiffness",
+        "weight",
+        "joints",
+        "contact_joints",
+        "detection",
+        "threshold",
+        "hold",
+        "gripper",
+    ];
+
+    /// A MakeContact state named `name`.
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.into(),
+            config: StateConfig::new(name),
+            run: None,
+        }
+    }
+
+    fn positive(&self, key: &str, default: f64) -> Result<f64, StateError> {
+        let x = self.config.opt_f64(key)?.unwrap_or(default);
+        if !(x.is_finite() && x > 0.0) {
+            return Err(self
+                .config
+                .error(key, format!("must be a number > 0, found {x}")));
+        }
+        Ok(x)
+    }
+
+    fn non_negative(&self, key: &str, default: f64) -> Result<f64, StateError> {
+        let x = self.config.opt_f64(key)?.unwrap_or(default);
+        if !(x.is_finite() && x >= 0.0) {
+            return Err(self
+                .config
+                .error(key, format!("must be a number ≥ 0, found {x}")));
+        }
+        Ok(x)
+    }
+
+    fn vector3(&self, key: &str, value: Option<&Value>) -> Result<Vector3<f64>, StateError> {
+        let Some(v) = value else {
+            return Ok(Vector3::zeros());
+        };
+        let items = v
+            .as_array()
+            .filter(|a| a.len() == 3)
+            .ok_or_else(|| self.config.error(key, "expected an array of 3 numbers (m)"))?;
+        let mut out = Vector3::zeros();
+        for (i, x) in items.iter().enumerate() {
+            out[i] = super::common::number(x)
+                .ok_or_else(|| self.config.error(key, "expected an array of 3 numbers (m)"))?;
+        }
+        Ok(out)
+    }
+
+    /// The goal point in the world, from `target` on the carrying robot's measured
+    /// configuration.
+    fn goal(&self, ctl: &Controller) -> Result<Vector3<f64>, StateError> {
+        let c = &self.config;
+        let t = c
+            .opt_table("target")?
+            .ok_or_else(|| c.error("target", "missing: { robot, frame | surface, offset }"))?;
+        for k in t.keys() {
+            if !["robot", "frame", "surface", "offset"].contains(&k.as_str()) {
+                return Err(c.error(
+                    &format!("target.{k}"),
+                    "unknown key; allowed keys: robot, frame, surface, offset",
+                ));
+            }
+        }
+        let robot_name = match t.get("robot") {
+            Some(Value::String(s)) => s.as_str(),
+            Some(_) => return Err(c.error("target.robot", "expected a robot name")),
+            None => {
+                return Err(c.error(
+                    "target.robot",
+                    "missing (the robot carrying the target, e.g. \"human\")",
+                ))
+            }
+        };
+        let robot = ctl.robot(robot_name).map_err(|_| {
+            let known: Vec<&str> = ctl.robots.iter().map(|r| r.name.as_str()).collect();
+            c.error(
+                "target.robot",
+                format!("no robot '{robot_name}' (robots: {})", known.join(", ")),
+            )
+        })?;
+        let offset = self.vector3("target.offset", t.get("offset"))?;
+        let (frame, point) = match (t.get("frame"), t.get("surface")) {
+            (Some(Value::String(f)), None) => {
+                let frame = robot.frame(f).ok_or_else(|| {
+                    c.error(
+                        "target.frame",
+                        format!("robot '{robot_name}' has no frame '{f}'"),
+                    )
+                })?;
+                (frame, offset)
+            }
+            (None, Some(Value::String(s))) => {
+                let surface = robot.surface(s).ok_or_else(|| {
+                    let known: Vec<&str> = robot
+                        .surfaces
+                        .iter()
+                        .map(|s| s.surface.name.as_str())
+                        .collect();
+                    c.error(
+                        "target.surface",
+                        format!(
+                            "robot '{robot_name}' has no surface '{s}' (it has: {})",
+                            known.join(", ")
+                        ),
+                    )
+                })?;
+                // The offset is in the surface frame.
+                let p = surface
+                    .surface
+                    .placement
+                    .compose(&Transform::from_translation(offset))
+                    .translation;
+                (surface.frame, p)
+            }
+            (Some(_), Some(_)) => {
+                return Err(c.error("target", "give either `frame` or `surface`, not both"))
+            }
+            _ => {
+                return Err(c.error(
+                    "target",
+                    "missing `frame` or `surface` (a name on the target robot)",
+                ))
+            }
+        };
+        let mut probe = FrameProbe::new(robot);
+        Ok(probe.position(robot, &robot.q_measured, frame, &point))
+    }
+
+    fn detection(&self) -> Result<Detection, StateError> {
+        match self.config.opt_str("detection")? {
+            None | Some("observer") => {
+                if self.config.get("threshold").is_some() {
+                    return Err(self.config.error(
+                        "threshold",
+                        "only used with detection = \"relative\"; the observer's own \
+                         threshold applies otherwise",
+                    ));
+                }
+                Ok(Detection::Observer)
+            }
+            Some("relative") => Ok(Detection::Relative(
+                self.positive("threshold", DEFAULT_RELATIVE_THRESHOLD)?,
+            )),
+            Some(other) => Err(self.config.error(
+                "detection",
+                format!("expected \"observer\" or \"relative\", found \"{other}\""),
+            )),
+        }
+    }
+
+    fn in_contact(run: &Run, ctl: &Controller) -> bool {
+        match run.detection {
+            Detection::Observer => run
+                .contact_keys
+                .iter()
+                .any(|k| ctl.datastore.get::<bool>(k).copied().unwrap_or(false)),
+            Detection::Relative(threshold) => {
+                run.residual_keys.iter().zip(&run.baseline).any(|(k, r0)| {
+                    ctl.datastore
+                        .get::<f64>(k)
+                        .is_ok_and(|r| (r - r0).abs() > threshold)
+                })
+            }
+        }
+    }
+
+    /// Stops the approach where the command is now: the position target at the hand
+    /// point's control position, or the posture targets at the control angles.
+    fn freeze(run: &mut Run, ctl: &mut Controller, state: &str) -> Result<(), StateError> {
+        let robot = ctl
+            .robot(&run.robot)
+            .map_err(|e| StateError::failed(state, e.to_string()))?;
+        match &mut run.motion {
+            Motion::Point {
+                task,
+                frame,
+                point,
+                probe,
+                ..
+            } => {
+                let here = probe.position(robot, &robot.q, *frame, point);
+                ctl.task_mut::<PositionTask>(task)
+                    .map_err(|e| StateError::failed(state, e.to_string()))?
+                    .set_target_position(here);
+            }
+            Motion::Joints { goal, .. } => {
+                let joints: Vec<String> = goal.iter().map(|(j, _)| j.clone()).collect();
+                let here = current_angles(robot, &joints);
+                set_posture(ctl, state, &run.posture_task, &here)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Moves the approach target to progress `run.travel`.
+    fn advance(run: &Run, ctl: &mut Controller, state: &str) -> Result<(), StateError> {
+        match &run.motion {
+            Motion::Point {
+                task,
+                start,
+                direction,
+                ..
+            } => {
+                let target = start + direction * run.travel;
+                ctl.task_mut::<PositionTask>(task)
+                    .map_err(|e| StateError::failed(state, e.to_string()))?
+                    .set_target_position(target);
+            }
+            Motion::Joints {
+                start, goal, span, ..
+            } => {
+                let s = (run.travel / span).min(1.0);
+                let targets: Vec<(String, f64)> = start
+                    .iter()
+                    .zip(goal)
+                    .map(|((j, a), (_, b))| (j.clone(), a + s * (b - a)))
+                    .collect();
+                set_posture(ctl, state, &run.posture_task, &targets)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn publish(run: &Run, ctl: &mut Controller) {
+        let detected = matches!(run.phase, Phase::Hold(_));
+        ctl.datastore.insert(run.detected_key.clone(), detected);
+        ctl.datastore.insert(run.travel_key.clone(), run.travel);
+    }
+}
+
+impl State<Controller> for MakeContact {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
+        self.config.merge(config);
+        self.config.check_keys(&Self::KEYS)
+    }
+
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let arm = Arm::from_config(&self.config)?;
+        let robot = robot_name(&self.config, ctl)?;
+        let posture_task = posture_task_name(&self.config, &robot)?;
+        let c = &self.config;
+        let arm_joints = c.opt_string_list("joints")?.unwrap_or_else(|| arm.joints());
+        let contact_joints = c.opt_string_list("contact_joints")?.unwrap_or_else(|| {
+            vec![match arm {
+                Arm::Left => "LShoulderRoll".to_string(),
+                Arm::Right => "RElbowRoll".to_string(),
+            }]
+        });
+        if contact_joints.is_empty() {
+            return Err(c.error("contact_joints", "the list is empty"));
+        }
+        let hold = self.non_negative("hold", DEFAULT_HOLD)?;
+        let wait = self.non_negative("wait", DEFAULT_WAIT)?;
+        let detection = self.detection()?;
+        let gripper = GripperGoal::read(c, "gripper", c.get("gripper"), Some(arm.gripper()))?;
+        let max_travel = match c.opt_f64("max_travel")? {
+            Some(x) if !(x.is_finite() && x > 0.0) => {
+                return Err(c.error("max_travel", format!("must be a number > 0, found {x}")))
+            }
+            other => other,
+        };
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+        for j in &arm_joints {
+            if r.joint(j).is_none() {
+                return Err(c.error("joints", format!("robot '{robot}' has no joint '{j}'")));
+            }
+        }
+        if !ctl.has_task(&posture_task) {
+            return Err(StateError::failed(
+                &self.name,
+                format!("no posture task '{posture_task}' (set `task`)"),
+            ));
+        }
+
+        let mut residual_keys = Vec::new();
+        let mut contact_keys = Vec::new();
+        let mut baseline = Vec::new();
+        for j in &contact_joints {
+            let rk = format!("contact.{robot}.{j}.residual");
+            let ck = format!("contact.{robot}.{j}.contact");
+            let r0 = ctl.datastore.get::<f64>(&rk).copied().map_err(|_| {
+                c.error(
+                    "contact_joints",
+                    format!(
+                        "no contact observer output for joint '{j}' (`{rk}`): add a \
+                         ContactObserver on robot '{robot}' observing '{j}'"
+                    ),
+                )
+            })?;
+            residual_keys.push(rk);
+            contact_keys.push(ck);
+            baseline.push(r0);
+        }
+
+        let (motion, limit) = match (c.get("target"), c.get("goal")) {
+            (Some(_), Some(_)) => {
+                return Err(c.error("goal", "give either `target` or `goal`, not both"))
+            }
+            (None, None) => {
+                return Err(c.error(
+                    "target",
+                    "missing: a point on the person (`target = { robot, frame | surface, \
+                     offset }`) or a joint goal (`goal = { joint = rad }`)",
+                ))
+            }
+            (None, Some(g)) => {
+                if c.get("speed").is_some() || c.get("stiffness").is_some() {
+                    return Err(c.error(
+                        "goal",
+                        "`speed`, `stiffness` and `weight` belong to `target` approaches; \
+                         a joint goal moves at `joint_speed`",
+                    ));
+                }
+                let goal = joint_goal(c, "goal", g, r)?;
+                let joints: Vec<String> = goal.iter().map(|(j, _)| j.clone()).collect();
+                let start = current_angles(r, &joints);
+                let span = start
+                    .iter()
+                    .zip(&goal)
+                    .map(|((_, a), (_, b))| (b - a).abs())
+                    .fold(0.0, f64::max);
+                if span < 1e-6 {
+                    return Err(c.error(
+                        "goal",
+                        "the arm is already at the goal: nothing to approach",
+                    ));
+                }
+                let speed = self.positive("joint_speed", DEFAULT_JOINT_SPEED)?;
+                let limit = max_travel.map_or(span, |m| m.min(span));
+                let duration = span / speed;
+                (
+                    Motion::Joints {
+                        start,
+                        goal,
+                        span,
+                        duration,
+                    },
+                    limit,
+                )
+            }
+            (Some(_), None) => {
+                if c.get("joint_speed").is_some() {
+                    return Err(c.error(
+                        "joint_speed",
+                        "only for `goal` approaches; use `speed` (m/s)",
+                    ));
+                }
+                let goal = self.goal(ctl)?;
+                let frame_name = c.opt_str("frame")?.unwrap_or(arm.wrist()).to_string();
+                let point = self.vector3("point", c.get("point"))?;
+                let speed = self.positive("speed", DEFAULT_SPEED)?;
+                let stiffness = self.positive("stiffness", 3.0)?;
+                let weight = self.positive("weight", 300.0)?;
+                let frame = r.frame(&frame_name).ok_or_else(|| {
+                    c.error(
+                        "frame",
+                        format!("robot '{robot}' has no frame '{frame_name}'"),
+                    )
+                })?;
+                let mut probe = Box::new(FrameProbe::new(r));
+                let start = probe.position(r, &r.q, frame, &point);
+                let to_goal = goal - start;
+                let distance = to_goal.norm();
+                if distance < 1e-6 {
+                    return Err(StateError::failed(
+                        &self.name,
+                        "the hand is already at the target: nothing to approach",
+                    ));
+                }
+                let task = format!("{}_approach", self.name);
+                let joint_refs: Vec<&str> = arm_joints.iter().map(String::as_str).collect();
+                let mut position =
+                    PositionTask::new(&task, &robot, ControlFrame::frame(&frame_name))
+                        .with_offset(Transform::from_translation(point))
+                        .with_gains(stiffness, weight)
+                        .with_joints(&joint_refs);
+                position.set_target_position(start);
+                ctl.add_task(Box::new(position), None)
+                    .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+                (
+                    Motion::Point {
+                        task,
+                        frame,
+                        point,
+                        start,
+                        direction: to_goal / distance,
+                        speed,
+                        probe,
+                    },
+                    max_travel.map_or(distance, |m| m.min(distance)),
+                )
+            }
+        };
+
+        let run = Run {
+            detected_key: format!("phri.{}.detected", self.name),
+            travel_key: format!("phri.{}.travel", self.name),
+            robot,
+            posture_task,
+            arm_joints,
+            motion,
+            limit,
+            hold,
+            wait,
+            detection,
+            residual_keys,
+            contact_keys,
+            baseline,
+            gripper,
+            travel: 0.0,
+            phase: Phase::Approach,
+        };
+        Self::publish(&run, ctl);
+        self.run = Some(run);
+        Ok(())
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
+        let name = self.name.clone();
+        let Some(run) = self.run.as_mut() else {
+            return Err(StateError::failed(&name, "run before start"));
+        };
+        let dt = ctl.dt;
+        let mut output = None;
+        match run.phase {
+            Phase::Approach | Phase::Wait(_) if Self::in_contact(run, ctl) => {
+                // Stop where the command is: the servo keeps the light push it has, the
+                // target goes no deeper.
+                Self::freeze(run, ctl, &name)?;
+                if let Some(g) = &run.gripper {
+                    g.send(ctl, &name, &run.robot)?;
+                }
+                run.phase = Phase::Hold(0.0);
+                if run.hold <= 0.0 {
+                    output = Some("OK".to_string());
+                }
+            }
+            Phase::Approach => {
+                let rate = match &run.motion {
+                    Motion::Point { speed, .. } => *speed,
+                    Motion::Joints { span, duration, .. } => span / duration,
+                };
+                run.travel = (run.travel + rate * dt).min(run.limit);
+                Self::advance(run, ctl, &name)?;
+                if run.travel >= run.limit - 1e-12 {
+                    run.phase = Phase::Wait(0.0);
+                }
+            }
+            Phase::Wait(t) => {
+                let t = t + dt;
+                run.phase = Phase::Wait(t);
+                if t >= run.wait - 1e-9 {
+                    output = Some("NoContact".to_string());
+                }
+            }
+            Phase::Hold(t) => {
+                let t = t + dt;
+                run.phase = Phase::Hold(t);
+                if t >= run.hold - 1e-9 {
+                    output = Some("OK".to_string());
+                }
+            }
+        }
+        Self::publish(run, ctl);
+        Ok(output)
+    }
+
+    fn teardown(&mut self, ctl: &mut Controller) {
+        let Some(run) = self.run.take() else {
+            return;
+        };
+        if let Motion::Point { task, .. } = &run.motion {
+            let _ = ctl.remove_task(task);
+        }
+        // Keep the arm where it is: the posture task would otherwise pull it back to the
+        // pre-contact goal.
+        if let Ok(r) = ctl.robot(&run.robot) {
+            let here = current_angles(r, &run.arm_joints);
+            let _ = set_posture(ctl, &self.name, &run.posture_task, &here);
+        }
+    }
+}

@@ -1,0 +1,140 @@
+//! `PreContact`: brings an arm into its pre-contact posture (thesis §4.3.4).
+
+use tact_framework::controller::Controller;
+use tact_framework::fsm::{State, StateConfig, StateError};
+use toml::Table;
+
+use super::common::{
+    joint_goals, positive, posture_task_name, robot_name, Arm, GripperGoal, JointGoal,
+    ARM_STIFFNESS, JOINT_NEAR_TARGET,
+};
+use super::sequence::GoalSequence;
+
+/// The thesis controller's pre-contact goals for `arm` (PreContactBack for the left arm,
+/// PreContactHand for the right; see `notes/mc_rtc.md`).
+pub fn default_goals(arm: Arm) -> Vec<JointGoal> {
+    let g = |pairs: &[(&str, f64)]| -> Vec<(String, f64)> {
+        pairs.iter().map(|(j, x)| (j.to_string(), *x)).collect()
+    };
+    match arm {
+        Arm::Left => vec![
+            g(&[
+                ("LShoulderRoll", 1.0),
+                ("LElbowRoll", -0.3),
+                ("LWristYaw", -0.6),
+                ("RElbowRoll", 0.1),
+            ]),
+            g(&[("LShoulderPitch", 0.3)]),
+        ],
+        Arm::Right => vec![g(&[
+            ("RElbowYaw", 1.8),
+            ("RWristYaw", 1.5),
+            ("RElbowRoll", 0.5),
+        ])],
+    }
+}
+
+/// Prepares an arm for a contact: opens its gripper and reaches posture goals one after
+/// the other; outputs `"OK"` when the last goal is reached (every joint it names within
+/// `threshold`), `"Timeout"` after `timeout` s.
+///
+/// Config (defaults from the thesis controller):
+/// - `robot` (the controller's first robot), `task` (`<robot>_posture`);
+/// - `arm`: `"left"` or `"right"` (default), which picks the defaults below;
+/// - `postures`: one table joint → rad, or an array of them reached in order (left:
+///   `[{LShoulderRoll 1.0, LElbowRoll −0.3, LWristYaw −0.6, RElbowRoll 0.1},
+///   {LShoulderPitch 0.3}]`; right: `{RElbowYaw 1.8, RWristYaw 1.5, RElbowRoll 0.5}`);
+/// - `threshold`: 0.05 rad; `stiffness`: 3 while the state runs (restored after);
+/// - `gripper`: `{ device, opening, speed }` sent at start (default the arm's gripper
+///   opened fully, `opening = 1`), or `false`;
+/// - `timeout`: s (none by default).
+#[derive(Debug)]
+pub struct PreContact {
+    name: String,
+    config: StateConfig,
+    sequence: GoalSequence,
+    timeout: Option<f64>,
+    elapsed: f64,
+}
+
+impl PreContact {
+    /// The keys the state accepts.
+    pub const KEYS: [&'static str; 8] = [
+        "robot",
+        "task",
+        "arm",
+        "postures",
+        "threshold",
+        "stiffness",
+        "gripper",
+        "timeout",
+    ];
+
+    /// A PreContact state named `name`.
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.into(),
+            config: StateConfig::new(name),
+            sequence: GoalSequence::default(),
+            timeout: None,
+            elapsed: 0.0,
+        }
+    }
+}
+
+impl State<Controller> for PreContact {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
+        self.config.merge(config);
+        self.config.check_keys(&Self::KEYS)
+    }
+
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let c = &self.config;
+        let arm = Arm::from_config(c)?;
+        let robot = robot_name(c, ctl)?;
+        let task = posture_task_name(c, &robot)?;
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+        let goals = joint_goals(c, "postures", r)?.unwrap_or_else(|| default_goals(arm));
+        let threshold = positive(c, "threshold", JOINT_NEAR_TARGET)?;
+        let stiffness = positive(c, "stiffness", ARM_STIFFNESS)?;
+        self.timeout = c.opt_f64("timeout")?;
+        let default_gripper = toml::Value::Table(Table::from_iter([(
+            "opening".to_string(),
+            toml::Value::Float(1.0),
+        )]));
+        let gripper = GripperGoal::read(
+            c,
+            "gripper",
+            Some(c.get("gripper").unwrap_or(&default_gripper)),
+            Some(arm.gripper()),
+        )?;
+        self.sequence = GoalSequence::new(robot.clone(), task, goals, threshold);
+        self.sequence.start(ctl, &self.name, Some(stiffness))?;
+        if let Some(g) = gripper {
+            g.send(ctl, &self.name, &robot)?;
+        }
+        self.elapsed = 0.0;
+        Ok(())
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
+        self.elapsed += ctl.dt;
+        if self.sequence.advance(ctl, &self.name)? {
+            return Ok(Some("OK".into()));
+        }
+        if self.timeout.is_some_and(|t| self.elapsed >= t - 1e-9) {
+            return Ok(Some("Timeout".into()));
+        }
+        Ok(None)
+    }
+
+    fn teardown(&mut self, ctl: &mut Controller) {
+        self.sequence.finish(ctl);
+    }
+}

@@ -1,0 +1,221 @@
+//! PreContact, MakeContact and RemoveContacts on the simulator: a guarded swing onto a
+//! seated person's back stopped by the contact observer, the same swing with nobody
+//! there, and the arm's way back (fixtures `back_contact*.toml`).
+
+use std::path::PathBuf;
+
+use tact_contact_observer as _;
+use tact_framework::devices::{device_set_key, DeviceSet, Gripper};
+use tact_framework::runner::{Ending, RunSummary, Session, SessionOptions};
+use tact_human as _;
+use tact_pepper as _;
+use tact_phri as _;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+/// One control step's view of what the tests check.
+#[derive(Clone, Debug)]
+struct Sample {
+    t: f64,
+    state: String,
+    detected: bool,
+    flag: bool,
+    force: f64,
+    roll: f64,
+    roll_measured: f64,
+    pitch: f64,
+    gripper_target: f64,
+}
+
+fn joint(ctl: &tact_framework::controller::Controller, name: &str) -> (f64, f64) {
+    let r = ctl.robot("pepper").unwrap();
+    let i = r.model.joints[r.joint(name).unwrap()].q_index;
+    (r.q[i], r.q_measured[i])
+}
+
+/// Runs a fixture to its end, sampling every step; also returns the left arm's final
+/// command minus the stance, per joint.
+fn run(name: &str) -> (RunSummary, Vec<Sample>, Vec<(String, f64)>) {
+    let mut s = Session::open(fixture(name), &SessionOptions::default()).unwrap();
+    let mut samples = Vec::new();
+    while s.runner.cycle().unwrap() {
+        let ctl = &s.runner.controller;
+        let ds = &ctl.datastore;
+        let (roll, roll_measured) = joint(ctl, "LShoulderRoll");
+        let gripper_target = ds
+            .get::<DeviceSet>(&device_set_key("pepper"))
+            .unwrap()
+            .get::<Gripper>("LeftGripper")
+            .unwrap()
+            .target();
+        samples.push(Sample {
+            t: ctl.time,
+            state: s
+                .runner
+                .fsm
+                .as_ref()
+                .and_then(|f| f.current_state())
+                .unwrap_or("")
+                .to_string(),
+            detected: ds
+                .get::<bool>("phri.MakeContactBack.detected")
+                .copied()
+                .unwrap_or(false),
+            flag: *ds
+                .get::<bool>("contact.pepper.LShoulderRoll.contact")
+                .unwrap(),
+            force: ds
+                .get::<f64>("sim.human_contact_force")
+                .copied()
+                .unwrap_or(0.0),
+            roll,
+            roll_measured,
+            pitch: joint(ctl, "LShoulderPitch").0,
+            gripper_target,
+        });
+    }
+    let summary = s.runner.summary();
+    let ctl = &s.runner.controller;
+    let r = ctl.robot("pepper").unwrap();
+    let left: Vec<(String, f64)> = ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll"]
+        .iter()
+        .map(|j| {
+            let i = r.model.joints[r.joint(j).unwrap()].q_index;
+            (j.to_string(), r.q[i] - r.stance[i])
+        })
+        .collect();
+    (summary, samples, left)
+}
+
+fn outputs(summary: &RunSummary) -> Vec<(String, String)> {
+    summary
+        .states
+        .iter()
+        .map(|v| (v.name.clone(), v.output.clone().unwrap_or_default()))
+        .collect()
+}
+
+#[test]
+fn make_contact_stops_on_the_observer_detection_and_holds() {
+    let (summary, samples, left) = run("back_contact.toml");
+    assert_eq!(summary.ending, Ending::FsmFinished("OK".into()));
+    let names: Vec<(String, String)> = outputs(&summary);
+    assert_eq!(
+        names,
+        [
+            ("PreContactBack", "OK"),
+            ("Settle", "OK"),
+            ("MakeContactBack", "OK"),
+            ("ReleaseBack", "OK")
+        ]
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
+    let contact = summary
+        .states
+        .iter()
+        .find(|v| v.name == "MakeContactBack")
+        .unwrap();
+    let k = samples
+        .iter()
+        .position(|s| s.detected)
+        .expect("a detection");
+    let at = &samples[k];
+    eprintln!(
+        "detected at t = {:.3} s (roll command {:.3}, measured {:.3}), force {:.2} N; \
+         state ended at {:.3} s",
+        at.t,
+        at.roll,
+        at.roll_measured,
+        at.force,
+        contact.end.unwrap()
+    );
+    // The state reacted to the observer: its flag was up at the step of the detection,
+    // and the hand was really on the back (the simulator's contact force), not stopped by
+    // a false alarm in free air.
+    assert!(at.flag, "detection without the observer's flag");
+    assert!(
+        at.force > 0.5,
+        "detected at {:.2} N: no real contact",
+        at.force
+    );
+    assert!(samples[..k].iter().all(|s| !s.detected));
+    // Held for `hold` = 2 s after the detection, then OK (one step of slack each side).
+    let held = contact.end.unwrap() - at.t;
+    assert!((held - 2.0).abs() <= 0.025, "held {held:.3} s");
+    // No further push: while holding, the command stays where it stopped (the swing at
+    // 0.1 rad/s would have moved it 0.2 rad in the hold; the posture task brings the
+    // moving command to rest within ≈ 0.01 rad), and the force stays light.
+    let hold: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.state == "MakeContactBack" && s.detected)
+        .collect();
+    for s in &hold {
+        assert!(
+            (s.roll - at.roll).abs() < 0.02,
+            "command moved to {:.4} during the hold",
+            s.roll
+        );
+    }
+    let max_force = samples.iter().map(|s| s.force).fold(0.0, f64::max);
+    eprintln!("largest contact force over the run: {max_force:.2} N");
+    assert!(max_force < 10.0, "pushed with {max_force:.2} N");
+    // The gripper closed to 0.7 at the detection, not before (it was opened to 1 by
+    // PreContact).
+    assert!(samples[..k].iter().all(|s| s.gripper_target == 1.0));
+    assert!(hold.iter().all(|s| s.gripper_target == 0.7));
+    // RemoveContacts: back to the stance, the arm first swung out (LShoulderRoll to 1.5)
+    // while its pitch stayed horizontal, then lowered: one goal after the other.
+    let remove: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.state == "ReleaseBack")
+        .collect();
+    let out = remove
+        .iter()
+        .position(|s| (s.roll - 1.5).abs() <= 0.05)
+        .expect("the arm swings out first");
+    assert!(remove[..out].iter().all(|s| s.pitch.abs() < 0.05));
+    // RemoveContacts is done when every joint's command is within 0.05 rad of its goal.
+    for (j, e) in &left {
+        assert!(e.abs() <= 0.05, "{j} ends {e:.3} rad from the stance");
+    }
+}
+
+#[test]
+fn make_contact_without_a_person_outputs_no_contact_and_the_fsm_retreats() {
+    let (summary, samples, left) = run("back_contact_absent.toml");
+    assert_eq!(summary.ending, Ending::FsmFinished("OK".into()));
+    assert_eq!(
+        outputs(&summary),
+        [
+            ("PreContactBack", "OK"),
+            ("Settle", "OK"),
+            ("MakeContactBack", "NoContact"),
+            ("ReleaseBack", "OK")
+        ]
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
+    // Nothing was felt during the swing (the observer's flag stayed down).
+    assert!(samples
+        .iter()
+        .filter(|s| s.state == "MakeContactBack")
+        .all(|s| !s.detected && !s.flag));
+    let contact = summary
+        .states
+        .iter()
+        .find(|v| v.name == "MakeContactBack")
+        .unwrap();
+    // The swing covers 1.5 − 0.3 = 1.2 rad at 0.1 rad/s (12 s), then waits `wait` = 1 s.
+    let took = contact.end.unwrap() - contact.start;
+    eprintln!("NoContact after {took:.3} s");
+    assert!((took - 13.0).abs() < 0.05, "took {took:.3} s");
+    // The gripper never closed, and the arm is back at the stance.
+    assert!(samples.iter().all(|s| s.gripper_target != 0.7));
+    // RemoveContacts is done when every joint's command is within 0.05 rad of its goal.
+    for (j, e) in &left {
+        assert!(e.abs() <= 0.05, "{j} ends {e:.3} rad from the stance");
+    }
+}
