@@ -138,10 +138,10 @@ fn counts_two_touches_on_the_left_elbow() {
         let (tp, fn_) = (e["tp"].as_u64().unwrap(), e["fn"].as_u64().unwrap());
         assert_eq!(tp + fn_, 2, "every window is a TP or an FN: {e}");
         assert_eq!(e["missed_windows"].as_array().unwrap().len() as u64, fn_);
-        // Samples outside the windows [1.5, 2.5], [4, 5] and their 0.3 s grace: 500
-        // samples minus about 2 × 1.3 s / 12 ms ≈ 217, i.e. ≈ 283.
+        // Samples outside the windows [1.5, 2.5], [4, 5] and their 0.4 s grace: 500
+        // samples minus about 2 × 1.4 s / 12 ms ≈ 233, i.e. ≈ 267.
         let free = e["contact_free_samples"].as_u64().unwrap();
-        assert!((278..=288).contains(&free), "{free}");
+        assert!((262..=272).contains(&free), "{free}");
         let fit = e["fit_nrmse_percent"].as_f64().expect("a fit");
         assert!(fit.is_finite());
     }

@@ -22,7 +22,7 @@
 //! # Output (stdout, JSON)
 //!
 //! ```json
-//! {"model": "examples/contact_observer/models/boosted.json", "seed": 0, "grace_s": 0.3,
+//! {"model": "examples/contact_observer/models/boosted.json", "seed": 0, "grace_s": 0.4,
 //!  "experiments": [
 //!    {"name": "table1_1_lsroll", "manifest": "….toml", "joint": "LShoulderRoll",
 //!     "threshold_deg": 2.5, "steps": 5000, "windows": 20, "tp": 18, "fp": 1, "fn": 2,

@@ -29,12 +29,14 @@ use serde::Serialize;
 
 /// Default grace after each window end (s).
 ///
-/// Why 0.3 s: the median filter (11 samples at 12 ms) keeps the flag up ⌊11/2⌋ = 5
-/// samples (60 ms) after the residual falls back, and a released Pepper joint, servoed
-/// with its low gains, needs about 0.2 s to return to its command (the rebound the thesis
-/// does not count as FP). Measured in the Table 1.1 scenarios: the post-release
-/// over-threshold runs end within 0.25 s of the window end.
-pub const DEFAULT_GRACE: f64 = 0.3;
+/// Why 0.4 s: when a push on a Pepper arm is released, the low-gain servo snaps the joint
+/// back and it overshoots its command (the rebound the thesis does not count as FP), and
+/// the median filter (11 samples at 12 ms) keeps the flag up ⌊11/2⌋ = 5 samples (60 ms)
+/// longer. Measured on the simulator (LShoulderRoll, still stance, 8 and 12 N pushes on
+/// the elbow ramped out over 0.1 s): the last over-threshold sample comes 0.14–0.32 s
+/// after the window end; 0.4 s keeps a margin of a few samples, short against the ≥ 1.8 s
+/// between the pushes of the Table 1.1 scenarios.
+pub const DEFAULT_GRACE: f64 = 0.4;
 
 /// Slack (s) on window bounds: sample times are sums of control periods and touch times
 /// are decimal literals, so `k·dt` may miss a bound by a rounding error.
