@@ -19,9 +19,11 @@
 use tact_framework::config::{Config, ConfigError};
 use tact_framework::controller::{Controller, ControllerError};
 use tact_framework::datastore::DataStoreError;
+use tact_framework::observers::{Observer, ObserverError};
 use tact_framework::robot::Robot;
 use tact_framework::tasks::PostureTask;
 use thiserror::Error;
+use toml::Table;
 
 use crate::observer::{ContactObserver, ContactReport};
 
@@ -55,6 +57,55 @@ pub const TABLE_2_1: [(&str, ComplianceGains); 4] = [
 /// Eq. 2.1: the compliant target q_d(t − Δt) − K_c r + K_v q̇_d(t − Δt).
 pub fn compliant_target(q_d_prev: f64, qdot_d_prev: f64, r: f64, gains: ComplianceGains) -> f64 {
     q_d_prev - gains.k_c * r + gains.k_v * qdot_d_prev
+}
+
+/// Reads a gains table `key = { joint = [K_c, K_v], … }` (`None` when absent), in the
+/// table's key order.
+pub fn read_gains(
+    c: &Config,
+    key: &str,
+) -> Result<Option<Vec<(String, ComplianceGains)>>, ConfigError> {
+    let Some(t) = c.opt_table(key)? else {
+        return Ok(None);
+    };
+    let mut out = Vec::new();
+    for joint in t.table().keys() {
+        let kv = t
+            .opt_f64_array(joint, 2)?
+            .ok_or_else(|| t.error(joint, "expected [K_c, K_v]"))?;
+        if kv.iter().any(|g| !g.is_finite() || *g < 0.0) {
+            return Err(t.error(joint, "gains must be finite and ≥ 0"));
+        }
+        out.push((joint.clone(), ComplianceGains::new(kv[0], kv[1])));
+    }
+    if out.is_empty() {
+        return Err(c.error(key, "the table is empty; omit it for the Table 2.1 gains"));
+    }
+    Ok(Some(out))
+}
+
+/// What a joint in contact does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ComplianceMode {
+    /// Eq. 2.1 with the configured gains: yield to the push.
+    #[default]
+    Comply,
+    /// K_c = K_v = 0: the target freezes at the last command.
+    Stop,
+}
+
+impl ComplianceMode {
+    /// Reads `key` (`"comply"`, the default, or `"stop"`).
+    pub fn read(c: &Config, key: &str) -> Result<Self, ConfigError> {
+        match c.opt_str(key)? {
+            None | Some("comply") => Ok(Self::Comply),
+            Some("stop") => Ok(Self::Stop),
+            Some(other) => Err(c.error(
+                key,
+                format!("unknown mode '{other}'; expected \"comply\" or \"stop\""),
+            )),
+        }
+    }
 }
 
 /// Compliance could not be applied.
@@ -135,21 +186,11 @@ impl Compliance {
     /// `joint = [K_c, K_v]`, default Table 2.1) and `stop_on_contact` (default false).
     pub fn from_config(c: &Config) -> Result<Self, ConfigError> {
         let task = c.opt_str("posture_task")?.unwrap_or("posture");
-        let mut out = match c.opt_table("compliance_gains")? {
+        let mut out = match read_gains(c, "compliance_gains")? {
             None => Self::table_2_1(task),
-            Some(t) => {
-                let mut out = Self::new(task);
-                for joint in t.table().keys() {
-                    let kv = t
-                        .opt_f64_array(joint, 2)?
-                        .ok_or_else(|| t.error(joint, "expected [K_c, K_v]"))?;
-                    if kv.iter().any(|g| !g.is_finite() || *g < 0.0) {
-                        return Err(t.error(joint, "gains must be finite and ≥ 0"));
-                    }
-                    out = out.with_gains(joint.as_str(), ComplianceGains::new(kv[0], kv[1]));
-                }
-                out
-            }
+            Some(gains) => gains
+                .into_iter()
+                .fold(Self::new(task), |out, (j, g)| out.with_gains(j, g)),
         };
         if c.opt_bool("stop_on_contact")?.unwrap_or(false) {
             out = out.stop_on_contact();
@@ -211,3 +252,158 @@ impl Compliance {
         Ok(targets)
     }
 }
+
+/// Compliance on a posture task whatever FSM state runs: Algorithm 1 as a pipeline stage.
+///
+/// Registered as observer type `PostureCompliance`; list it after the robot's
+/// `ContactObserver` in `[[observers]]`. Each cycle it retargets the joints in contact by
+/// eq. 2.1 (see the module docs). It runs before the FSM, so a state that sets the same
+/// joint's target in that same cycle wins (`Posture` and `RandomJointMotion` set targets
+/// only when they start or at their set-point events, so pushes in between are kept).
+///
+/// Keys: `robot` (default: the controller's first robot), `task` (default
+/// `<robot>_posture`), `gains` (`{ joint = [K_c, K_v] }`, default Table 2.1), `mode`
+/// (`"comply"` or `"stop"`).
+#[derive(Clone, Debug)]
+pub struct PostureCompliance {
+    name: String,
+    robot: Option<String>,
+    task: Option<String>,
+    gains: Vec<(String, ComplianceGains)>,
+    mode: ComplianceMode,
+    resolved: Option<Compliance>,
+    /// Joints retargeted in the last run (for tests and tools).
+    last: Vec<(String, f64)>,
+}
+
+impl PostureCompliance {
+    /// The registered type name.
+    pub const TYPE_NAME: &'static str = "PostureCompliance";
+
+    /// Config keys the factory accepts.
+    pub const KEYS: [&'static str; 6] = ["type", "name", "robot", "task", "gains", "mode"];
+
+    /// Compliance with the Table 2.1 gains on `<first robot>_posture`.
+    pub fn new(name: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            robot: None,
+            task: None,
+            gains: TABLE_2_1.iter().map(|(j, g)| (j.to_string(), *g)).collect(),
+            mode: ComplianceMode::Comply,
+            resolved: None,
+            last: Vec::new(),
+        }
+    }
+
+    /// Reads the observer's config (see the type docs).
+    pub fn read_config(name: &str, config: &Table) -> Result<Self, ConfigError> {
+        let c = Config::new(format!("observer '{name}'"), config);
+        c.check_keys(&Self::KEYS)?;
+        let mut o = Self::new(name);
+        o.robot = c.opt_str("robot")?.map(str::to_string);
+        o.task = c.opt_str("task")?.map(str::to_string);
+        if let Some(g) = read_gains(&c, "gains")? {
+            o.gains = g;
+        }
+        o.mode = ComplianceMode::read(&c, "mode")?;
+        Ok(o)
+    }
+
+    /// The registered factory.
+    pub fn from_config(name: &str, config: &Table) -> Result<Box<dyn Observer>, ConfigError> {
+        Ok(Box::new(Self::read_config(name, config)?))
+    }
+
+    /// The joints retargeted in the last run and their new targets.
+    pub fn last_targets(&self) -> &[(String, f64)] {
+        &self.last
+    }
+
+    fn error(&self, message: impl Into<String>) -> ObserverError {
+        ObserverError::new(&self.name, message)
+    }
+
+    fn resolve(&self, ctl: &mut Controller) -> Result<Compliance, ObserverError> {
+        let robot = match &self.robot {
+            Some(r) => r.clone(),
+            None => ctl
+                .robots
+                .first()
+                .map(|r| r.name.clone())
+                .ok_or_else(|| self.error("the controller has no robot"))?,
+        };
+        let task = self
+            .task
+            .clone()
+            .unwrap_or_else(|| format!("{robot}_posture"));
+        let r = ctl.robot(&robot).map_err(|e| self.error(e.to_string()))?;
+        for (j, _) in &self.gains {
+            if r.joint(j).is_none() {
+                return Err(self.error(format!("gains: robot '{robot}' has no joint '{j}'")));
+            }
+        }
+        let posture = ctl
+            .task_mut::<PostureTask>(&task)
+            .map_err(|e| self.error(format!("task '{task}': {e}")))?;
+        if posture.robot() != robot {
+            return Err(self.error(format!(
+                "task '{task}' drives robot '{}', not '{robot}'",
+                posture.robot()
+            )));
+        }
+        let mut c = self.gains.iter().fold(Compliance::new(task), |c, (j, g)| {
+            c.with_gains(j.as_str(), *g)
+        });
+        if self.mode == ComplianceMode::Stop {
+            c = c.stop_on_contact();
+        }
+        Ok(c)
+    }
+}
+
+impl Observer for PostureCompliance {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn type_name(&self) -> &'static str {
+        Self::TYPE_NAME
+    }
+
+    fn reset(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
+        self.resolved = Some(self.resolve(ctl)?);
+        self.last.clear();
+        Ok(())
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
+        if self.resolved.is_none() {
+            self.reset(ctl)?;
+        }
+        let Some(c) = &self.resolved else {
+            return Err(self.error("not resolved"));
+        };
+        let robot = ctl
+            .task_mut::<PostureTask>(c.task())
+            .map_err(|e| self.error(e.to_string()))?
+            .robot()
+            .to_string();
+        // A report from an earlier cycle means the ContactObserver runs after us: eq. 2.1
+        // would then act on a residual one period old.
+        let fresh = ctl
+            .datastore
+            .get::<ContactReport>(&ContactObserver::report_key(&robot))
+            .map(|r| r.time == ctl.time);
+        if let Ok(false) = fresh {
+            return Err(self.error(format!(
+                "the contact report of robot '{robot}' is not this cycle's: list the \
+                 ContactObserver before this observer in [[observers]]"
+            )));
+        }
+        self.last = c.apply(ctl).map_err(|e| self.error(e.to_string()))?;
+        Ok(())
+    }
+}
+
+tact_framework::register_observer!(PostureCompliance::TYPE_NAME, PostureCompliance::from_config);

@@ -6,6 +6,7 @@
 //! The expected-error models live in [`model`] behind the [`model::ErrorModel`] trait.
 
 pub mod compliance;
+pub mod compliant_state;
 pub mod evaluation;
 pub mod features;
 pub mod filter;

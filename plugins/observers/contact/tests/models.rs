@@ -1,8 +1,6 @@
 //! Tests of the expected-error models: CART tree, boosted trees, cross-validation, feature
 //! selection, our JSON format and the XGBoost JSON reader.
 
-use std::time::Instant;
-
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -718,41 +716,5 @@ fn xgboost_real_fixture_matches_xgboost_predictions() {
             acc += tree.predict_by(|j| f64::from(x[j] as f32)) as f32;
         }
         assert_eq!(f64::from(acc), expected, "{x:?}");
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Timing (release): cargo test --release -p tact-contact-observer --test models -- --ignored
-// ---------------------------------------------------------------------------------------
-
-#[test]
-#[ignore = "timing; run in release with --ignored --nocapture"]
-fn timing_20k_rows_6_features() {
-    let train = smooth_dataset(20_000, 16);
-    let test = smooth_dataset(5_000, 17);
-    // Best of 3: the machine is shared, so the minimum is the least disturbed measurement.
-    let mut fit_time = std::time::Duration::MAX;
-    let mut model = None;
-    for _ in 0..3 {
-        let start = Instant::now();
-        model = Some(BoostedTrees::fit(&train, &BoostParams::default()).unwrap());
-        fit_time = fit_time.min(start.elapsed());
-    }
-    let model = model.unwrap();
-    let start = Instant::now();
-    let predictions: Vec<f64> = test.features.iter().map(|x| model.predict(x)).collect();
-    let predict_time = start.elapsed();
-    let rmse = metrics(&predictions, &test.targets).rmse;
-    let start = Instant::now();
-    let tree = RegressionTree::fit(&train, &TreeParams::default()).unwrap();
-    let tree_time = start.elapsed();
-    println!(
-        "20k x 6, 50 trees depth 8: fit {fit_time:?}, predict 5k {predict_time:?} \
-         ({:.2} us/sample), test RMSE {rmse:.4}; single tree fit {tree_time:?}, RMSE {:.4}",
-        predict_time.as_secs_f64() * 1e6 / 5_000.0,
-        rmse_of(&tree, &test)
-    );
-    if !cfg!(debug_assertions) {
-        assert!(fit_time.as_secs_f64() < 1.0, "{fit_time:?}");
     }
 }

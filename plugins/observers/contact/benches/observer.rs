@@ -1,0 +1,190 @@
+//! Cost of the contact observer (SPEC §4: "control period 12 ms; prediction must fit
+//! easily"). Run with `cargo bench -p tact-contact-observer --bench observer`.
+//!
+//! - `step_*`: one `ContactObserver::run` on Pepper's 17 reference joints (features,
+//!   model inference, median filter over 11 samples, isolation, datastore updates), each
+//!   joint with its own model: `boosted` = 50 trees of depth ≤ 8 on the thesis' 6 features
+//!   (self and parent q̇_d, q̈_d, τ_d), `tree` = one regression tree on the same features,
+//!   `zero` = ε_exp = 0 (the cost of everything but inference). Target: boosted ≤ 20 µs.
+//! - `infer_*`: the same per-joint work without the datastore: feature vector, model
+//!   inference and median filter for the 17 joints. `step_*` minus `infer_*` is the cost of
+//!   publishing the report and the per-joint entries.
+//! - `train_boosted_20k`: fitting one motor type's boosted model (50 trees, η = 0.3,
+//!   depth 8) on 20 000 rows × 6 features; `train_tree_20k`: one tree on the same rows.
+//!
+//! The models are trained here on a smooth synthetic target, so every tree is grown to its
+//! full depth, as a model of real data is; the cost of inference depends on the depth of
+//! the trees, not on what they learned.
+
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tact_contact_observer::features::{FeatureSpec, JointFeatures};
+use tact_contact_observer::filter::MedianFilter;
+use tact_contact_observer::model::{
+    BoostParams, BoostedTrees, Dataset, ErrorModel, RegressionTree, TreeParams,
+};
+use tact_contact_observer::observer::ContactObserver;
+use tact_framework::controller::Controller;
+use tact_framework::observers::Observer;
+use tact_framework::robot::{find_robot_module, Robot};
+// Named so that the pepper module's registration is linked into the benchmark.
+use tact_pepper as _;
+
+fn main() {
+    divan::main();
+}
+
+/// The 6 features of the thesis' Ch. 2 model: the joint's and its neighbour's motion.
+const FEATURES: [&str; 6] = [
+    "self.qdot_d",
+    "self.qddot_d",
+    "self.tau_d",
+    "parent.qdot_d",
+    "parent.qddot_d",
+    "parent.tau_d",
+];
+
+/// `n` rows of a smooth, non-additive function of 6 inputs on [-2, 2]^6.
+fn dataset(n: usize, seed: u64) -> Dataset {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let features: Vec<Vec<f64>> = (0..n)
+        .map(|_| (0..6).map(|_| rng.random_range(-2.0..2.0)).collect())
+        .collect();
+    let targets = features
+        .iter()
+        .map(|x| (2.0 * x[0]).sin() + 0.5 * x[1] * x[2] + 0.3 * x[3] * x[3] - 0.2 * x[4])
+        .collect();
+    Dataset::with_default_names(features, targets).expect("valid dataset")
+}
+
+fn pepper() -> Controller {
+    let module = find_robot_module("pepper").expect("the pepper module is linked");
+    let robot = Robot::from_module("pepper", Arc::from(module), None).expect("pepper");
+    let mut ctl = Controller::new(0.012);
+    ctl.add_robot(robot);
+    ctl
+}
+
+/// An observer on all of Pepper's reference joints, each with `model`, after one warm-up
+/// run; the control state moves between runs so that the features change.
+fn bench_step(bencher: divan::Bencher, model: Option<Arc<dyn ErrorModel>>) {
+    let mut ctl = pepper();
+    let mut obs = ContactObserver::new("contact", "pepper");
+    let joints: Vec<String> = {
+        let r = &ctl.robots[0];
+        r.reference_joints
+            .iter()
+            .map(|&b| r.model.joints[b].name.clone())
+            .collect()
+    };
+    assert_eq!(joints.len(), 17, "Pepper has 17 reference joints");
+    if let Some(m) = &model {
+        let spec = FeatureSpec::parse(&FEATURES).expect("feature names");
+        for j in &joints {
+            obs = obs.with_model(j.as_str(), spec.clone(), Arc::clone(m));
+        }
+    }
+    obs.reset(&mut ctl).expect("reset");
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = ctl.robots[0].v.len();
+    bencher.bench_local(|| {
+        // New desired motion and a small tracking error each step (outside the model
+        // cost, but cheap next to it: 3 × 20 random numbers).
+        let r = &mut ctl.robots[0];
+        for i in 0..n {
+            r.v[i] = rng.random_range(-1.0..1.0);
+            r.a[i] = rng.random_range(-2.0..2.0);
+            r.tau[i] = rng.random_range(-2.0..2.0);
+        }
+        obs.run(&mut ctl).expect("run");
+        divan::black_box(&ctl.datastore);
+    });
+}
+
+/// Observer step, 17 joints, 50-tree boosted models.
+#[divan::bench]
+fn step_boosted(bencher: divan::Bencher) {
+    let m = BoostedTrees::fit(&dataset(20_000, 1), &BoostParams::default()).expect("fit");
+    bench_step(bencher, Some(Arc::new(m)));
+}
+
+/// Observer step, 17 joints, single-tree models.
+#[divan::bench]
+fn step_tree(bencher: divan::Bencher) {
+    let m = RegressionTree::fit(&dataset(20_000, 1), &TreeParams::default()).expect("fit");
+    bench_step(bencher, Some(Arc::new(m)));
+}
+
+/// Observer step, 17 joints, ε_exp = 0.
+#[divan::bench]
+fn step_zero(bencher: divan::Bencher) {
+    bench_step(bencher, None);
+}
+
+/// Features, inference and median filter of the 17 joints, as the observer does per step.
+fn bench_infer(bencher: divan::Bencher, model: Arc<dyn ErrorModel>) {
+    let mut ctl = pepper();
+    let spec = FeatureSpec::parse(&FEATURES).expect("feature names");
+    let r = &ctl.robots[0];
+    let mut joints: Vec<(JointFeatures, MedianFilter, usize)> = r
+        .reference_joints
+        .iter()
+        .map(|&b| {
+            let f = JointFeatures::resolve(&spec, r, b).expect("features resolve");
+            let mut m = MedianFilter::new(11);
+            m.prime(0.0);
+            (f, m, r.model.joints[b].q_index)
+        })
+        .collect();
+    assert_eq!(joints.len(), 17, "Pepper has 17 reference joints");
+    let mut buf = vec![0.0; FEATURES.len()];
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = ctl.robots[0].v.len();
+    bencher.bench_local(|| {
+        let r = &mut ctl.robots[0];
+        for i in 0..n {
+            r.v[i] = rng.random_range(-1.0..1.0);
+            r.a[i] = rng.random_range(-2.0..2.0);
+            r.tau[i] = rng.random_range(-2.0..2.0);
+        }
+        let r = &ctl.robots[0];
+        let mut any = false;
+        for (f, filter, qi) in &mut joints {
+            f.fill(r, &mut buf);
+            let error = r.q[*qi] - r.q_measured[*qi];
+            let filtered = filter.push(error - model.predict(&buf));
+            any |= filtered.abs() > 0.0436;
+        }
+        divan::black_box(any)
+    });
+}
+
+/// Features + inference + filter, 17 joints, 50-tree boosted models.
+#[divan::bench]
+fn infer_boosted(bencher: divan::Bencher) {
+    let m = BoostedTrees::fit(&dataset(20_000, 1), &BoostParams::default()).expect("fit");
+    bench_infer(bencher, Arc::new(m));
+}
+
+/// Features + inference + filter, 17 joints, single-tree models.
+#[divan::bench]
+fn infer_tree(bencher: divan::Bencher) {
+    let m = RegressionTree::fit(&dataset(20_000, 1), &TreeParams::default()).expect("fit");
+    bench_infer(bencher, Arc::new(m));
+}
+
+/// Training one motor type's boosted model on 20k rows × 6 features.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn train_boosted_20k(bencher: divan::Bencher) {
+    let data = dataset(20_000, 16);
+    bencher.bench_local(|| BoostedTrees::fit(&data, &BoostParams::default()).expect("fit"));
+}
+
+/// Training one regression tree on 20k rows × 6 features.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn train_tree_20k(bencher: divan::Bencher) {
+    let data = dataset(20_000, 16);
+    bencher.bench_local(|| RegressionTree::fit(&data, &TreeParams::default()).expect("fit"));
+}
