@@ -1,10 +1,794 @@
-//! (in progress)
+//! `tact observer train-contact`: expected-tracking-error models from free-motion logs.
+//!
+//! One model per motor type (SPEC §4): the rows of every training joint of a type are
+//! pooled, and the model then serves every joint of the robot with that type (left-side
+//! models serve right-side joints, as in the thesis).
+//!
+//! # Training rows: the observer's timing
+//!
+//! A log row `k` holds the command `q_d(k)` and the desired motion (`q̇_d`, `q̈_d`, `τ_d`)
+//! computed by the QP step of cycle `k`, and the encoder reading `q(k)` taken at the start
+//! of cycle `k`, i.e. the response to the command of cycle `k − 1`. The `ContactObserver`
+//! (see `tact_contact_observer::observer`) computes in cycle `k`
+//! `ε(k) = clamp(q_d(k − 1)) − q(k)` with features of the desired motion of cycle `k − 1`.
+//! So training row `k ≥ 1` is: target `clamp(q_d[k − 1], lower, upper) − q[k]`, features
+//! from log row `k − 1`; the online observer then predicts for exactly the rows it was
+//! trained on.
+//!
+//! # Outputs
+//!
+//! `--out DIR/NAME.json` is a `tact-contact-models` set file; beside it one
+//! `NAME.<motor type>.json` (`tact-error-model`) per motor type and `NAME.report.json`
+//! (cross-validation, training time and test figures).
 
-/// Arguments (in progress).
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{anyhow, bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use tact_contact_observer::features::{
+    actuated_children, actuated_parent, Feature, FeatureSpec, JointRef,
+};
+use tact_contact_observer::model::{
+    evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel, RegressionTree,
+    TreeParams,
+};
+use tact_framework::log::LogReader;
+use tact_framework::model::{JointKind, Model};
+use tact_framework::robot::find_robot_module;
+use tact_framework::RootJoint;
+
+/// Which model to train.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelChoice {
+    /// One CART regression tree (thesis Ch. 1).
+    Tree,
+    /// Gradient-boosted trees (thesis Ch. 2).
+    Boosted,
+}
+
+impl ModelChoice {
+    fn name(self) -> &'static str {
+        match self {
+            ModelChoice::Tree => "tree",
+            ModelChoice::Boosted => "boosted",
+        }
+    }
+}
+
+/// Arguments of `tact observer train-contact`.
 #[derive(Debug, clap::Args)]
-pub struct TrainArgs {}
+pub struct TrainArgs {
+    /// Log directories of collision-free runs (`tact run --log DIR`), one or more.
+    #[arg(long = "data", value_name = "LOG_DIR", num_args = 1.., required = true)]
+    pub data: Vec<PathBuf>,
+    /// The model-set file to write; the per-motor-type models go next to it.
+    #[arg(long, value_name = "MODEL_SET.json")]
+    pub out: PathBuf,
+    /// Model type.
+    #[arg(long, value_enum, default_value = "boosted")]
+    pub model: ModelChoice,
+    /// Training joints (comma-separated); default: every joint without a left twin, i.e.
+    /// the left side, the head and the legs.
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    pub joints: Vec<String>,
+    /// `auto`: the `--top` most important of the 9 neighbourhood features (q̇_d, q̈_d, τ_d of
+    /// the joint, its parent and its child); `all`: all 9; or a comma-separated list such
+    /// as `self.qdot_d,parent.tau_d`.
+    #[arg(long, default_value = "auto")]
+    pub features: String,
+    /// Number of features kept by `--features auto`.
+    #[arg(long, default_value_t = 6)]
+    pub top: usize,
+    /// Test logs (unseen motion): prints the NRMSE fit (%) per motor type.
+    #[arg(long = "test", value_name = "LOG_DIR", num_args = 1..)]
+    pub test: Vec<PathBuf>,
+    /// Cross-validation folds.
+    #[arg(long, default_value_t = 4)]
+    pub folds: usize,
+    /// Boosting rounds N.
+    #[arg(long, default_value_t = 50)]
+    pub trees: usize,
+    /// Learning rate η.
+    #[arg(long, default_value_t = 0.3)]
+    pub learning_rate: f64,
+    /// Maximum tree depth.
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: usize,
+    /// Minimum training rows per leaf (tree model).
+    #[arg(long, default_value_t = 1)]
+    pub min_leaf: usize,
+    /// Seed of the fold shuffle.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Robot instance in the logs (default: the first robot of the first log).
+    #[arg(long, value_name = "NAME")]
+    pub robot: Option<String>,
+    /// Also write the training rows, one CSV per motor type, into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub dump_rows: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
 
-/// Runs the subcommand (in progress).
-pub fn run(_args: TrainArgs) -> anyhow::Result<()> {
-    anyhow::bail!("in progress")
+/// The motor type of a joint: Pepper's five types (`pepper_joint_motor_type`), else the
+/// joint's side-free name (`LElbowRoll` and `RElbowRoll` share the type `ElbowRoll`), so
+/// other robots get one model per left/right joint pair.
+pub fn motor_type(module: &str, joint: &str) -> String {
+    if module == "pepper" {
+        if let Some(t) = tact_framework::sim::actuator::pepper_joint_motor_type(joint) {
+            return t.to_string();
+        }
+    }
+    side_free(joint).to_string()
+}
+
+/// `LElbowRoll` → `ElbowRoll` (a leading `L`/`R` followed by an upper-case letter).
+fn side_free(joint: &str) -> &str {
+    let mut chars = joint.chars();
+    match (chars.next(), chars.next()) {
+        (Some('L' | 'R'), Some(c)) if c.is_ascii_uppercase() => &joint[1..],
+        _ => joint,
+    }
+}
+
+/// The robot the logs are of: its instance name, module and model.
+struct LoggedRobot {
+    name: String,
+    module: String,
+    model: Model,
+}
+
+impl LoggedRobot {
+    fn body(&self, joint: &str) -> Option<usize> {
+        self.model.joints.iter().position(|j| j.name == joint)
+    }
+
+    fn is_actuated(&self, b: usize) -> bool {
+        let j = &self.model.joints[b];
+        !j.is_mimic() && !matches!(j.kind, JointKind::Root(_))
+    }
+
+    /// The joint a feature of `joint` (body `b`) reads, `None` for a missing neighbour.
+    fn feature_joint(&self, b: usize, f: &Feature) -> Result<Option<String>> {
+        let m = &self.model;
+        Ok(match &f.joint {
+            JointRef::This => Some(m.joints[b].name.clone()),
+            JointRef::Parent => actuated_parent(m, b).map(|p| m.joints[p].name.clone()),
+            JointRef::Child => actuated_children(m, b)
+                .first()
+                .map(|&c| m.joints[c].name.clone()),
+            JointRef::Named(n) => {
+                self.body(n)
+                    .filter(|&nb| self.is_actuated(nb))
+                    .ok_or_else(|| {
+                        anyhow!(
+                            "feature `{f}`: robot '{}' has no actuated joint '{n}'",
+                            self.name
+                        )
+                    })?;
+                Some(n.clone())
+            }
+        })
+    }
+}
+
+/// Reads the robot of a log from its header (`metadata.robots`).
+fn logged_robot(log: &LogReader, dir: &Path, wanted: Option<&str>) -> Result<LoggedRobot> {
+    let robots = log
+        .metadata()
+        .and_then(|m| m.get("robots"))
+        .and_then(|r| r.as_array())
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: the header has no `metadata.robots` (not a log of `tact run`?)",
+                dir.display()
+            )
+        })?;
+    let entry = match wanted {
+        None => robots
+            .first()
+            .ok_or_else(|| anyhow!("{}: the log has no robot", dir.display()))?,
+        Some(w) => robots
+            .iter()
+            .find(|r| r.get("name").and_then(|n| n.as_str()) == Some(w))
+            .ok_or_else(|| anyhow!("{}: no robot named '{w}' in the log", dir.display()))?,
+    };
+    let field = |k: &str| {
+        entry
+            .get(k)
+            .and_then(|v| v.as_str())
+            .ok_or_else(|| anyhow!("{}: robot entry without `{k}`", dir.display()))
+    };
+    let (name, module, root) = (field("name")?, field("model")?, field("root")?);
+    let root: RootJoint = root
+        .parse()
+        .map_err(|_| anyhow!("{}: unknown root joint '{root}'", dir.display()))?;
+    let m = find_robot_module(module).ok_or_else(|| {
+        anyhow!(
+            "{}: robot module '{module}' is not registered",
+            dir.display()
+        )
+    })?;
+    let model = m
+        .model(root)
+        .with_context(|| format!("cannot build the model of robot module '{module}'"))?;
+    Ok(LoggedRobot {
+        name: name.to_string(),
+        module: module.to_string(),
+        model,
+    })
+}
+
+/// One log, read and checked.
+struct RunLog {
+    dir: PathBuf,
+    log: LogReader,
+}
+
+fn open_logs(dirs: &[PathBuf]) -> Result<Vec<RunLog>> {
+    dirs.iter()
+        .map(|d| {
+            if !d.exists() {
+                bail!("log '{}' does not exist", d.display());
+            }
+            let log =
+                LogReader::open(d).with_context(|| format!("cannot read log '{}'", d.display()))?;
+            Ok(RunLog {
+                dir: d.clone(),
+                log,
+            })
+        })
+        .collect()
+}
+
+/// A log column, or an error naming the log and the column.
+fn column<'a>(run: &'a RunLog, name: &str) -> Result<&'a [f64]> {
+    run.log.numbers(name).ok_or_else(|| {
+        anyhow!(
+            "log '{}' has no numeric column '{name}' (needed for training; `tact run --log` \
+             writes it)",
+            run.dir.display()
+        )
+    })
+}
+
+/// Training rows and where each came from.
+struct Rows {
+    /// The data set.
+    data: Dataset,
+    /// Per row: (run index, joint, log row), for `--dump-rows`.
+    origin: Vec<(usize, String, usize)>,
+    /// Rows left out for a non-finite value.
+    skipped: usize,
+}
+
+/// The training rows of `joints` (all of one motor type) from `runs`; see the module docs.
+fn build_rows(
+    runs: &[RunLog],
+    robot: &LoggedRobot,
+    joints: &[String],
+    spec: &FeatureSpec,
+) -> Result<Rows> {
+    let mut features = Vec::new();
+    let mut targets = Vec::new();
+    let mut origin = Vec::new();
+    let mut skipped = 0usize;
+    for (ri, run) in runs.iter().enumerate() {
+        for joint in joints {
+            let b = robot
+                .body(joint)
+                .ok_or_else(|| anyhow!("robot '{}' has no joint '{joint}'", robot.name))?;
+            let j = &robot.model.joints[b];
+            let r = &robot.name;
+            let q_d = column(run, &format!("{r}.q_d.{joint}"))?;
+            let q = column(run, &format!("{r}.q.{joint}"))?;
+            let cols = spec
+                .features
+                .iter()
+                .map(|f| {
+                    robot.feature_joint(b, f)?.map_or(Ok(None), |n| {
+                        column(run, &format!("{r}.{}.{n}", f.quantity.suffix())).map(Some)
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            for k in 1..q.len() {
+                let target = q_d[k - 1].clamp(j.lower, j.upper) - q[k];
+                let x: Vec<f64> = cols.iter().map(|c| c.map_or(0.0, |c| c[k - 1])).collect();
+                if !target.is_finite() || x.iter().any(|v| !v.is_finite()) {
+                    skipped += 1;
+                    continue;
+                }
+                features.push(x);
+                targets.push(target);
+                origin.push((ri, joint.clone(), k));
+            }
+        }
+    }
+    if features.is_empty() {
+        bail!("no training row for joints {joints:?}");
+    }
+    let data = Dataset::new(features, targets, spec.names())?;
+    Ok(Rows {
+        data,
+        origin,
+        skipped,
+    })
+}
+
+/// `100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖)`: MATLAB's NRMSE goodness of fit, in percent.
+pub fn nrmse_fit(predictions: &[f64], targets: &[f64]) -> f64 {
+    let n = targets.len().max(1) as f64;
+    let mean = targets.iter().sum::<f64>() / n;
+    let err: f64 = predictions
+        .iter()
+        .zip(targets)
+        .map(|(p, y)| (y - p).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let spread: f64 = targets
+        .iter()
+        .map(|y| (y - mean).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    if spread == 0.0 {
+        return if err == 0.0 { 100.0 } else { f64::NEG_INFINITY };
+    }
+    100.0 * (1.0 - err / spread)
+}
+
+/// A trained model of either kind.
+enum Trained {
+    Tree(RegressionTree),
+    Boosted(BoostedTrees),
+}
+
+impl Trained {
+    fn fit(kind: ModelChoice, data: &Dataset, args: &TrainArgs) -> Result<Trained> {
+        Ok(match kind {
+            ModelChoice::Tree => Trained::Tree(RegressionTree::fit(
+                data,
+                &TreeParams {
+                    max_depth: args.max_depth,
+                    min_samples_leaf: args.min_leaf,
+                },
+            )?),
+            ModelChoice::Boosted => Trained::Boosted(BoostedTrees::fit(
+                data,
+                &BoostParams {
+                    n_trees: args.trees,
+                    learning_rate: args.learning_rate,
+                    max_depth: args.max_depth,
+                    ..BoostParams::default()
+                },
+            )?),
+        })
+    }
+
+    fn importance(&self) -> Vec<f64> {
+        match self {
+            Trained::Tree(m) => m.feature_importance(),
+            Trained::Boosted(m) => m.feature_importance(),
+        }
+    }
+
+    fn model(&self) -> &dyn ErrorModel {
+        match self {
+            Trained::Tree(m) => m,
+            Trained::Boosted(m) => m,
+        }
+    }
+
+    fn save(&self, path: &Path) -> Result<()> {
+        match self {
+            Trained::Tree(m) => m.save(path)?,
+            Trained::Boosted(m) => m.save(path)?,
+        }
+        Ok(())
+    }
+}
+
+/// One cross-validation fold's figures.
+#[derive(Debug, Serialize)]
+struct FoldReport {
+    rmse_rad: f64,
+    max_error_rad: f64,
+}
+
+/// What was learned for one motor type (written to `NAME.report.json`).
+#[derive(Debug, Serialize)]
+struct TypeReport {
+    motor_type: String,
+    file: String,
+    training_joints: Vec<String>,
+    served_joints: Vec<String>,
+    rows: usize,
+    features: Vec<String>,
+    importance: Vec<(String, f64)>,
+    folds: Vec<FoldReport>,
+    cv_rmse_rad: f64,
+    cv_max_error_rad: f64,
+    target_rms_rad: f64,
+    training_time_s: f64,
+    test_rows: Option<usize>,
+    test_rmse_rad: Option<f64>,
+    test_nrmse_fit_percent: Option<f64>,
+}
+
+/// The whole training run's report.
+#[derive(Debug, Serialize)]
+struct Report {
+    model: &'static str,
+    data: Vec<String>,
+    test: Vec<String>,
+    motor_types: Vec<TypeReport>,
+    test_nrmse_fit_percent: Option<f64>,
+}
+
+/// The set file (`tact-contact-models`, read by `model_set::load_model_set`).
+#[derive(Serialize)]
+struct SetFile {
+    format: &'static str,
+    version: u32,
+    models: Vec<SetEntry>,
+}
+
+#[derive(Serialize)]
+struct SetEntry {
+    file: String,
+    features: Vec<String>,
+    joints: Vec<String>,
+}
+
+/// The candidate features and whether to keep only the most important ones.
+fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
+    match text {
+        "auto" => Ok((FeatureSpec::neighbourhood(), true)),
+        "all" => Ok((FeatureSpec::neighbourhood(), false)),
+        list => {
+            let names: Vec<&str> = list.split(',').map(str::trim).collect();
+            let spec = FeatureSpec::parse(&names)
+                .map_err(|e| anyhow!("--features: {e} (or give `auto` or `all`)"))?;
+            Ok((spec, false))
+        }
+    }
+}
+
+/// Runs `tact observer train-contact`.
+pub fn run(args: TrainArgs) -> Result<()> {
+    if args.folds < 2 {
+        bail!("--folds must be at least 2");
+    }
+    let runs = open_logs(&args.data)?;
+    let tests = open_logs(&args.test)?;
+    let robot = logged_robot(&runs[0].log, &runs[0].dir, args.robot.as_deref())?;
+    for run in runs.iter().chain(&tests).skip(1) {
+        let other = logged_robot(&run.log, &run.dir, Some(&robot.name))?;
+        if other.module != robot.module {
+            bail!(
+                "log '{}' is of robot module '{}', the first log of '{}'",
+                run.dir.display(),
+                other.module,
+                robot.module
+            );
+        }
+    }
+    let (candidates, select) = candidate_features(&args.features)?;
+    let actuated: Vec<String> = robot
+        .model
+        .actuated_joints()
+        .filter(|j| j.nq == 1)
+        .map(|j| j.name.clone())
+        .collect();
+    let training: Vec<String> = if args.joints.is_empty() {
+        // A right-side joint whose left twin exists is served by the left model.
+        actuated
+            .iter()
+            .filter(|j| {
+                !(j.starts_with('R')
+                    && side_free(j) != j.as_str()
+                    && actuated.contains(&format!("L{}", side_free(j))))
+            })
+            .cloned()
+            .collect()
+    } else {
+        for j in &args.joints {
+            if !actuated.contains(j) {
+                bail!(
+                    "--joints: robot '{}' has no actuated joint '{j}' (joints: {})",
+                    robot.name,
+                    actuated.join(", ")
+                );
+            }
+        }
+        args.joints.clone()
+    };
+    // Motor type → training joints, in the robot's joint order.
+    let mut by_type: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for j in &actuated {
+        if training.contains(j) {
+            by_type
+                .entry(motor_type(&robot.module, j))
+                .or_default()
+                .push(j.clone());
+        }
+    }
+    let out_dir = args
+        .out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    std::fs::create_dir_all(&out_dir)
+        .with_context(|| format!("cannot create '{}'", out_dir.display()))?;
+    let stem = args
+        .out
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .ok_or_else(|| anyhow!("--out must name a file, e.g. models/boosted.json"))?
+        .to_string();
+    if let Some(d) = &args.dump_rows {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create '{}'", d.display()))?;
+    }
+
+    let steps_per_type = args.folds as u64 + 1 + u64::from(select);
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(by_type.len() as u64 * steps_per_type);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} fits {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    };
+    say(
+        &bar,
+        format!(
+            "training {} models for robot '{}' ({}) on {} log(s): {} motor type(s)",
+            args.model.name(),
+            robot.name,
+            robot.module,
+            runs.len(),
+            by_type.len()
+        ),
+    );
+
+    let mut reports = Vec::new();
+    let mut entries = Vec::new();
+    let (mut all_pred, mut all_test) = (Vec::new(), Vec::new());
+    for (mtype, joints) in &by_type {
+        bar.set_message(mtype.clone());
+        let Rows {
+            data: full,
+            origin,
+            skipped,
+        } = build_rows(&runs, &robot, joints, &candidates)
+            .with_context(|| format!("motor type '{mtype}'"))?;
+        if args.folds > full.n_rows() {
+            bail!(
+                "motor type '{mtype}': {} rows, fewer than the {} folds",
+                full.n_rows(),
+                args.folds
+            );
+        }
+        let started = Instant::now();
+        let (data, spec) = if select {
+            let first = Trained::fit(args.model, &full, &args)?;
+            bar.inc(1);
+            let mut cols = select_top_features(&first.importance(), args.top);
+            // A feature no split uses carries no information: drop it.
+            let imp = first.importance();
+            cols.retain(|&c| imp[c] > 0.0);
+            if cols.is_empty() {
+                cols.push(0);
+            }
+            let spec = FeatureSpec::new(
+                cols.iter()
+                    .map(|&c| candidates.features[c].clone())
+                    .collect(),
+            );
+            (full.select_features(&cols), spec)
+        } else {
+            (full.clone(), candidates.clone())
+        };
+        let folds = data.k_fold(args.folds, args.seed, |train| {
+            let m = Trained::fit(args.model, train, &args).map_err(|e| {
+                tact_contact_observer::model::ModelError::InvalidParameter(e.to_string())
+            })?;
+            bar.inc(1);
+            Ok(TrainedModel(m))
+        })?;
+        let fit_start = Instant::now();
+        let model = Trained::fit(args.model, &data, &args)?;
+        let fit_time = fit_start.elapsed().as_secs_f64();
+        let total_time = started.elapsed().as_secs_f64();
+        bar.inc(1);
+        let file = format!("{stem}.{mtype}.json");
+        model
+            .save(&out_dir.join(&file))
+            .with_context(|| format!("cannot write '{}'", out_dir.join(&file).display()))?;
+        if let Some(d) = &args.dump_rows {
+            dump_rows(&d.join(format!("{mtype}.csv")), &runs, &full, &origin)?;
+        }
+
+        let served: Vec<String> = actuated
+            .iter()
+            .filter(|j| motor_type(&robot.module, j) == *mtype)
+            .cloned()
+            .collect();
+        let imp = model.importance();
+        let total_imp: f64 = imp.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        let cv_rmse = (folds
+            .iter()
+            .map(|f| f.rmse * f.rmse * f.n_test as f64)
+            .sum::<f64>()
+            / data.n_rows() as f64)
+            .sqrt();
+        let cv_max = folds.iter().map(|f| f.max_error).fold(0.0, f64::max);
+        let target_rms =
+            (data.targets.iter().map(|y| y * y).sum::<f64>() / data.n_rows() as f64).sqrt();
+        let mut lines = vec![format!(
+            "{mtype}: joints {}; {} rows{}; features {}",
+            joints.join(", "),
+            data.n_rows(),
+            if skipped > 0 {
+                format!(" ({skipped} non-finite skipped)")
+            } else {
+                String::new()
+            },
+            spec.names().join(", ")
+        )];
+        for f in &folds {
+            lines.push(format!(
+                "  fold {}: RMSE {:.3}° ({:.2e} rad), max error {:.3}°  [{} train / {} test rows]",
+                f.fold + 1,
+                f.rmse.to_degrees(),
+                f.rmse,
+                f.max_error.to_degrees(),
+                f.n_train,
+                f.n_test
+            ));
+        }
+        lines.push(format!(
+            "  CV RMSE {:.3}°, max error {:.3}° (target RMS {:.3}°); training time {:.2} s (final fit {:.2} s)",
+            cv_rmse.to_degrees(),
+            cv_max.to_degrees(),
+            target_rms.to_degrees(),
+            total_time,
+            fit_time
+        ));
+        let mut report = TypeReport {
+            motor_type: mtype.clone(),
+            file: file.clone(),
+            training_joints: joints.clone(),
+            served_joints: served.clone(),
+            rows: data.n_rows(),
+            features: spec.names(),
+            importance: spec
+                .names()
+                .into_iter()
+                .zip(imp.iter().map(|v| v / total_imp))
+                .collect(),
+            folds: folds
+                .iter()
+                .map(|f| FoldReport {
+                    rmse_rad: f.rmse,
+                    max_error_rad: f.max_error,
+                })
+                .collect(),
+            cv_rmse_rad: cv_rmse,
+            cv_max_error_rad: cv_max,
+            target_rms_rad: target_rms,
+            training_time_s: total_time,
+            test_rows: None,
+            test_rmse_rad: None,
+            test_nrmse_fit_percent: None,
+        };
+        if !tests.is_empty() {
+            let test = build_rows(&tests, &robot, joints, &spec)
+                .with_context(|| format!("test logs, motor type '{mtype}'"))?
+                .data;
+            let pred: Vec<f64> = test
+                .features
+                .iter()
+                .map(|x| model.model().predict(x))
+                .collect();
+            let fit = nrmse_fit(&pred, &test.targets);
+            let m = evaluate(model.model(), &test);
+            lines.push(format!(
+                "  test: {} rows, RMSE {:.3}°, NRMSE fit {:.2} %",
+                test.n_rows(),
+                m.rmse.to_degrees(),
+                fit
+            ));
+            report.test_rows = Some(test.n_rows());
+            report.test_rmse_rad = Some(m.rmse);
+            report.test_nrmse_fit_percent = Some(fit);
+            all_pred.extend(pred);
+            all_test.extend(test.targets);
+        }
+        for l in lines {
+            say(&bar, l);
+        }
+        entries.push(SetEntry {
+            file,
+            features: spec.names(),
+            joints: served,
+        });
+        reports.push(report);
+    }
+    bar.finish_and_clear();
+
+    let overall = (!all_test.is_empty()).then(|| nrmse_fit(&all_pred, &all_test));
+    if let Some(fit) = overall {
+        println!("test NRMSE fit over all motor types: {fit:.2} %");
+    }
+    let set = SetFile {
+        format: "tact-contact-models",
+        version: 1,
+        models: entries,
+    };
+    std::fs::write(&args.out, serde_json::to_string_pretty(&set)? + "\n")
+        .with_context(|| format!("cannot write '{}'", args.out.display()))?;
+    let report = Report {
+        model: args.model.name(),
+        data: args.data.iter().map(|d| d.display().to_string()).collect(),
+        test: args.test.iter().map(|d| d.display().to_string()).collect(),
+        motor_types: reports,
+        test_nrmse_fit_percent: overall,
+    };
+    let report_path = out_dir.join(format!("{stem}.report.json"));
+    std::fs::write(&report_path, serde_json::to_string_pretty(&report)? + "\n")
+        .with_context(|| format!("cannot write '{}'", report_path.display()))?;
+    println!(
+        "wrote {} ({} models) and {}",
+        args.out.display(),
+        by_type.len(),
+        report_path.display()
+    );
+    Ok(())
+}
+
+/// Prints a line above the progress bar (`ProgressBar::println` drops it when the bar is
+/// hidden, e.g. without a terminal).
+fn say(bar: &ProgressBar, line: String) {
+    bar.suspend(|| println!("{line}"));
+}
+
+/// A trained model as an [`ErrorModel`], for `Dataset::k_fold`.
+struct TrainedModel(Trained);
+
+impl ErrorModel for TrainedModel {
+    fn n_features(&self) -> usize {
+        self.0.model().n_features()
+    }
+
+    fn predict(&self, features: &[f64]) -> f64 {
+        self.0.model().predict(features)
+    }
+}
+
+/// Writes the training rows: log, joint, log row, target, then every feature.
+fn dump_rows(
+    path: &Path,
+    runs: &[RunLog],
+    data: &Dataset,
+    origin: &[(usize, String, usize)],
+) -> Result<()> {
+    use std::fmt::Write as _;
+    let mut s = format!("log,joint,row,target,{}\n", data.feature_names.join(","));
+    for ((x, y), (ri, joint, k)) in data.features.iter().zip(&data.targets).zip(origin) {
+        let _ = write!(s, "{},{joint},{k},{y:e}", runs[*ri].dir.display());
+        for v in x {
+            let _ = write!(s, ",{v:e}");
+        }
+        s.push('\n');
+    }
+    std::fs::write(path, s).with_context(|| format!("cannot write '{}'", path.display()))
 }
