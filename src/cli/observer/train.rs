@@ -792,3 +792,33 @@ fn dump_rows(
     }
     std::fs::write(path, s).with_context(|| format!("cannot write '{}'", path.display()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nrmse_fit_is_100_for_a_perfect_model_and_0_for_the_mean() {
+        let y = [1.0, -2.0, 0.5, 3.0];
+        assert_eq!(nrmse_fit(&y, &y), 100.0);
+        let mean = y.iter().sum::<f64>() / 4.0;
+        assert!(nrmse_fit(&[mean; 4], &y).abs() < 1e-12);
+        // Predicting zero for targets of mean 0: ‖y‖ / ‖y‖ = 1, fit 0 %.
+        assert!(nrmse_fit(&[0.0; 2], &[1.0, -1.0]).abs() < 1e-12);
+        // Half the error everywhere: fit 50 %.
+        assert!((nrmse_fit(&[0.5, -0.5], &[1.0, -1.0]) - 50.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pepper_joints_map_to_five_motor_types_and_sides_share_them() {
+        assert_eq!(motor_type("pepper", "LShoulderPitch"), "yaw_pitch");
+        assert_eq!(motor_type("pepper", "RShoulderPitch"), "yaw_pitch");
+        assert_eq!(motor_type("pepper", "HeadPitch"), "roll");
+        assert_eq!(motor_type("pepper", "KneePitch"), "knee_hip_pitch");
+        // Other robots: one type per left/right pair, named without the side.
+        assert_eq!(motor_type("nao", "LKneePitch"), "KneePitch");
+        assert_eq!(motor_type("nao", "RKneePitch"), "KneePitch");
+        assert_eq!(motor_type("nao", "HeadYaw"), "HeadYaw");
+        assert_eq!(side_free("Roll"), "Roll");
+    }
+}

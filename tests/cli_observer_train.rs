@@ -1,0 +1,305 @@
+//! End-to-end tests of `tact observer train-contact` on short simulated runs.
+//!
+//! The training run (`tests/fixtures/contact_train/collect_short.toml`) moves Pepper's
+//! left arm at random with stiffness 3; a second run with another motion seed is the
+//! held-out set, and carries a `ContactObserver` using the trained models so that the
+//! online values (`contact.pepper.<joint>.error` / `.expected`, logged every step) can be
+//! compared with what the tool computes offline from the same log.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use tact_contact_observer::model_set::load_model_set;
+use tact_framework::log::{LogReader, LogSchema, Logger};
+
+const FIXTURE: &str = "tests/fixtures/contact_train/collect_short.toml";
+const ARM: [&str; 4] = ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll"];
+
+fn tact(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run tact")
+}
+
+fn ok(out: &Output) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "tact failed\nstdout:\n{stdout}\nstderr:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().expect("utf-8 path")
+}
+
+fn fixture() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(FIXTURE)).expect("fixture")
+}
+
+/// The held-out manifest: another motion seed, and the observer on two joints (one per
+/// motor type) with window 1, so that its logged values are the raw ε and ε_exp.
+fn held_out_manifest(dir: &Path, models: &Path) -> PathBuf {
+    let text = fixture().replace("seed = 1", "seed = 2").replace(
+        "[fsm]",
+        &format!(
+            "[[observers]]\nname = \"contact\"\ntype = \"ContactObserver\"\nrobot = \"pepper\"\n\
+             joints = [\"LShoulderPitch\", \"LElbowRoll\"]\nwindow = 1\nmodels = \"{}\"\n\n\
+             [log]\ndatastore_prefixes = [\"contact.pepper.\"]\n\n[fsm]",
+            p(models)
+        ),
+    );
+    assert!(text.contains("seed = 2") && text.contains("ContactObserver"));
+    let path = dir.join("held_out.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// One `--dump-rows` CSV: header and rows (log, joint, row, target, features…).
+struct Dump {
+    names: Vec<String>,
+    rows: Vec<(String, usize, f64, Vec<f64>)>,
+}
+
+fn read_dump(path: &Path) -> Dump {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[..4], ["log", "joint", "row", "target"]);
+    let names = header[4..].iter().map(|s| s.to_string()).collect();
+    let rows = lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            let num = |s: &str| s.parse::<f64>().unwrap();
+            (
+                c[1].to_string(),
+                c[2].parse().unwrap(),
+                num(c[3]),
+                c[4..].iter().map(|s| num(s)).collect(),
+            )
+        })
+        .collect();
+    Dump { names, rows }
+}
+
+#[test]
+fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
+    let tmp = tempfile::tempdir().unwrap();
+    let train_log = tmp.path().join("train");
+    ok(&tact(&["run", FIXTURE, "--log", p(&train_log), "--quiet"]));
+
+    // Train the boosted models (thesis Ch. 2 settings) on the left arm.
+    let set = tmp.path().join("models/boosted.json");
+    let out = ok(&tact(&[
+        "observer",
+        "train-contact",
+        "--data",
+        p(&train_log),
+        "--out",
+        p(&set),
+        "--model",
+        "boosted",
+        "--joints",
+        &ARM.join(","),
+        "--quiet",
+    ]));
+    // Four folds per motor type, each with RMSE and max error.
+    assert_eq!(out.matches("fold 4: RMSE").count(), 2, "{out}");
+    assert!(out.contains("training time"), "{out}");
+
+    // The set loads as the observer loads it: two motor types, left models on right joints.
+    let loaded = load_model_set(&set).expect("model set loads");
+    let mut joints: Vec<&str> = loaded.iter().map(|(j, _)| j.as_str()).collect();
+    joints.sort();
+    let mut expected = vec![
+        "HeadPitch",
+        "HeadYaw",
+        "LElbowRoll",
+        "LElbowYaw",
+        "LShoulderPitch",
+        "LShoulderRoll",
+        "RElbowRoll",
+        "RElbowYaw",
+        "RShoulderPitch",
+        "RShoulderRoll",
+    ];
+    expected.sort();
+    assert_eq!(joints, expected);
+    for (j, m) in &loaded {
+        assert_eq!(m.spec.len(), 6, "{j}: the 6 most important features");
+    }
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("models/boosted.report.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(report["motor_types"].as_array().unwrap().len(), 2);
+
+    // Held-out motion, observed online with the trained models.
+    let manifest = held_out_manifest(tmp.path(), &set);
+    let test_log = tmp.path().join("test");
+    ok(&tact(&[
+        "run",
+        p(&manifest),
+        "--log",
+        p(&test_log),
+        "--quiet",
+    ]));
+    let log = LogReader::open(&test_log).unwrap();
+
+    // The tool's rows of the held-out log (all 9 candidate features, dumped).
+    let dump_dir = tmp.path().join("rows");
+    ok(&tact(&[
+        "observer",
+        "train-contact",
+        "--data",
+        p(&test_log),
+        "--out",
+        p(&tmp.path().join("unused/tree.json")),
+        "--model",
+        "tree",
+        "--features",
+        "all",
+        "--joints",
+        "LShoulderPitch,LElbowRoll",
+        "--dump-rows",
+        p(&dump_dir),
+        "--quiet",
+    ]));
+    for (joint, motor_type) in [("LShoulderPitch", "yaw_pitch"), ("LElbowRoll", "roll")] {
+        let dump = read_dump(&dump_dir.join(format!("{motor_type}.csv")));
+        let (_, model) = loaded.iter().find(|(j, _)| j == joint).unwrap();
+        let columns: Vec<usize> = model
+            .spec
+            .names()
+            .iter()
+            .map(|n| {
+                dump.names
+                    .iter()
+                    .position(|d| d == n)
+                    .expect("feature dumped")
+            })
+            .collect();
+        let error = log
+            .numbers(&format!("contact.pepper.{joint}.error"))
+            .unwrap();
+        let expected = log
+            .numbers(&format!("contact.pepper.{joint}.expected"))
+            .unwrap();
+        let (mut sse_model, mut sse_zero, mut n) = (0.0, 0.0, 0usize);
+        for (j, k, target, x) in dump.rows.iter().filter(|r| r.0 == joint) {
+            assert_eq!(j, joint);
+            // The training target of log row k is what the observer measured in cycle k,
+            // and the model's prediction on the training features is what it expected:
+            // both to rounding (the log stores shortest round-trip decimals, so exactly).
+            assert!(
+                (target - error[*k]).abs() < 1e-12,
+                "{joint} row {k}: offline target {target} vs online ε {}",
+                error[*k]
+            );
+            let xs: Vec<f64> = columns.iter().map(|&c| x[c]).collect();
+            let pred = model.model.predict(&xs);
+            assert!(
+                (pred - expected[*k]).abs() < 1e-12,
+                "{joint} row {k}: offline prediction {pred} vs online ε_exp {}",
+                expected[*k]
+            );
+            sse_model += (target - pred).powi(2);
+            sse_zero += target.powi(2);
+            n += 1;
+        }
+        assert_eq!(n, log.len() - 1, "one row per log row after the first");
+        let (rmse_model, rmse_zero) = ((sse_model / n as f64).sqrt(), (sse_zero / n as f64).sqrt());
+        // Margin: measured 19 % (LShoulderPitch) and 37 % (LElbowRoll) of the zero
+        // predictor's RMSE on this held-out run; 60 % leaves room for numerical changes
+        // in the simulator while a model that learned nothing (≈ 100 %) or half of the
+        // error fails.
+        assert!(
+            rmse_model < 0.6 * rmse_zero,
+            "{joint}: held-out RMSE {:.3}° vs {:.3}° predicting zero",
+            rmse_model.to_degrees(),
+            rmse_zero.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn a_missing_log_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("no_such_log");
+    let out = tact(&[
+        "observer",
+        "train-contact",
+        "--data",
+        p(&missing),
+        "--out",
+        p(&tmp.path().join("m.json")),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no_such_log") && err.contains("does not exist"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("m.json").exists());
+}
+
+#[test]
+fn a_log_without_the_needed_columns_names_the_column() {
+    // A log of a Pepper run that lacks the accelerations (as logs written before the
+    // runner logged `qddot_d`).
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("old_log");
+    let joints = ["LShoulderPitch", "LShoulderRoll"];
+    let mut schema = LogSchema::new();
+    let q_d = schema.numbers("pepper.q_d", &joints, "rad").unwrap();
+    let q = schema.numbers("pepper.q", &joints, "rad").unwrap();
+    let qdot_d = schema.numbers("pepper.qdot_d", &joints, "rad/s").unwrap();
+    let tau_d = schema.numbers("pepper.tau_d", &joints, "N·m").unwrap();
+    let meta = serde_json::json!({
+        "robots": [{"name": "pepper", "model": "pepper", "root": "planar", "joint_order": joints}]
+    });
+    let mut log = Logger::create(&dir, schema, meta).unwrap();
+    for k in 0..20 {
+        let x = [0.01 * k as f64, 0.2];
+        log.set_range(q_d, &x).unwrap();
+        log.set_range(q, &x).unwrap();
+        log.set_range(qdot_d, &[0.0, 0.0]).unwrap();
+        log.set_range(tau_d, &[0.0, 0.0]).unwrap();
+        log.record(k as f64 * 0.012).unwrap();
+    }
+    log.finish().unwrap();
+    let out = tact(&[
+        "observer",
+        "train-contact",
+        "--data",
+        p(&dir),
+        "--out",
+        p(&tmp.path().join("m.json")),
+        "--joints",
+        "LShoulderPitch",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("old_log") && err.contains("pepper.qddot_d.LShoulderPitch"),
+        "{err}"
+    );
+
+    // An unknown training joint is named too.
+    let out = tact(&[
+        "observer",
+        "train-contact",
+        "--data",
+        p(&dir),
+        "--out",
+        p(&tmp.path().join("m.json")),
+        "--joints",
+        "LShoulderPich",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no actuated joint 'LShoulderPich'"));
+}
