@@ -21,12 +21,16 @@ use crate::contact_states::common::{device_set, number, robot_name};
 /// default speed takes 1 s.
 pub const DEFAULT_GRIPPER_TIMEOUT: f64 = 3.0;
 
+/// Default distance (opening ratio) from the target at which a gripper counts as there.
+pub const DEFAULT_GRIPPER_TOLERANCE: f64 = 0.05;
+
 /// Sends an opening to a gripper and outputs `"OK"` once the interface reports it there
 /// (within `tolerance`), or at once with `wait = false`; `"Timeout"` after `timeout` s.
 ///
 /// Config: `robot` (the controller's first), `device` (required, e.g. `RightGripper`),
 /// `opening` (required, 0 closed … 1 open), `speed` (ratio/s, the device's default 1),
-/// `wait` (true), `tolerance` (0.02), `timeout` (3 s).
+/// `wait` (true), `tolerance` (0.05: Pepper's hand servo stops a few hundredths short
+/// of small steps, held by friction), `timeout` (3 s).
 #[derive(Debug)]
 pub struct GripperState {
     name: String,
@@ -90,7 +94,7 @@ impl State<Controller> for GripperState {
         if !(speed.is_finite() && speed > 0.0) {
             return Err(c.error("speed", "must be a number > 0 (ratio/s)"));
         }
-        let tolerance = c.opt_f64("tolerance")?.unwrap_or(0.02);
+        let tolerance = c.opt_f64("tolerance")?.unwrap_or(DEFAULT_GRIPPER_TOLERANCE);
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(c.error("tolerance", "must be a number > 0"));
         }
