@@ -142,15 +142,25 @@ impl Run {
         LogReader::open(self.dir.path().join("log")).unwrap()
     }
 
-    /// Times and texts of the speech commands in the log.
+    /// Times (the command's stamp) and texts of the speech commands in the log.
     pub fn speech(&self) -> Vec<(f64, String)> {
         let log = self.log();
-        let t = log.time().to_vec();
-        let events = log.texts("event.devices").unwrap().to_vec();
-        t.into_iter()
-            .zip(events)
-            .filter(|(_, e)| e.contains("say"))
-            .collect()
+        let mut out = Vec::new();
+        for cell in log.texts("event.devices").unwrap() {
+            // Cells read `t=4.008 pepper/Speaker: say "…"; t=4.008 pepper/Tablet: …`.
+            for event in cell.split("; ") {
+                if !event.contains(": say ") {
+                    continue;
+                }
+                let t = event
+                    .strip_prefix("t=")
+                    .and_then(|r| r.split(' ').next())
+                    .and_then(|t| t.parse::<f64>().ok())
+                    .unwrap_or_else(|| panic!("no time stamp in {event:?}"));
+                out.push((t, event.to_string()));
+            }
+        }
+        out
     }
 }
 
