@@ -32,8 +32,8 @@ use tact_contact_observer::features::{
     actuated_children, actuated_parent, Feature, FeatureSpec, JointRef,
 };
 use tact_contact_observer::model::{
-    evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel, RegressionTree,
-    TreeParams,
+    evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel, FoldMetrics,
+    RegressionTree, TreeParams,
 };
 use tact_framework::log::LogReader;
 use tact_framework::model::{JointKind, Model};
@@ -56,6 +56,15 @@ impl ModelChoice {
             ModelChoice::Boosted => "boosted",
         }
     }
+}
+
+/// How cross-validation folds are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CvMode {
+    /// Rows shuffled (seeded) and dealt into folds.
+    Shuffled,
+    /// Contiguous time blocks of every log.
+    Blocked,
 }
 
 /// Arguments of `tact observer train-contact`.
@@ -103,6 +112,11 @@ pub struct TrainArgs {
     /// Seed of the fold shuffle.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Cross-validation folds: `shuffled` rows (as in the thesis), or `blocked`, fold f
+    /// holding the f-th quarter (for k = 4) of every log in time, so that a held-out row
+    /// has no near-identical neighbour sample in the training folds.
+    #[arg(long, value_enum, default_value = "shuffled")]
+    pub cv: CvMode,
     /// Robot instance in the logs (default: the first robot of the first log).
     #[arg(long, value_name = "NAME")]
     pub robot: Option<String>,
@@ -597,13 +611,20 @@ pub fn run(args: TrainArgs) -> Result<()> {
         } else {
             (full.clone(), candidates.clone())
         };
-        let folds = data.k_fold(args.folds, args.seed, |train| {
+        let mut fit_fold = |train: &Dataset| {
             let m = Trained::fit(args.model, train, &args).map_err(|e| {
                 tact_contact_observer::model::ModelError::InvalidParameter(e.to_string())
             })?;
             bar.inc(1);
             Ok(TrainedModel(m))
-        })?;
+        };
+        let folds = match args.cv {
+            CvMode::Shuffled => data.k_fold(args.folds, args.seed, fit_fold)?,
+            CvMode::Blocked => {
+                let lens: Vec<usize> = runs.iter().map(|r| r.log.len()).collect();
+                blocked_k_fold(&data, &origin, &lens, args.folds, &mut fit_fold)?
+            }
+        };
         let fit_start = Instant::now();
         let model = Trained::fit(args.model, &data, &args)?;
         let fit_time = fit_start.elapsed().as_secs_f64();
@@ -761,6 +782,39 @@ fn say(bar: &ProgressBar, line: String) {
     bar.suspend(|| println!("{line}"));
 }
 
+/// k-fold cross-validation on time blocks: row `k` of a log of `n` rows goes to fold
+/// `⌊(k − 1) k_folds / (n − 1)⌋`, the same time block for every joint.
+fn blocked_k_fold(
+    data: &Dataset,
+    origin: &[(usize, String, usize)],
+    log_lens: &[usize],
+    k_folds: usize,
+    fit: &mut dyn FnMut(&Dataset) -> tact_contact_observer::model::Result<TrainedModel>,
+) -> Result<Vec<FoldMetrics>> {
+    let fold_of = |&(run, _, k): &(usize, String, usize)| {
+        let n = log_lens[run].saturating_sub(1).max(1);
+        ((k - 1) * k_folds / n).min(k_folds - 1)
+    };
+    let mut out = Vec::with_capacity(k_folds);
+    for fold in 0..k_folds {
+        let (test, train): (Vec<usize>, Vec<usize>) =
+            (0..data.n_rows()).partition(|&i| fold_of(&origin[i]) == fold);
+        if test.is_empty() || train.is_empty() {
+            bail!("blocked cross-validation: fold {} is empty", fold + 1);
+        }
+        let model = fit(&data.subset(&train))?;
+        let m = evaluate(&model, &data.subset(&test));
+        out.push(FoldMetrics {
+            fold,
+            n_train: train.len(),
+            n_test: test.len(),
+            rmse: m.rmse,
+            max_error: m.max_error,
+        });
+    }
+    Ok(out)
+}
+
 /// A trained model as an [`ErrorModel`], for `Dataset::k_fold`.
 struct TrainedModel(Trained);
 
@@ -807,6 +861,42 @@ mod tests {
         assert!(nrmse_fit(&[0.0; 2], &[1.0, -1.0]).abs() < 1e-12);
         // Half the error everywhere: fit 50 %.
         assert!((nrmse_fit(&[0.5, -0.5], &[1.0, -1.0]) - 50.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn blocked_folds_are_time_quarters_of_every_log() {
+        // Two logs of 9 rows (8 training rows each, k = 1..=8), one joint each; target = k.
+        let mut origin = Vec::new();
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for run in 0..2 {
+            for k in 1..=8usize {
+                origin.push((run, "J".to_string(), k));
+                x.push(vec![k as f64]);
+                y.push(k as f64);
+            }
+        }
+        let data = Dataset::with_default_names(x, y).unwrap();
+        let mut seen = Vec::new();
+        let mut fit = |train: &Dataset| {
+            seen.push(train.targets.clone());
+            // A model that always predicts 0: the fold RMSE is then the RMS of its targets.
+            Ok(TrainedModel(Trained::Tree(
+                RegressionTree::fit(
+                    &Dataset::with_default_names(vec![vec![0.0]], vec![0.0]).unwrap(),
+                    &TreeParams::default(),
+                )
+                .unwrap(),
+            )))
+        };
+        let folds = blocked_k_fold(&data, &origin, &[9, 9], 4, &mut fit).unwrap();
+        assert_eq!(folds.len(), 4);
+        // Fold f holds k ∈ {2f + 1, 2f + 2} of both logs: 4 test rows, 12 training rows.
+        for (f, m) in folds.iter().enumerate() {
+            assert_eq!((m.n_test, m.n_train), (4, 12));
+            let (a, b) = ((2 * f + 1) as f64, (2 * f + 2) as f64);
+            assert!((m.rmse - ((a * a + b * b) / 2.0).sqrt()).abs() < 1e-12);
+            assert!(!seen[f].contains(&a) && !seen[f].contains(&b));
+        }
     }
 
     #[test]
