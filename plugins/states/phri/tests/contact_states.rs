@@ -23,7 +23,7 @@ struct Sample {
     t: f64,
     state: String,
     detected: bool,
-    flag: bool,
+    residual: f64,
     force: f64,
     roll: f64,
     roll_measured: f64,
@@ -65,8 +65,8 @@ fn run(name: &str) -> (RunSummary, Vec<Sample>, Vec<(String, f64)>) {
                 .get::<bool>("phri.MakeContactBack.detected")
                 .copied()
                 .unwrap_or(false),
-            flag: *ds
-                .get::<bool>("contact.pepper.LShoulderRoll.contact")
+            residual: *ds
+                .get::<f64>("contact.pepper.LShoulderRoll.residual")
                 .unwrap(),
             force: ds
                 .get::<f64>("sim.human_contact_force")
@@ -133,16 +133,35 @@ fn make_contact_stops_on_the_observer_detection_and_holds() {
         at.force,
         contact.end.unwrap()
     );
-    // The state reacted to the observer: its flag was up at the step of the detection,
-    // and the hand was really on the back (the simulator's contact force), not stopped by
-    // a false alarm in free air.
-    assert!(at.flag, "detection without the observer's flag");
+    // The state reacted to the observer: at the step of the detection the filtered
+    // residual had moved more than 0.025 rad (`threshold`) from its value when the swing began, and
+    // never before; the hand was really on the back (the simulator's contact force), not
+    // stopped by a false alarm in free air, and the contact began before the detection.
+    let begin = samples
+        .iter()
+        .position(|s| s.state == "MakeContactBack")
+        .unwrap();
+    let r0 = samples[begin].residual;
+    let moved = |s: &Sample| (s.residual - r0).abs();
+    assert!(
+        moved(at) > 0.025,
+        "residual {:.4} from {r0:.4}",
+        at.residual
+    );
+    assert!(samples[begin..k].iter().all(|s| moved(s) <= 0.025));
+    assert!(samples[..k].iter().all(|s| !s.detected));
     assert!(
         at.force > 0.5,
         "detected at {:.2} N: no real contact",
         at.force
     );
-    assert!(samples[..k].iter().all(|s| !s.detected));
+    let first = samples.iter().position(|s| s.force > 0.0).unwrap();
+    eprintln!(
+        "first contact at t = {:.3} s, {:.3} s before the detection",
+        samples[first].t,
+        at.t - samples[first].t
+    );
+    assert!(first < k);
     // Held for `hold` = 2 s after the detection, then OK (one step of slack each side).
     let held = contact.end.unwrap() - at.t;
     assert!((held - 2.0).abs() <= 0.025, "held {held:.3} s");
@@ -198,20 +217,18 @@ fn make_contact_without_a_person_outputs_no_contact_and_the_fsm_retreats() {
         ]
         .map(|(a, b)| (a.to_string(), b.to_string()))
     );
-    // Nothing was felt during the swing (the observer's flag stayed down).
-    assert!(samples
-        .iter()
-        .filter(|s| s.state == "MakeContactBack")
-        .all(|s| !s.detected && !s.flag));
+    // Nothing was felt during the swing.
+    assert!(samples.iter().all(|s| !s.detected));
     let contact = summary
         .states
         .iter()
         .find(|v| v.name == "MakeContactBack")
         .unwrap();
-    // The swing covers 1.5 − 0.3 = 1.2 rad at 0.1 rad/s (12 s), then waits `wait` = 1 s.
+    // The swing covers 1.5 − 0.3 = 1.2 rad at 0.1 rad/s, 12 s plus 1 s for the speed
+    // ramps (1 s up, 1 s down at half the speed on average), then waits `wait` = 1 s.
     let took = contact.end.unwrap() - contact.start;
     eprintln!("NoContact after {took:.3} s");
-    assert!((took - 13.0).abs() < 0.05, "took {took:.3} s");
+    assert!((took - 14.0).abs() < 0.05, "took {took:.3} s");
     // The gripper never closed, and the arm is back at the stance.
     assert!(samples.iter().all(|s| s.gripper_target != 0.7));
     // RemoveContacts is done when every joint's command is within 0.05 rad of its goal.

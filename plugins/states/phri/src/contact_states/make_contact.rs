@@ -24,15 +24,21 @@
 //!   the goal, the joint with the longest way moving at `joint_speed` rad/s. The goal is
 //!   chosen past the body surface, so that the arm meets the person on its way.
 //!
+//! Either target speeds up and slows down over 1 s ([`RAMP_TIME`]: a trapezoidal speed
+//! profile), so that the free motion has no abrupt start or stop.
+//!
 //! Each step the state checks the contact observer's joints (`contact_joints`):
-//! - `detection = "observer"` (default): contact when any joint's
-//!   `contact.<robot>.<joint>.contact` flag is set (the observer's threshold, window and
-//!   learned expected-error model decide);
-//! - `detection = "relative"`: contact when any joint's filtered residual
-//!   `contact.<robot>.<joint>.residual` moved more than `threshold` rad from its value at
-//!   the state's start. This is for observers without a learned model, whose residual
-//!   still carries the arm's static gravity sag (several hundredths of a radian on
-//!   Pepper): only the change the contact adds is tested.
+//! - `detection = "relative"` (default): contact when any joint's filtered residual
+//!   `contact.<robot>.<joint>.residual` moved more than `threshold` (0.015 rad, the thesis
+//!   controller's `residualThreshold`) from its value when the state started. The
+//!   residual of a joint at rest keeps a bias the expected-error model cannot know (the
+//!   servo stuck on friction or backlash, a few hundredths of a radian on the simulated
+//!   Pepper, or the whole gravity sag without a learned model); the change tests only
+//!   what the approach adds. With the learned models (`examples/contact_observer/models/
+//!   boosted.json`) the free swing changes the residual by < 0.01 rad and a contact
+//!   passes 0.015 within half a second;
+//! - `detection = "observer"`: contact when any joint's `contact.<robot>.<joint>.contact`
+//!   flag is set (the observer's own threshold on |residual| decides).
 //!
 //! On contact the target stops where the command is (the thesis resets the posture to the
 //! current command: no further push), the gripper command is sent if configured,
@@ -67,19 +73,21 @@ pub const DEFAULT_SPEED: f64 = 0.03;
 pub const DEFAULT_JOINT_SPEED: f64 = 0.1;
 /// Default contact hold (s), the thesis controller's `inContactDuration`.
 pub const DEFAULT_HOLD: f64 = 2.0;
+/// Time the approach target takes to reach its cruise speed, and to stop (s).
+pub const RAMP_TIME: f64 = 1.0;
 /// Default wait for a contact after the travel limit (s): a filter window and a half.
 pub const DEFAULT_WAIT: f64 = 1.0;
-/// Default residual change counted as contact in `"relative"` detection (rad), the
-/// thesis controller's `residualThreshold`.
+/// Default residual change counted as contact (rad, `"relative"` detection), the thesis
+/// controller's `residualThreshold`.
 pub const DEFAULT_RELATIVE_THRESHOLD: f64 = 0.015;
 
 /// How contact is decided from the observer's outputs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Detection {
-    /// The observer's contact flags.
-    Observer,
     /// The filtered residual's change since the start, over a threshold (rad).
     Relative(f64),
+    /// The observer's contact flags.
+    Observer,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +140,8 @@ struct Run {
     baseline: Vec<f64>,
     gripper: Option<GripperGoal>,
     travel: f64,
+    /// Time since the approach began (s).
+    elapsed: f64,
     phase: Phase,
     detected_key: String,
     travel_key: String,
@@ -153,7 +163,7 @@ struct Run {
 /// - `max_travel` (m or rad, default the whole way), `wait` (1 s), `joints` (the arm's
 ///   five: what a `target` approach may move, and what teardown holds);
 /// - `contact_joints` (left `["LShoulderRoll"]`, right `["RElbowRoll"]`), `detection`
-///   (`"observer"` | `"relative"`), `threshold` (0.015 rad, relative detection only);
+///   (`"relative"` | `"observer"`), `threshold` (0.015 rad, relative detection only);
 /// - `hold` (2 s); `gripper = { device, opening, speed }` sent on contact (default none;
 ///   `device` defaults to the arm's gripper), e.g. `{ opening = 0.7 }` for the hand.
 pub struct MakeContact {
@@ -321,22 +331,22 @@ impl MakeContact {
 
     fn detection(&self) -> Result<Detection, StateError> {
         match self.config.opt_str("detection")? {
-            None | Some("observer") => {
+            None | Some("relative") => Ok(Detection::Relative(
+                self.positive("threshold", DEFAULT_RELATIVE_THRESHOLD)?,
+            )),
+            Some("observer") => {
                 if self.config.get("threshold").is_some() {
                     return Err(self.config.error(
                         "threshold",
                         "only used with detection = \"relative\"; the observer's own \
-                         threshold applies otherwise",
+                         threshold applies to its flags",
                     ));
                 }
                 Ok(Detection::Observer)
             }
-            Some("relative") => Ok(Detection::Relative(
-                self.positive("threshold", DEFAULT_RELATIVE_THRESHOLD)?,
-            )),
             Some(other) => Err(self.config.error(
                 "detection",
-                format!("expected \"observer\" or \"relative\", found \"{other}\""),
+                format!("expected \"relative\" or \"observer\", found \"{other}\""),
             )),
         }
     }
@@ -607,6 +617,7 @@ impl State<Controller> for MakeContact {
             baseline,
             gripper,
             travel: 0.0,
+            elapsed: 0.0,
             phase: Phase::Approach,
         };
         Self::publish(&run, ctl);
@@ -635,10 +646,20 @@ impl State<Controller> for MakeContact {
                 }
             }
             Phase::Approach => {
-                let rate = match &run.motion {
+                let cruise = match &run.motion {
                     Motion::Point { speed, .. } => *speed,
                     Motion::Joints { span, duration, .. } => span / duration,
                 };
+                // A trapezoidal speed profile: the target speeds up and slows down over
+                // `RAMP_TIME`, so that the arm's free-motion residual has no start or
+                // stop transient that would read as a contact.
+                let accel = cruise / RAMP_TIME;
+                run.elapsed += dt;
+                let remaining = (run.limit - run.travel).max(0.0);
+                let rate = cruise
+                    .min(accel * run.elapsed)
+                    .min((2.0 * accel * remaining).sqrt())
+                    .max(accel * dt);
                 run.travel = (run.travel + rate * dt).min(run.limit);
                 Self::advance(run, ctl, &name)?;
                 if run.travel >= run.limit - 1e-12 {
