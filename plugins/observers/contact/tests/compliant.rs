@@ -3,9 +3,12 @@
 //! `Session::open` and the runner's control cycle.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
+use nalgebra::DMatrix;
 use tact_contact_observer::compliant_state::CompliantPosture;
 use tact_contact_observer::observer::{ContactObserver, ContactReport};
+use tact_framework::dynamics;
 use tact_framework::runner::{RunSummary, Session, SessionOptions};
 use tact_framework::sim::HUMAN_CONTACT_FORCE;
 use tact_framework::tasks::PostureTask;
@@ -37,6 +40,9 @@ struct Sample {
     contact: Vec<bool>,
     /// Largest contact force on the human in the cycle (N), 0 without a human.
     human_force: f64,
+    /// Per traced joint, its column of the linear Jacobian of the `l_wrist` frame origin
+    /// (world axes) at the command: τ_j = column · F for a force F there.
+    wrist_jacobian: Vec<[f64; 3]>,
 }
 
 struct Trace {
@@ -44,9 +50,9 @@ struct Trace {
     summary: RunSummary,
 }
 
-/// Runs the manifest at `path` (or its text with the `edits` replacements, written next to
-/// it) and records `joints` of robot `pepper` every cycle.
-fn run(path: &Path, edits: &[(&str, &str)], joints: &[&str]) -> Trace {
+/// Opens the manifest at `path`, or its text with the `edits` replacements (written next to
+/// it for the time of the opening).
+fn open(path: &Path, edits: &[(&str, &str)]) -> Session {
     let path = match edits {
         [] => path.to_path_buf(),
         _ => {
@@ -55,10 +61,12 @@ fn run(path: &Path, edits: &[(&str, &str)], joints: &[&str]) -> Trace {
                 assert!(text.contains(from), "`{from}` is not in {}", path.display());
                 text = text.replace(from, to);
             }
-            // Same directory as the original, so relative paths (models) still resolve.
+            // Beside the original; one name per run (tests run in parallel threads).
+            static RUNS: AtomicUsize = AtomicUsize::new(0);
             let p = path.with_file_name(format!(
-                ".test-{}-{}",
+                ".test-{}-{}-{}",
                 std::process::id(),
+                RUNS.fetch_add(1, Ordering::Relaxed),
                 path.file_name().unwrap().to_string_lossy()
             ));
             std::fs::write(&p, text).unwrap();
@@ -75,7 +83,13 @@ fn run(path: &Path, edits: &[(&str, &str)], joints: &[&str]) -> Trace {
     if !edits.is_empty() {
         let _ = std::fs::remove_file(&path);
     }
-    let mut session = opened.unwrap_or_else(|e| panic!("{e}"));
+    opened.unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs the manifest at `path` with `edits` (see [`open`]) and records `joints` of robot
+/// `pepper` every cycle.
+fn run(path: &Path, edits: &[(&str, &str)], joints: &[&str]) -> Trace {
+    let mut session = open(path, edits);
     let runner = &mut session.runner;
     let mut samples = Vec::new();
     loop {
@@ -113,6 +127,18 @@ fn run(path: &Path, edits: &[(&str, &str)], joints: &[&str]) -> Trace {
             s.r.push(jc.as_ref().map_or(0.0, |c| c.filtered));
             s.contact.push(jc.is_some_and(|c| c.contact));
         }
+        let robot = ctl.robot("pepper").unwrap();
+        let model = &robot.model;
+        let mut data = dynamics::Data::new(model);
+        dynamics::forward_kinematics(model, &mut data, &robot.q);
+        dynamics::compute_joint_jacobians(model, &mut data);
+        let mut jac = DMatrix::zeros(6, model.nv);
+        dynamics::frame_jacobian(model, &data, robot.frame("l_wrist").unwrap(), &mut jac);
+        for j in joints {
+            let vi = model.joints[robot.joint(j).unwrap()].v_index;
+            s.wrist_jacobian
+                .push([jac[(0, vi)], jac[(1, vi)], jac[(2, vi)]]);
+        }
         let target = ctl
             .task_mut::<PostureTask>("pepper_posture")
             .unwrap()
@@ -144,12 +170,23 @@ const NO_PERSON: (&str, &str) = (
     "position = [0.26, 3.0, 0.67]",
 );
 
-/// Observer threshold of the stop-at-back manifest (3°, see the manifest).
-const STOP_THRESHOLD: f64 = 3.0 * std::f64::consts::PI / 180.0;
+/// Observer threshold δ of both manifests (2.5°, the thesis' value).
+const THRESHOLD: f64 = 2.5 * std::f64::consts::PI / 180.0;
+
+/// Runs the stop-at-back manifest with `extra` edits; traces the four arm joints.
+fn stop_at_back(extra: &[(&str, &str)]) -> Trace {
+    let models = absolute_models();
+    let mut edits = vec![(models.0.as_str(), models.1.as_str())];
+    edits.extend_from_slice(extra);
+    run(&example("stop_at_back.toml"), &edits, &ARM)
+}
+
+/// Index of LShoulderRoll in [`ARM`]: the joint that swings the arm into the back.
+const ROLL: usize = 1;
 
 #[test]
 fn stop_at_back_stops_on_contact_with_a_light_force() {
-    let tr = run(&example("stop_at_back.toml"), &[], &["LShoulderRoll"]);
+    let tr = stop_at_back(&[]);
     let (start, end, output) = visit(&tr, "Approach");
     assert_eq!(
         output.as_deref(),
@@ -176,11 +213,11 @@ fn stop_at_back_stops_on_contact_with_a_light_force() {
     let after: Vec<&Sample> = tr.samples.iter().filter(|s| s.t >= stop).collect();
     let drift_q = after
         .iter()
-        .map(|s| (s.q[0] - at_stop.q[0]).abs())
+        .map(|s| (s.q[ROLL] - at_stop.q[ROLL]).abs())
         .fold(0.0, f64::max);
     let drift_qd = after
         .iter()
-        .map(|s| (s.q_d[0] - at_stop.q_d[0]).abs())
+        .map(|s| (s.q_d[ROLL] - at_stop.q_d[ROLL]).abs())
         .fold(0.0, f64::max);
     let last = tr.samples.last().unwrap();
     println!(
@@ -188,8 +225,8 @@ fn stop_at_back_stops_on_contact_with_a_light_force() {
          roll at stop q_d {:.3} q {:.3}, drift after stop: q {drift_q:.4} q_d {drift_qd:.4} rad, \
          peak force on the person {peak:.2} N, final force {:.2} N",
         (stop - touch) * 1e3,
-        at_stop.q_d[0],
-        at_stop.q[0],
+        at_stop.q_d[ROLL],
+        at_stop.q[ROLL],
         last.human_force
     );
     // The contact comes from the person: nothing touched before the arm moved.
@@ -197,10 +234,11 @@ fn stop_at_back_stops_on_contact_with_a_light_force() {
         touch > start,
         "touch at {touch} before the approach at {start}"
     );
-    // Detection: the residual has to build up past δ, then the 11-sample median needs 6
-    // samples over it (72 ms); 0.25 s leaves room for a slow build-up at 0.2 rad/s.
+    // Detection: from its free-motion value (≈ 0 with the learned ε_exp) the residual has
+    // to grow by δ = 2.5° while the hand presses on; at 0.2 rad/s the command gains 2.5°
+    // in 0.22 s, and the 11-sample median needs 6 samples over δ (72 ms): ≈ 0.29 s.
     assert!(
-        stop - touch <= 0.25,
+        stop - touch <= 0.4,
         "stopped {:.3} s after the touch",
         stop - touch
     );
@@ -213,7 +251,11 @@ fn stop_at_back_stops_on_contact_with_a_light_force() {
     );
     assert!(drift_q <= 0.04, "arm moved {drift_q} rad after the stop");
     // Far from the goal (0.3 rad): the stop is not the end of the motion.
-    assert!(last.q_d[0] > 0.9, "roll command {} at the end", last.q_d[0]);
+    assert!(
+        last.q_d[ROLL] > 0.9,
+        "roll command {} at the end",
+        last.q_d[ROLL]
+    );
     // A light touch: 10 N is a quarter of the weakest quasi-static limit for the back in
     // ISO/TS 15066 (the penalty contact is 3000 N/m: 10 N is 3.3 mm of penetration).
     assert!(peak <= 10.0, "peak contact force {peak} N");
@@ -227,24 +269,290 @@ fn stop_at_back_stops_on_contact_with_a_light_force() {
 
 #[test]
 fn stop_at_back_without_the_person_reaches_the_goal() {
-    let tr = run(
-        &example("stop_at_back.toml"),
-        &[NO_PERSON],
-        &["LShoulderRoll"],
-    );
+    let tr = stop_at_back(&[NO_PERSON]);
     let (_, end, output) = visit(&tr, "Approach");
     assert_eq!(output.as_deref(), Some("OK"), "{:?}", tr.summary);
     assert!(end.is_some());
-    let worst = tr.samples.iter().map(|s| s.r[0].abs()).fold(0.0, f64::max);
+    let worst = tr
+        .samples
+        .iter()
+        .flat_map(|s| s.r.iter().map(|r| r.abs()))
+        .fold(0.0, f64::max);
     println!("no person: approach ended at {end:?}, largest |r| {worst:.4} rad");
     assert!(tr
         .samples
         .iter()
-        .all(|s| s.human_force == 0.0 && !s.contact[0]));
+        .all(|s| s.human_force == 0.0 && s.contact.iter().all(|c| !c)));
     // Margin of the free-motion residual under δ: the stop with the person is not a
     // false positive of the motion itself.
-    assert!(worst < STOP_THRESHOLD - 0.005, "free-motion |r| {worst}");
+    assert!(worst < THRESHOLD - 0.005, "free-motion |r| {worst}");
     // "OK" means within the state's threshold (0.02 rad) of the goal 0.3.
     let last = tr.samples.last().unwrap();
-    assert!((last.q_d[0] - 0.3).abs() <= 0.02, "{}", last.q_d[0]);
+    assert!((last.q_d[ROLL] - 0.3).abs() <= 0.02, "{}", last.q_d[ROLL]);
+}
+
+const ARM: [&str; 4] = ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll"];
+
+/// A scripted push of the manifest: start, end (s) and force (N, world).
+struct Push {
+    start: f64,
+    end: f64,
+    force: [f64; 3],
+}
+
+fn pushes(path: &Path) -> Vec<Push> {
+    let t: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    t["simulation"]["touches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            assert_eq!(p["frame"].as_str(), Some("l_wrist"));
+            let f: Vec<f64> = p["force"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_float().unwrap())
+                .collect();
+            let start = p["start"].as_float().unwrap();
+            Push {
+                start,
+                end: start + p["duration"].as_float().unwrap(),
+                force: [f[0], f[1], f[2]],
+            }
+        })
+        .collect()
+}
+
+/// The edits that make the guidance manifest's `models` path absolute (tests run in the
+/// crate's folder, the manifest's path is relative to the repository root).
+fn absolute_models() -> (String, String) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
+    (
+        "models = \"examples/".to_string(),
+        format!("models = \"{}/examples/", root.display()),
+    )
+}
+
+fn guidance(extra: &[(&str, &str)]) -> Trace {
+    let models = absolute_models();
+    let mut edits = vec![(models.0.as_str(), models.1.as_str())];
+    edits.extend_from_slice(extra);
+    run(&example("guidance.toml"), &edits, &ARM)
+}
+
+/// What one push did to the arm.
+#[derive(Debug)]
+struct PushEffect {
+    /// Joint torque of the push per joint (N·m) at its start: τ = Jᵀ F.
+    torque: [f64; 4],
+    /// The joint the push loads most.
+    main: usize,
+    /// First contact flag of the main joint after the push started (s).
+    detected: Option<f64>,
+    /// Last contact flag before the push end + 1 s (s).
+    cleared: Option<f64>,
+    /// Command displacement of the main joint along its push torque, from detection to
+    /// 0.5 s after the push (rad).
+    moved: f64,
+    /// Target displacement of the main joint along its push torque, from detection to the
+    /// end of the push (rad).
+    target_moved: f64,
+    /// Compliant retargets of loaded joints against their push torque (count).
+    against: usize,
+}
+
+fn effect(tr: &Trace, p: &Push) -> PushEffect {
+    let at = |t: f64| tr.samples.iter().position(|s| s.t >= t - 1e-9).unwrap();
+    let s0 = &tr.samples[at(p.start)];
+    let mut torque = [0.0; 4];
+    for (k, tau) in torque.iter_mut().enumerate() {
+        let c = s0.wrist_jacobian[k];
+        *tau = c[0] * p.force[0] + c[1] * p.force[1] + c[2] * p.force[2];
+    }
+    let main = (0..4)
+        .max_by(|&a, &b| torque[a].abs().total_cmp(&torque[b].abs()))
+        .unwrap();
+    let window = &tr.samples[at(p.start)..at(p.end + 1.0)];
+    let detected = window.iter().find(|s| s.contact[main]).map(|s| s.t);
+    let cleared = window
+        .iter()
+        .rev()
+        .find(|s| s.contact.iter().any(|&c| c))
+        .map(|s| s.t);
+    let k0 = at(detected.unwrap_or(p.start));
+    let k1 = at(p.end + 0.5);
+    let dir = torque[main].signum();
+    let moved = dir * (tr.samples[k1].q_d[main] - tr.samples[k0 - 1].q_d[main]);
+    let target_moved = dir * (tr.samples[at(p.end)].target[main] - tr.samples[k0 - 1].target[main]);
+    // A retarget happens at a sample flagged in contact: its new target against the last
+    // command, compared with the sign of the push torque, for the loaded joints.
+    let mut against = 0;
+    for w in tr.samples[at(p.start)..at(p.end)].windows(2) {
+        for j in 0..4 {
+            let loaded = torque[j].abs() >= 0.3 * torque[main].abs();
+            if loaded && w[1].contact[j] && (w[1].target[j] - w[0].q_d[j]) * torque[j] < 0.0 {
+                against += 1;
+            }
+        }
+    }
+    PushEffect {
+        torque,
+        main,
+        detected,
+        cleared,
+        moved,
+        target_moved,
+        against,
+    }
+}
+
+#[test]
+fn guidance_follows_the_pushes_and_settles_after_them() {
+    let tr = guidance(&[]);
+    assert!(
+        matches!(
+            tr.summary.ending,
+            tact_framework::runner::Ending::FsmFinished(_)
+                | tact_framework::runner::Ending::Duration
+        ),
+        "{:?}",
+        tr.summary.ending
+    );
+    for (i, p) in pushes(&example("guidance.toml")).iter().enumerate() {
+        let e = effect(&tr, p);
+        println!("push {i} ({:.2}–{:.2} s): {e:?}", p.start, p.end);
+        // The push really loads the joint it is judged on: 10 N at ≥ 0.1 m.
+        assert!(e.torque[e.main].abs() >= 1.0, "push {i}: {:?}", e.torque);
+        let detected = e.detected.expect("the push is detected");
+        // Detection: the residual rises with the force ramp, then 6 of 11 samples.
+        assert!(detected - p.start <= 0.3, "push {i} detected at {detected}");
+        // Along the push: eq. 2.1 moves every loaded joint's target to the side the
+        // push torque points to (never against it) ...
+        assert_eq!(e.against, 0, "push {i}: retargets against the push");
+        // ... the most loaded joint's target has moved along the push by more than 0.1 rad
+        // (5.7°, twice δ) when the push ends, and the arm has followed: half a second
+        // after the push its command is still more than 0.1 rad further along the push
+        // than before it (it stays where it was pushed, up to the release rebound).
+        assert!(
+            e.target_moved >= 0.1,
+            "push {i}: target moved {}",
+            e.target_moved
+        );
+        assert!(
+            e.moved >= 0.1,
+            "push {i}: {} moved {} rad",
+            ARM[e.main],
+            e.moved
+        );
+        // After the push the residuals fall back below δ: the release rebound lasts up
+        // to ~0.32 s in this plant (the contact evaluation's measurement), plus the
+        // median filter's 72 ms.
+        let cleared = e.cleared.unwrap();
+        assert!(cleared - p.end <= 0.45, "push {i}: contact until {cleared}");
+    }
+}
+
+#[test]
+fn guidance_with_zero_gains_holds_the_arm_instead() {
+    // K_c = K_v = 0 on every joint: a contact freezes the targets at the last command.
+    let gains = "gains = { LShoulderPitch = [17.0, 0.08], LShoulderRoll = [5.0, 0.02], \
+                 LElbowYaw = [5.0, 0.02], LElbowRoll = [17.0, 0.02] }";
+    let zero = "gains = { LShoulderPitch = [0.0, 0.0], LShoulderRoll = [0.0, 0.0], \
+                LElbowYaw = [0.0, 0.0], LElbowRoll = [0.0, 0.0] }";
+    let tr = guidance(&[(gains, zero)]);
+    for (i, p) in pushes(&example("guidance.toml")).iter().enumerate() {
+        let e = effect(&tr, p);
+        println!("zero gains, push {i}: {e:?}");
+        assert!(e.detected.is_some(), "push {i} is detected");
+        // Held: from detection on, the main joint's command moves less than 0.03 rad
+        // along the push (what the critically damped posture task overshoots when its
+        // target freezes under a ~0.3 rad/s motion), a third of the compliant motion's
+        // lower bound.
+        assert!(
+            e.moved <= 0.03,
+            "push {i}: {} moved {} rad",
+            ARM[e.main],
+            e.moved
+        );
+    }
+}
+
+#[test]
+fn posture_compliance_observer_gives_the_same_guidance() {
+    // The Parallel without CompliantPosture, and the law as a pipeline stage after the
+    // ContactObserver instead.
+    let observer = "[[observers]]
+name = \"comply\"
+type = \"PostureCompliance\"
+robot = \"pepper\"
+task = \"pepper_posture\"
+
+[fsm]";
+    let tr = guidance(&[
+        ("states = [\"Motion\", \"Comply\"]", "states = [\"Motion\"]"),
+        ("[fsm]", observer),
+    ]);
+    assert!(tr.summary.states.iter().all(|v| v.name != "Comply"));
+    for (i, p) in pushes(&example("guidance.toml")).iter().enumerate() {
+        let e = effect(&tr, p);
+        println!("observer, push {i}: {e:?}");
+        // The same bounds as with the state (Table 2.1 gains are the observer's default).
+        assert!(e.detected.is_some(), "push {i} is detected");
+        assert_eq!(e.against, 0, "push {i}: retargets against the push");
+        assert!(
+            e.target_moved >= 0.1,
+            "push {i}: target moved {}",
+            e.target_moved
+        );
+        assert!(
+            e.moved >= 0.1,
+            "push {i}: {} moved {} rad",
+            ARM[e.main],
+            e.moved
+        );
+    }
+}
+
+#[test]
+fn misconfigured_compliance_fails_naming_the_key() {
+    // A state key error ends the run at the state's start, naming state and key.
+    let tr = stop_at_back(&[("mode = \"stop\"", "mode = \"halt\"")]);
+    let msg = format!("{:?}", tr.summary.ending);
+    assert!(
+        msg.contains("Approach") && msg.contains("mode") && msg.contains("halt"),
+        "{msg}"
+    );
+    let tr = stop_at_back(&[("LElbowRoll = [0.0, 0.0] }", "LElbowRol = [0.0, 0.0] }")]);
+    let msg = format!("{:?}", tr.summary.ending);
+    assert!(
+        msg.contains("gains.LElbowRol") && msg.contains("no joint"),
+        "{msg}"
+    );
+    // The observer listed before the ContactObserver would act on last cycle's residual.
+    let early = "[[observers]]
+name = \"comply\"
+type = \"PostureCompliance\"
+mode = \"stop\"
+
+[[observers]]
+name = \"contact\"";
+    let models = absolute_models();
+    let mut session = open(
+        &example("stop_at_back.toml"),
+        &[
+            (models.0.as_str(), models.1.as_str()),
+            ("[[observers]]\nname = \"contact\"", early),
+        ],
+    );
+    // The first cycle still sees the report published at reset (same time stamp); the
+    // second one finds last cycle's.
+    let e = (0..3)
+        .find_map(|_| session.runner.cycle().err())
+        .expect("the misordered pipeline fails")
+        .to_string();
+    assert!(
+        e.contains("comply") && e.contains("before this observer"),
+        "{e}"
+    );
 }
