@@ -173,6 +173,11 @@ duration = 2.0
 "#;
     // 6 s: show at 1.008 s (the write of step 84), look over [2.508, 4.508), then back.
     let (trace, s) = gaze_run(look, 500);
+    // The gaze axis the states use: HeadLink +x is where the model faces. The seated model
+    // faces −x (yaw π) with its head upright, so at rest HeadLink +x is world −x.
+    let human = seated_human([0.9, 0.5]);
+    let head = placement(&human.model, &human.q, "HeadLink");
+    assert!((head.rotation.column(0) - Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-12);
     let w = s.gaze_windows();
     assert_eq!(w.len(), 1, "{w:?}");
     assert!((w[0].0 - (1.008 + 1.5)).abs() < 1e-9, "{w:?}");
@@ -264,7 +269,8 @@ fn the_hand_offer_follows_the_matching_speech_and_reaches_the_robot_hand() {
     let hand = |s: &Simulation| placement(&human, s.plant_q("human").unwrap(), "l_gripper");
     let start_distance = (hand(&s).translation - target).norm();
     eprintln!("hand starts {start_distance:.3} m from Pepper's r_gripper");
-    for k in 0..500 {
+    // 7 s: the hand arrives at 1.2 + 1 + 2 + 2 = 6.2 s.
+    for k in 0..584 {
         match k {
             // Speech without the word: nothing happens.
             10 => say(&mut ctl, "Hello, I am Pepper"),
@@ -299,7 +305,7 @@ fn the_hand_offer_follows_the_matching_speech_and_reaches_the_robot_hand() {
         let j = &human.joints[human.joint_index(name).unwrap()];
         assert!(*q >= j.lower && *q <= j.upper, "{name} = {q}");
     }
-    // 6 s > 2.2 + 2 s + margin: the hand is within 2 cm of the target (the hold spring
+    // 7 s > 2.2 + 2 s reach + 2 s placing (0.1 m at 0.05 m/s): the hand is within 2 cm of the target (the hold spring
     // with exact gravity compensation has no steady-state error).
     let d = (hand(&s).translation - st[0].target.unwrap()).norm();
     eprintln!(
@@ -312,20 +318,22 @@ fn the_hand_offer_follows_the_matching_speech_and_reaches_the_robot_hand() {
 
 #[test]
 fn hand_offer_timing_within_the_duration() {
-    // The same scene, sampled at started + duration + 0.5 s: already within 2 cm.
+    // The same scene, sampled at started + duration + standoff / approach_speed (the
+    // placing creep: 0.1 m at 0.05 m/s) + 0.5 s: already within 2 cm.
     let mut ctl = controller(vec![pepper(), seated_human([0.75, -0.1])], 0.012);
     let mut s = sim(&ctl, &offers_cfg(), 1);
     s.start(&mut ctl).unwrap();
     say(&mut ctl, "hand");
     let human = ctl.robots[1].model.clone();
-    // 0 s trigger + 1 s delay + 2 s motion + 0.5 s margin = 3.5 s = 292 periods.
-    for _ in 0..292 {
+    // 0 s trigger + 1 s delay + 2 s reach + 2 s placing + 0.5 s margin = 5.5 s = 459
+    // periods.
+    for _ in 0..459 {
         cycle(&mut s, &mut ctl);
     }
     let st = &s.hand_offers()[0];
     let p = placement(&human, s.plant_q("human").unwrap(), "l_gripper").translation;
     let d = (p - st.target.unwrap()).norm();
-    eprintln!("distance at duration + 0.5 s: {d:.4} m");
+    eprintln!("distance at duration + 2.5 s: {d:.4} m");
     assert!(d < 0.02, "{d}");
 }
 
@@ -498,7 +506,7 @@ impl RobotModule for Ball {
         vec![]
     }
     fn devices(&self) -> Vec<DeviceDecl> {
-        vec![]
+        vec![DeviceDecl::new("Speaker", "ball", DeviceKind::Speaker)]
     }
 }
 
@@ -760,4 +768,141 @@ fn behaviour_keys_are_checked_with_named_errors() {
         &format!("{SCENE}[human.look_at]\nrobot = \"pepper\"\nframe = \"tablet\"\ndelay = -1\n"),
     );
     assert!(e.contains("delay"), "{e}");
+}
+
+/// The human model with only its hand boxes as collision shapes (as the human module
+/// declares them), on a fixed pelvis at the origin, facing +x.
+struct Hands;
+
+impl RobotModule for Hands {
+    fn name(&self) -> &str {
+        "hands"
+    }
+    fn urdf(&self) -> &str {
+        include_str!("../../plugins/robots/human/urdf/human.urdf")
+    }
+    fn default_root(&self) -> RootJoint {
+        RootJoint::Fixed
+    }
+    fn control_period(&self) -> f64 {
+        0.012
+    }
+    fn reference_joint_order(&self) -> Vec<String> {
+        vec![]
+    }
+    fn stance(&self) -> Vec<(String, f64)> {
+        vec![]
+    }
+    fn surfaces(&self) -> Vec<Surface> {
+        vec![]
+    }
+    fn collision_shapes(&self) -> Vec<CollisionShape> {
+        [("LHandLink", 1.0), ("RHandLink", -1.0)]
+            .into_iter()
+            .map(|(l, y)| CollisionShape::cuboid(l, [0.015, y * 0.08, -0.01], [0.04, 0.08, 0.02]))
+            .collect()
+    }
+    fn self_collision_pairs(&self) -> Vec<SelfCollisionPair> {
+        vec![]
+    }
+    fn devices(&self) -> Vec<DeviceDecl> {
+        vec![]
+    }
+}
+
+/// Offers the left hand to a kinematic ball (radius 4 cm) 0.38 m from the left shoulder;
+/// returns the contact force between hand and ball every period.
+fn press_run(extra: &str) -> (Vec<(f64, f64)>, Simulation) {
+    let mut human = Robot::from_module("human", Arc::new(Hands), None).unwrap();
+    for (j, q) in [
+        ("LArm_0", -1.4),
+        ("RArm_0", 1.4),
+        ("LForearm_0", -0.1),
+        ("RForearm_0", 0.1),
+    ] {
+        set_joint(&mut human, j, q);
+    }
+    let q = human.q.clone();
+    human.set_configuration(&q);
+    let mut target = ball("target", 0.0, 0.04, 1.0);
+    Arc::make_mut(&mut target.model).placements[0] =
+        Transform::from_translation(Vector3::new(0.3, 0.2, 0.2));
+    let q = target.q.clone();
+    target.set_configuration(&q);
+    let mut ctl = controller(vec![human, target], 0.012);
+    let cfg = format!(
+        r#"
+[robots.target]
+drive = "kinematic"
+[human]
+robot = "human"
+[[human.hand_offer]]
+when_said = "hand"
+robot = "target"
+frame = "ball"
+hand = "left"
+delay = 0.0
+duration = 2.0
+{extra}
+"#
+    );
+    let mut s = sim(&ctl, &cfg, 0);
+    s.start(&mut ctl).unwrap();
+    ctl.datastore.insert(
+        DEVICE_COMMANDS,
+        vec![DeviceCommand {
+            robot: "target".into(),
+            device: "Speaker".into(),
+            action: DeviceAction::Say("Your hand, please".into()),
+        }],
+    );
+    let mut trace = Vec::new();
+    for _ in 0..500 {
+        cycle(&mut s, &mut ctl);
+        let f = ctl
+            .datastore
+            .get::<Vec<SimContact>>(SIM_CONTACTS)
+            .unwrap()
+            .iter()
+            .filter(|c| c.between("human", "target"))
+            .map(|c| c.force)
+            .sum::<f64>();
+        trace.push((ctl.time, f));
+    }
+    (trace, s)
+}
+
+#[test]
+fn an_offered_hand_rests_on_the_robot_with_the_press_force() {
+    // The IK target (the ball's centre) is inside the ball: held all the way there, the
+    // hand would press with the series stiffness of the arm's springs and the contact.
+    let (trace, s) = press_run("");
+    let peak = trace.iter().map(|p| p.1).fold(0.0, f64::max);
+    let late: Vec<f64> = trace.iter().filter(|p| p.0 > 4.5).map(|p| p.1).collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    let spread = late.iter().map(|f| (f - mean).abs()).fold(0.0, f64::max);
+    let st = &s.hand_offers()[0];
+    eprintln!(
+        "press: peak {peak:.2} N, mean after 4.5 s {mean:.2} N (±{spread:.2}), reach {:.3}",
+        st.reach
+    );
+    // Placing at 5 cm/s keeps the impact below the 10 N the scenarios allow on the person;
+    // then the pressure settles on press_force (3 N, six times the 0.5 N touch threshold).
+    assert!(peak < 10.0, "{peak}");
+    assert!(
+        (mean - 3.0).abs() < 0.3 && spread < 0.5,
+        "{mean} ± {spread}"
+    );
+    assert!(st.reach < 1.0);
+    // Without the regulation (press_force huge) the same hand presses several times harder.
+    let (trace_free, s_free) = press_run("press_force = 1e9");
+    let free = trace_free
+        .iter()
+        .filter(|p| p.0 > 4.5)
+        .map(|p| p.1)
+        .sum::<f64>()
+        / late.len() as f64;
+    eprintln!("unregulated: mean after 4.5 s {free:.2} N");
+    assert!(free > 10.0, "{free}");
+    assert_eq!(s_free.hand_offers()[0].reach, 1.0);
 }

@@ -17,13 +17,22 @@
 //!   contains `when_said` (case-insensitive), the hand frame's target is the robot frame's
 //!   position at that instant (plus `offset`, robot-frame axes), solved once by a
 //!   damped least-squares IK of the arm (the joints between the hand frame and the trunk,
-//!   projected on their limits each iteration); the arm's targets then follow a minimum-jerk
-//!   profile from the current posture to the solution over `duration` s and stay there
-//!   (compliant) for `hold` s (default for ever), then return the same way.
+//!   projected on their limits each iteration), with a second solution `standoff` m short
+//!   of it (back towards the hand). The arm's targets follow a minimum-jerk profile to the
+//!   short solution over `duration` s, then the hand is placed: the targets move on
+//!   towards the full solution at `approach_speed` (the hand arrives after
+//!   `duration + standoff / approach_speed`), and once the arm touches the robot the
+//!   progress is regulated so that the contact force settles on `press_force` (the person
+//!   rests the hand on the robot's rather than pushing through it; with the target inside
+//!   the robot's shapes the hold springs alone would press with tens of newtons). Touching
+//!   during the fast reach stops it where the hand is and starts the placing from there.
+//!   The hand stays, compliant, for `hold` s (default for ever), then returns over
+//!   `duration` s to the rest posture.
 //! - **Sway** (`sway`): `amplitude · sin(2π (t − t₀) / period + phase)` is added to a
 //!   joint's target.
 
 use super::body::PlantBody;
+use super::contact::{ContactRecord, Owner};
 use super::human::HumanDrive;
 use super::settings;
 use crate::config::{Config, ConfigError};
@@ -84,14 +93,18 @@ enum OfferPhase {
     Triggered {
         at: f64,
     },
-    Moving {
+    /// Minimum jerk from `from` to `pre` (short of the target), from `start`.
+    Reaching {
         start: f64,
-        from: Vec<f64>,
-        to: Vec<f64>,
-        back: bool,
     },
-    Holding {
+    /// Placing the hand on the robot and holding it there, from `since`: along
+    /// `from → to` at the approach speed, held back by the press regulation.
+    Placing {
         since: f64,
+    },
+    /// Minimum jerk from `from` back to the rest posture, from `start`.
+    Returning {
+        start: f64,
     },
     Done,
 }
@@ -109,9 +122,32 @@ struct HandOffer {
     hold: f64,
     stiffness: Option<f64>,
     joints: Vec<ChainJoint>,
+    /// The arm's bodies (the subtree of its first joint): its contacts with the robot
+    /// are the pressure the person feels.
+    arm_bodies: Vec<usize>,
+    /// Contact force (N) the person presses with at most, by holding the arm back.
+    press_force: f64,
+    /// Distance (m) short of the target at which the fast reach ends.
+    standoff: f64,
+    /// Speed (m/s) of the final, placing approach.
+    approach_speed: f64,
+    /// Progress (0 to 1) along the placing path `from → to`.
+    reach: f64,
+    /// Hand travel (m) of the placing path, for its progress rate.
+    path_length: f64,
+    /// Joint targets: start of the current motion, end of the fast reach, on the target.
+    from: Vec<f64>,
+    pre: Vec<f64>,
+    to: Vec<f64>,
     phase: OfferPhase,
     status: HandOfferStatus,
 }
+
+/// Rate (1/(N·s)) at which the placing progress falls per newton of excess pressure
+/// (rises per newton short of it, up to the approach speed): the last few centimetres of
+/// the path against the series of the arm's hold springs and the contact (≈ 800 N/m) give
+/// ≈ 30 N per unit of progress, so the pressure settles with a time constant of ≈ 0.3 s.
+const PRESS_GAIN: f64 = 0.1;
 
 /// What a hand offer has done so far (for tests and reports).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -126,6 +162,10 @@ pub struct HandOfferStatus {
     pub ik_residual: Option<f64>,
     /// The arm joints' targets from the IK, `(joint name, rad)`.
     pub joint_targets: Vec<(String, f64)>,
+    /// Progress (0 to 1) of the placing approach from where the fast reach ended (or the
+    /// hand first touched the robot) to the IK targets; below 1 while the hand would press
+    /// harder than `press_force`.
+    pub reach: f64,
 }
 
 /// A slow sinusoidal shift of one joint's target.
@@ -316,6 +356,9 @@ impl Behaviour {
                 "duration",
                 "hold",
                 "stiffness",
+                "press_force",
+                "standoff",
+                "approach_speed",
             ])?;
             let when_said = o.str("when_said")?.to_lowercase();
             if when_said.is_empty() {
@@ -363,7 +406,17 @@ impl Behaviour {
                 None => None,
                 Some(_) => Some(o.f64_at_least("stiffness", 0.0, 0.0)?),
             };
+            let first = model.joint_index(&names[joints[0].drive]).unwrap_or(0);
             offers.push(HandOffer {
+                arm_bodies: model.subtrees[first].clone(),
+                press_force: settings::at_least_or_unbounded(&o, "press_force", 3.0, 0.0)?,
+                standoff: o.f64_at_least("standoff", 0.1, 0.0)?,
+                approach_speed: positive(&o, "approach_speed", 0.05)?,
+                reach: 0.0,
+                path_length: 0.0,
+                from: Vec::new(),
+                pre: Vec::new(),
+                to: Vec::new(),
                 when_said,
                 robot: ri,
                 frame,
@@ -450,9 +503,16 @@ impl Behaviour {
     /// Advances the behaviour over one physics step `[t, t + h)` and writes the drive's
     /// hold targets; `new_period` on the first step of a control period (when the gaze
     /// angles are recomputed). The bodies' kinematics must be current.
-    pub fn step(&mut self, t: f64, h: f64, bodies: &mut [PlantBody], new_period: bool) {
+    pub fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        bodies: &mut [PlantBody],
+        new_period: bool,
+        contacts: &[ContactRecord],
+    ) {
         self.step_look(t, h, bodies, new_period);
-        self.step_offers(t, bodies);
+        self.step_offers(t, h, bodies, contacts);
         let hb = &mut bodies[self.human];
         let Some(drive) = hb.human.as_mut() else {
             return;
@@ -465,7 +525,7 @@ impl Behaviour {
         for o in &self.offers {
             let out = matches!(
                 o.phase,
-                OfferPhase::Moving { back: false, .. } | OfferPhase::Holding { .. }
+                OfferPhase::Reaching { .. } | OfferPhase::Placing { .. }
             );
             if let Some(k) = o.stiffness {
                 for j in &o.joints {
@@ -511,72 +571,127 @@ impl Behaviour {
         }
     }
 
-    fn step_offers(&mut self, t: f64, bodies: &[PlantBody]) {
+    /// Contact force (N) between the arm of offer `k` and its robot at the last step.
+    fn arm_pressure(&self, k: usize, contacts: &[ContactRecord]) -> f64 {
+        let o = &self.offers[k];
+        let arm = |x: Owner| {
+            matches!(x, Owner::Robot { robot, body, .. }
+                if robot == self.human && o.arm_bodies.contains(&body))
+        };
+        let other = |x: Owner| matches!(x, Owner::Robot { robot, .. } if robot == o.robot);
+        contacts
+            .iter()
+            .filter(|c| (arm(c.a) && other(c.b)) || (arm(c.b) && other(c.a)))
+            .map(|c| c.force)
+            .sum()
+    }
+
+    fn step_offers(&mut self, t: f64, h: f64, bodies: &[PlantBody], contacts: &[ContactRecord]) {
         for k in 0..self.offers.len() {
-            let phase = self.offers[k].phase.clone();
-            match phase {
-                OfferPhase::Waiting | OfferPhase::Done => {}
+            match self.offers[k].phase.clone() {
+                OfferPhase::Waiting | OfferPhase::Done => continue,
                 OfferPhase::Triggered { at } => {
-                    if t + 1e-9 < at + self.offers[k].delay {
-                        continue;
+                    if t + 1e-9 >= at + self.offers[k].delay {
+                        self.start_offer(k, t, bodies);
                     }
-                    let o = &self.offers[k];
-                    let b = &bodies[o.robot];
-                    let target = dynamics::frame_placement(&b.model, &b.data, o.frame)
-                        .transform_point(&o.offset);
-                    let (joints, hand) = (o.joints.clone(), o.hand_frame);
-                    let (to, residual) = self.reach(&bodies[self.human].q, &joints, hand, &target);
-                    let from: Vec<f64> = joints.iter().map(|j| self.base[j.drive]).collect();
-                    let o = &mut self.offers[k];
-                    o.status.started_at = Some(t);
-                    o.status.target = Some(target);
-                    o.status.ik_residual = Some(residual);
-                    o.status.joint_targets = joints
-                        .iter()
-                        .zip(&to)
-                        .map(|(j, &q)| (self.names[j.drive].clone(), q))
-                        .collect();
-                    o.phase = OfferPhase::Moving {
-                        start: t,
-                        from,
-                        to,
-                        back: false,
-                    };
                 }
-                OfferPhase::Moving {
-                    start,
-                    from,
-                    to,
-                    back,
-                } => {
+                OfferPhase::Reaching { start } => {
+                    let q = &bodies[self.human].q;
+                    let o = &mut self.offers[k];
+                    let done = t - start >= o.duration;
+                    let s = min_jerk((t - start) / o.duration);
+                    for (i, j) in o.joints.iter().enumerate() {
+                        self.base[j.drive] = o.from[i] + s * (o.pre[i] - o.from[i]);
+                    }
+                    // Feeling the robot before the end of the reach, the person stops
+                    // where the hand is and places it from there.
+                    let touched = self.arm_pressure(k, contacts) > 0.0;
+                    let o = &mut self.offers[k];
+                    if touched {
+                        o.from = o.joints.iter().map(|j| q[j.q_index]).collect();
+                        o.path_length = o.path_length.min(o.standoff).max(0.01);
+                    } else if done {
+                        o.from.clone_from(&o.pre);
+                    }
+                    if touched || done {
+                        o.phase = OfferPhase::Placing { since: t };
+                        o.reach = 0.0;
+                    }
+                }
+                OfferPhase::Placing { since } => {
+                    let f = self.arm_pressure(k, contacts);
+                    let o = &mut self.offers[k];
+                    let creep = o.approach_speed / o.path_length.max(1e-3);
+                    // Free (no contact yet) the hand creeps on at the approach speed.
+                    let rate = if o.press_force.is_finite() && f > 0.0 {
+                        creep.min(PRESS_GAIN * (o.press_force - f))
+                    } else {
+                        creep
+                    };
+                    o.reach = (o.reach + rate * h).clamp(0.0, 1.0);
+                    o.status.reach = o.reach;
+                    for (i, j) in o.joints.iter().enumerate() {
+                        self.base[j.drive] = o.from[i] + o.reach * (o.to[i] - o.from[i]);
+                    }
+                    if t - since >= o.hold {
+                        o.from = o.joints.iter().map(|j| self.base[j.drive]).collect();
+                        o.phase = OfferPhase::Returning { start: t };
+                    }
+                }
+                OfferPhase::Returning { start } => {
                     let o = &mut self.offers[k];
                     let s = min_jerk((t - start) / o.duration);
                     for (i, j) in o.joints.iter().enumerate() {
-                        self.base[j.drive] = from[i] + s * (to[i] - from[i]);
+                        let rest = self.rest[j.drive];
+                        self.base[j.drive] = o.from[i] + s * (rest - o.from[i]);
                     }
                     if t - start >= o.duration {
-                        o.phase = if back {
-                            OfferPhase::Done
-                        } else {
-                            OfferPhase::Holding { since: t }
-                        };
-                    }
-                }
-                OfferPhase::Holding { since } => {
-                    let o = &mut self.offers[k];
-                    if t - since >= o.hold {
-                        let from: Vec<f64> = o.joints.iter().map(|j| self.base[j.drive]).collect();
-                        let to: Vec<f64> = o.joints.iter().map(|j| self.rest[j.drive]).collect();
-                        o.phase = OfferPhase::Moving {
-                            start: t,
-                            from,
-                            to,
-                            back: true,
-                        };
+                        o.phase = OfferPhase::Done;
                     }
                 }
             }
         }
+    }
+
+    /// Solves offer `k`'s targets at time `t` and starts its reach: the IK on the robot
+    /// frame's current position, and a second one `standoff` short of it, back towards
+    /// where the hand is.
+    fn start_offer(&mut self, k: usize, t: f64, bodies: &[PlantBody]) {
+        let o = &self.offers[k];
+        let b = &bodies[o.robot];
+        let target =
+            dynamics::frame_placement(&b.model, &b.data, o.frame).transform_point(&o.offset);
+        let (joints, hand, standoff) = (o.joints.clone(), o.hand_frame, o.standoff);
+        let q = bodies[self.human].q.clone();
+        dynamics::forward_kinematics(&self.model, &mut self.data, &q);
+        let now = dynamics::frame_placement(&self.model, &self.data, hand).translation;
+        let back = now - target;
+        let pre_point = if back.norm() > standoff {
+            target + back.normalize() * standoff
+        } else {
+            now
+        };
+        let (pre, _) = self.reach(&q, &joints, hand, &pre_point);
+        let mut q_pre = q.clone();
+        for (j, &x) in joints.iter().zip(&pre) {
+            q_pre[j.q_index] = x;
+        }
+        let (to, residual) = self.reach(&q_pre, &joints, hand, &target);
+        let from: Vec<f64> = joints.iter().map(|j| self.base[j.drive]).collect();
+        let o = &mut self.offers[k];
+        o.status.started_at = Some(t);
+        o.status.target = Some(target);
+        o.status.ik_residual = Some(residual);
+        o.status.joint_targets = joints
+            .iter()
+            .zip(&to)
+            .map(|(j, &x)| (self.names[j.drive].clone(), x))
+            .collect();
+        o.path_length = (pre_point - target).norm();
+        o.from = from;
+        o.pre = pre;
+        o.to = to;
+        o.phase = OfferPhase::Reaching { start: t };
     }
 
     /// Joint angles of `joints` (starting from `start`, the rest of the body at `q`) that

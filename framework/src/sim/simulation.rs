@@ -15,7 +15,7 @@
 //! | `[[simulation.obstacles]]` | | `name`, `shape` = box/sphere/capsule/cylinder, `half_extents` (3 numbers) or `radius` (+ `half_length`), `position` (3 numbers), `rpy` (3 numbers) (rad) |
 //! | `[simulation.human]` | | `robot`, `mode` = `"hold"` / `"torque_profile"`, `stiffness` 100 N·m/rad, `damping` 10 N·m·s/rad, `gravity_compensation` true, `profile_damping` 0.5, `[[simulation.human.profile]]` = `{ joint, times [..], torques [..] }`, `head_frame` `"HeadLink"` (the gaze frame, +x = gaze direction) |
 //! | `[simulation.human.look_at]` | none: never looks | `robot`, `frame` (required), `delay` 3 s, `duration` 3 s, `after` = `"display"` (the robot's first display command) / `"start"`, `retrigger` false (true: every display command after the current window has ended opens a new one), `time_constant` 0.3 s (first-order approach of the head targets), `joints` `["Head_0", "Head_1", "Head_2"]`; afterwards the head returns to its initial posture (straight ahead) |
-//! | `[[simulation.human.hand_offer]]` | none | one table or an array of tables: `when_said` (required; case-insensitive substring of a text the robot's speaker says), `robot`, `frame` (required: the robot frame to reach), `hand` = `"right"` (`r_gripper`) / `"left"` (`l_gripper`), `hand_frame` (any human frame, overrides `hand`), `offset` (3 numbers) m in the robot frame (default 0), `delay` 1 s, `duration` 2 s (minimum-jerk), `hold` s (default ∞: the hand stays), `stiffness` N·m/rad of the arm's joints while the hand is out (default: the human's); each offer fires once |
+//! | `[[simulation.human.hand_offer]]` | none | one table or an array of tables: `when_said` (required; case-insensitive substring of a text the robot's speaker says), `robot`, `frame` (required: the robot frame to reach), `hand` = `"right"` (`r_gripper`) / `"left"` (`l_gripper`), `hand_frame` (any human frame, overrides `hand`), `offset` (3 numbers) m in the robot frame (default 0), `delay` 1 s, `duration` 2 s (minimum-jerk reach to `standoff` 0.1 m short of the target), `approach_speed` 0.05 m/s (the placing of the last `standoff`), `press_force` 3 N (contact force the hand settles on once it touches the robot; a huge value turns the regulation off), `hold` s (default ∞: the hand stays), `stiffness` N·m/rad of the arm's joints while the hand is out (default: the human's); each offer fires once |
 //! | `[[simulation.human.sway]]` | | `joint`, `amplitude` (rad), `period` 7 s, `phase` 0 rad: adds `amplitude · sin(2π (t − t₀) / period + phase)` (t₀ the start time) to the joint's hold target |
 //! | `[simulation.tracker]` | | `robot` (first non-human robot), `camera_frame` (the robot's first camera device), `human` (the human robot), `pelvis_frame` `"base_link"`, `head_frame` `"HeadLink"`, `rate` 15 Hz, `latency` 0.1 s, `noise_position` 0.01 m, `noise_angle` 0.02 rad, `dropout_probability` 0.02, `min_range` 0.3 m, `max_range` ∞, `field_of_view_deg` 360 (no limit), `[[simulation.tracker.occlusions]]` = `{ start, duration }` (s; every capture in `[start, start + duration)` is lost as `Occluded`) |
 //!
@@ -958,7 +958,8 @@ impl Simulation {
             b.tau_ext.fill(0.0);
         }
         if let Some(b) = &mut self.behaviour {
-            b.step(self.time, h, &mut self.bodies, new_period);
+            // The contacts of the previous step: the person feels them 1 ms late.
+            b.step(self.time, h, &mut self.bodies, new_period, &self.records);
         }
         if let Some(tr) = &mut self.tracker {
             if tr.due(self.time) {
