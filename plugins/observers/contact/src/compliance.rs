@@ -15,6 +15,23 @@
 //!
 //! Joints not in contact keep whatever target they had: after the push ends the arm stays
 //! where it was pushed, as in the thesis.
+//!
+//! # Three ways to use it
+//!
+//! Each needs a `ContactObserver` on the robot (it publishes `contact.<robot>`).
+//! - The FSM state [`CompliantPosture`](crate::compliant_state::CompliantPosture): a
+//!   posture motion to a target (optionally a ramp of bounded speed) that yields to
+//!   contact (`mode = "comply"`) or stops on it and outputs `"Contact"` (`mode = "stop"`);
+//!   without a target of its own it adds compliance to another state's motion when listed
+//!   after it in a `Parallel` (see `examples/contact_observer/guidance.toml`).
+//! - The observer [`PostureCompliance`] (`[[observers]] type = "PostureCompliance"`, after
+//!   the `ContactObserver`): compliance on the posture task itself, whatever state runs.
+//!   It acts before the FSM in each cycle, so a state that sets the same joint's target in
+//!   that cycle wins; use the state when that matters.
+//! - [`Compliance::apply`] from a state of one's own.
+//!
+//! Gains in manifests: `gains = { LShoulderPitch = [17, 0.08], … }` (`[K_c, K_v]` per
+//! joint, default [`TABLE_2_1`]); `mode = "stop"` zeroes them.
 
 use tact_framework::config::{Config, ConfigError};
 use tact_framework::controller::{Controller, ControllerError};

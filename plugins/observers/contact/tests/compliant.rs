@@ -556,3 +556,195 @@ name = \"contact\"";
         "{e}"
     );
 }
+
+// ---------------------------------------------------------------------------------------
+// CompliantPosture step by step, on a fixed-root Pepper with a hand-written contact report
+// ---------------------------------------------------------------------------------------
+
+mod step_by_step {
+    use std::sync::Arc;
+
+    use tact_contact_observer::compliance::TABLE_2_1;
+    use tact_contact_observer::compliant_state::CompliantPosture;
+    use tact_contact_observer::observer::{ContactObserver, ContactReport, JointContact};
+    use tact_framework::controller::Controller;
+    use tact_framework::fsm::State;
+    use tact_framework::robot::{find_robot_module, Robot};
+    use tact_framework::tasks::PostureTask;
+    use tact_framework::RootJoint;
+
+    const DT: f64 = 0.012;
+
+    fn controller() -> Controller {
+        let module = find_robot_module("pepper").unwrap();
+        let robot =
+            Robot::from_module("pepper", Arc::from(module), Some(RootJoint::Fixed)).unwrap();
+        let mut ctl = Controller::new(DT);
+        ctl.add_robot(robot);
+        ctl.add_task(
+            Box::new(PostureTask::new("pepper_posture", "pepper").with_gains(10.0, 10.0)),
+            None,
+        )
+        .unwrap();
+        ctl
+    }
+
+    /// Publishes a report with LShoulderRoll's filtered residual `r` (rad), in contact
+    /// when |r| exceeds 2.5°.
+    fn report(ctl: &mut Controller, r: f64) {
+        let threshold = 2.5_f64.to_radians();
+        ctl.datastore.insert(
+            ContactObserver::report_key("pepper"),
+            ContactReport {
+                time: ctl.time,
+                threshold,
+                joints: vec![JointContact {
+                    name: "LShoulderRoll".into(),
+                    filtered: r,
+                    contact: r.abs() > threshold,
+                    ..JointContact::default()
+                }],
+                any: r.abs() > threshold,
+                ..ContactReport::default()
+            },
+        );
+    }
+
+    fn roll(ctl: &Controller) -> (f64, f64) {
+        let r = ctl.robot("pepper").unwrap();
+        let j = &r.model.joints[r.joint("LShoulderRoll").unwrap()];
+        (r.q[j.q_index], r.v[j.v_index])
+    }
+
+    fn roll_target(ctl: &mut Controller) -> f64 {
+        // The task's selection is every actuated joint in body order.
+        let r = ctl.robot("pepper").unwrap();
+        let b = r.joint("LShoulderRoll").unwrap();
+        let k = (1..r.model.nbodies())
+            .filter(|&i| r.is_actuated(i))
+            .position(|i| i == b)
+            .unwrap();
+        ctl.task_mut::<PostureTask>("pepper_posture")
+            .unwrap()
+            .target()[k]
+    }
+
+    fn state(config: &str) -> CompliantPosture {
+        let mut s = CompliantPosture::new("Reach");
+        s.configure(&toml::from_str(config).unwrap()).unwrap();
+        s
+    }
+
+    #[test]
+    fn ramp_push_and_ok() {
+        let mut ctl = controller();
+        report(&mut ctl, 0.0);
+        let mut s = state("posture = { LShoulderRoll = 0.6 }\nspeed = 0.5");
+        let q0 = roll(&ctl).0;
+        s.start(&mut ctl).unwrap();
+        ctl.step().unwrap();
+        // The ramp starts at the command and advances speed × dt per step.
+        assert!((roll_target(&mut ctl) - (q0 + 0.5 * DT)).abs() < 1e-12);
+        for _ in 0..20 {
+            assert_eq!(s.run(&mut ctl).unwrap(), None);
+            ctl.step().unwrap();
+        }
+        assert!((roll_target(&mut ctl) - (q0 + 21.0 * 0.5 * DT)).abs() < 1e-9);
+        // A push towards positive angles (r < 0): eq. 2.1 with Table 2.1's LShoulderRoll
+        // gains, from the last command.
+        report(&mut ctl, -0.06);
+        let (q, v) = roll(&ctl);
+        let g = TABLE_2_1[1].1;
+        assert_eq!(TABLE_2_1[1].0, "LShoulderRoll");
+        assert_eq!(s.run(&mut ctl).unwrap(), None);
+        ctl.step().unwrap();
+        let pushed = q + g.k_c * 0.06 + g.k_v * v;
+        assert!((roll_target(&mut ctl) - pushed).abs() < 1e-12);
+        assert_eq!(s.yielded(), ["LShoulderRoll".to_string()]);
+        assert!(s.contact_time().is_some());
+        // The push replaced the goal: without contact the target stays there (the arm
+        // stays where it was pushed, it does not resume the ramp to 0.6) and the state
+        // is done once the command is within 0.05 rad of it.
+        report(&mut ctl, 0.0);
+        let mut output = None;
+        for _ in 0..400 {
+            output = s.run(&mut ctl).unwrap();
+            if output.is_some() {
+                break;
+            }
+            ctl.step().unwrap();
+            assert!((roll_target(&mut ctl) - pushed).abs() < 1e-12);
+        }
+        assert_eq!(output.as_deref(), Some("OK"));
+        assert!((roll(&ctl).0 - pushed).abs() <= 0.05);
+    }
+
+    #[test]
+    fn stop_mode_freezes_and_outputs_contact() {
+        let mut ctl = controller();
+        report(&mut ctl, 0.0);
+        let mut s = state("posture = { LShoulderRoll = 1.2, LElbowRoll = -1.0 }\nmode = \"stop\"");
+        s.start(&mut ctl).unwrap();
+        for _ in 0..10 {
+            assert_eq!(s.run(&mut ctl).unwrap(), None);
+            ctl.step().unwrap();
+        }
+        report(&mut ctl, -0.06);
+        let r = ctl.robot("pepper").unwrap();
+        let elbow = r.q[r.model.joints[r.joint("LElbowRoll").unwrap()].q_index];
+        let (q, _) = roll(&ctl);
+        assert_eq!(
+            s.run(&mut ctl).unwrap().as_deref(),
+            Some(CompliantPosture::CONTACT)
+        );
+        s.teardown(&mut ctl);
+        ctl.step().unwrap();
+        // Every joint the state moves is frozen at its last command (K_c = K_v = 0).
+        assert!((roll_target(&mut ctl) - q).abs() < 1e-12);
+        let r = ctl.robot("pepper").unwrap();
+        let b = r.joint("LElbowRoll").unwrap();
+        let k = (1..r.model.nbodies())
+            .filter(|&i| r.is_actuated(i))
+            .position(|i| i == b)
+            .unwrap();
+        let t = ctl
+            .task_mut::<PostureTask>("pepper_posture")
+            .unwrap()
+            .target()[k];
+        assert!((t - elbow).abs() < 1e-12);
+    }
+
+    #[test]
+    fn config_errors_name_the_key() {
+        let mut ctl = controller();
+        report(&mut ctl, 0.0);
+        let mut bad = CompliantPosture::new("Reach");
+        let e = bad
+            .configure(&toml::from_str("postur = {}").unwrap())
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("postur") && e.to_string().contains("posture"),
+            "{e}"
+        );
+        for (config, key) in [
+            ("posture = { Elbow = 1.0 }", "posture.Elbow"),
+            ("speed = -1.0", "speed"),
+            ("mode = \"yield\"", "mode"),
+            ("gains = { LShoulderRoll = [1.0] }", "LShoulderRoll"),
+            ("gains = { LShoulderRoll = [-1.0, 0.0] }", "LShoulderRoll"),
+            ("task = \"none\"", "task"),
+        ] {
+            let e = state(config).start(&mut ctl).unwrap_err().to_string();
+            assert!(e.contains(key), "{config}: {e}");
+        }
+        // No report: the run fails naming the entry and what publishes it.
+        let mut ctl = controller();
+        let mut s = state("posture = { LShoulderRoll = 0.6 }");
+        s.start(&mut ctl).unwrap();
+        let e = s.run(&mut ctl).unwrap_err().to_string();
+        assert!(
+            e.contains("contact.pepper") && e.contains("ContactObserver"),
+            "{e}"
+        );
+    }
+}
