@@ -261,3 +261,53 @@ fn manifest_without_touches_is_refused_unless_contact_free() {
     assert_eq!(e["steps"], 167);
     assert_eq!(e["contact_free_samples"], e["steps"]);
 }
+
+#[test]
+fn table1_1_lsroll_scenario_with_the_committed_boosted_model() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let manifest = root.join("examples/contact_observer/table1_1_lsroll.toml");
+    let model = root.join("examples/contact_observer/models/boosted.json");
+    let text = std::fs::read_to_string(&manifest).expect("read scenario");
+    let table: toml::Table = toml::from_str(&text).expect("scenario TOML");
+    let starts: Vec<f64> = table["simulation"]["touches"]
+        .as_array()
+        .expect("touches")
+        .iter()
+        .map(|t| t["start"].as_float().expect("start"))
+        .collect();
+    // Table 1.1 counts about 20 windows per experiment.
+    assert_eq!(starts.len(), 20);
+    // The first 16 s only: the touches starting later are never applied and must not count
+    // as windows (16 s is a fifth of the run, to keep the test short).
+    let duration = 16.0;
+    let expected_windows = starts.iter().filter(|&&s| s <= duration).count() as u64;
+    assert!(expected_windows >= 4, "{expected_windows}");
+    let out = tact(&[
+        "observer",
+        "eval-contact",
+        "--model",
+        path_str(&model),
+        "--manifest",
+        path_str(&manifest),
+        "--duration",
+        "16",
+    ]);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let e = &v["experiments"][0];
+    assert_eq!(e["joint"], "LShoulderRoll");
+    assert_eq!(e["windows"].as_u64(), Some(expected_windows));
+    let (tp, fn_) = (e["tp"].as_u64().unwrap(), e["fn"].as_u64().unwrap());
+    assert_eq!(tp + fn_, expected_windows);
+    // The full run detects all 20 pushes with this model (README, Table 1.1 section); the
+    // first 16 s are the same simulation (deterministic for seed 0), so every window here
+    // is found too.
+    assert_eq!(fn_, 0, "{e}");
+    // The model explains the free motion: measured 58.6 % over these 16 s (61 % over the
+    // whole run, README), against −177 % with ε_exp = 0; 30 % leaves room for retraining.
+    assert!(e["fit_nrmse_percent"].as_f64().unwrap() > 30.0, "{e}");
+}

@@ -12,7 +12,8 @@
 //! its `models` key is replaced by `--model` (a `tact-contact-models` set file). The
 //! observer runs on the simulator whatever the manifest's `interface`. The contact windows are
 //! the manifest's `[[simulation.touches]]` on the observed robot, `[start, start +
-//! duration]` (ramps included). The evaluated joints are `--joint` (repeatable), else the
+//! duration]` (ramps included; a touch starting after the run's end, e.g. with a shorter
+//! `--duration`, is left out). The evaluated joints are `--joint` (repeatable), else the
 //! observer's `joints` list; each (manifest, joint) pair is one experiment, counted by
 //! [`tact_contact_observer::evaluation`] from the joint's `contact` flag, `error` (ε) and
 //! `expected` (ε_exp) in the `contact.<robot>` report of every control step. A manifest
@@ -414,6 +415,18 @@ fn evaluate_manifest(
         Ending::StateFailed(m) => bail!("{}: a state failed: {m}", path.display()),
         _ => {}
     }
+    // A touch scripted after the run's last sample (a shortened --duration) was never
+    // applied: it is not a window the observer could miss.
+    let last = traces
+        .first()
+        .and_then(|t| t.times.last().copied())
+        .unwrap_or(f64::NEG_INFINITY);
+    let windows: Vec<Window> = scenario
+        .windows
+        .iter()
+        .copied()
+        .filter(|w| w.start <= last)
+        .collect();
     Ok(scenario
         .joints
         .iter()
@@ -423,7 +436,7 @@ fn evaluate_manifest(
                 j.clone(),
                 threshold.to_degrees(),
                 summary.steps,
-                evaluate(t, &scenario.windows, args.grace),
+                evaluate(t, &windows, args.grace),
             )
         })
         .collect())
