@@ -23,6 +23,7 @@ struct Sample {
     t: f64,
     state: String,
     detected: bool,
+    travel: f64,
     residual: f64,
     force: f64,
     roll: f64,
@@ -65,6 +66,10 @@ fn run(name: &str) -> (RunSummary, Vec<Sample>, Vec<(String, f64)>) {
                 .get::<bool>("phri.MakeContactBack.detected")
                 .copied()
                 .unwrap_or(false),
+            travel: ds
+                .get::<f64>("phri.MakeContactBack.travel")
+                .copied()
+                .unwrap_or(0.0),
             residual: *ds
                 .get::<f64>("contact.pepper.LShoulderRoll.residual")
                 .unwrap(),
@@ -108,7 +113,6 @@ fn make_contact_stops_on_the_observer_detection_and_holds() {
         names,
         [
             ("PreContactBack", "OK"),
-            ("Settle", "OK"),
             ("MakeContactBack", "OK"),
             ("ReleaseBack", "OK")
         ]
@@ -137,11 +141,12 @@ fn make_contact_stops_on_the_observer_detection_and_holds() {
     // residual had moved more than 0.025 rad (`threshold`) from its value when the swing began, and
     // never before; the hand was really on the back (the simulator's contact force), not
     // stopped by a false alarm in free air, and the contact began before the detection.
+    // The baseline: the residual when the swing begins, after MakeContact's 1 s settle.
     let begin = samples
         .iter()
-        .position(|s| s.state == "MakeContactBack")
+        .position(|s| s.state == "MakeContactBack" && s.travel > 0.0)
         .unwrap();
-    let r0 = samples[begin].residual;
+    let r0 = samples[begin - 1].residual;
     let moved = |s: &Sample| (s.residual - r0).abs();
     assert!(
         moved(at) > 0.025,
@@ -211,7 +216,6 @@ fn make_contact_without_a_person_outputs_no_contact_and_the_fsm_retreats() {
         outputs(&summary),
         [
             ("PreContactBack", "OK"),
-            ("Settle", "OK"),
             ("MakeContactBack", "NoContact"),
             ("ReleaseBack", "OK")
         ]
@@ -224,15 +228,123 @@ fn make_contact_without_a_person_outputs_no_contact_and_the_fsm_retreats() {
         .iter()
         .find(|v| v.name == "MakeContactBack")
         .unwrap();
-    // The swing covers 1.5 − 0.3 = 1.2 rad at 0.1 rad/s, 12 s plus 1 s for the speed
-    // ramps (1 s up, 1 s down at half the speed on average), then waits `wait` = 1 s.
+    // A 1 s settle, then the swing: 1.5 − 0.3 = 1.2 rad at 0.1 rad/s, 12 s plus 1 s for
+    // the speed ramps (1 s up, 1 s down at half the speed on average), then the 1 s wait.
     let took = contact.end.unwrap() - contact.start;
     eprintln!("NoContact after {took:.3} s");
-    assert!((took - 14.0).abs() < 0.05, "took {took:.3} s");
+    assert!((took - 15.0).abs() < 0.05, "took {took:.3} s");
     // The gripper never closed, and the arm is back at the stance.
     assert!(samples.iter().all(|s| s.gripper_target != 0.7));
     // RemoveContacts is done when every joint's command is within 0.05 rad of its goal.
     for (j, e) in &left {
         assert!(e.abs() <= 0.05, "{j} ends {e:.3} rad from the stance");
     }
+}
+
+#[test]
+fn make_contact_approaches_a_point_in_the_person_frame_and_closes_the_gripper_on_contact() {
+    let mut s = Session::open(fixture("hand_contact.toml"), &SessionOptions::default()).unwrap();
+    // The goal the fixture names: 0.30 m in front of the trunk, 0.10 m to the person's
+    // right, 0.25 m above the pelvis, in TorsoLink's frame.
+    let goal = {
+        let ctl = &mut s.runner.controller;
+        let h = ctl.robot_mut("human").unwrap();
+        h.update_kinematics();
+        let f = h.frame("TorsoLink").unwrap();
+        h.frame_pose(f)
+            .transform_point(&nalgebra::Vector3::new(0.30, -0.10, 0.25))
+    };
+    // Pelvis at (0.75, 0.15, 0.67) facing −x: the point is at (0.45, 0.25, 0.92).
+    assert!((goal - nalgebra::Vector3::new(0.45, 0.25, 0.92)).norm() < 1e-9);
+    let mut start: Option<nalgebra::Vector3<f64>> = None;
+    let mut detected_at = None;
+    let mut travel_at_detection = 0.0;
+    let mut gripper_before = Vec::new();
+    let mut gripper_after = Vec::new();
+    while s.runner.cycle().unwrap() {
+        let ctl = &s.runner.controller;
+        let ds = &ctl.datastore;
+        let state = s
+            .runner
+            .fsm
+            .as_ref()
+            .and_then(|f| f.current_state())
+            .unwrap_or("")
+            .to_string();
+        let detected = ds
+            .get::<bool>("phri.MakeContactHand.detected")
+            .copied()
+            .unwrap_or(false);
+        let travel = ds
+            .get::<f64>("phri.MakeContactHand.travel")
+            .copied()
+            .unwrap_or(0.0);
+        let gripper = ds
+            .get::<DeviceSet>(&device_set_key("pepper"))
+            .unwrap()
+            .get::<Gripper>("LeftGripper")
+            .unwrap()
+            .target();
+        if state == "MakeContactHand" {
+            let target = ctl
+                .task_entry("MakeContactHand_approach")
+                .unwrap()
+                .task
+                .downcast_ref::<tact_framework::tasks::PositionTask>()
+                .unwrap()
+                .target()
+                .unwrap()
+                .translation;
+            let p0 = *start.get_or_insert(target);
+            // Until the contact, the moving target stays on the segment from the hand's
+            // start to the goal, `travel` m along it (on contact it stops where the hand
+            // is).
+            let along = target - p0;
+            if !detected {
+                assert!((along.norm() - travel).abs() < 1e-9);
+            }
+            if !detected && travel > 1e-6 {
+                let dir = (goal - p0).normalize();
+                assert!((along.normalize() - dir).norm() < 1e-9);
+            }
+            if detected {
+                if detected_at.is_none() {
+                    detected_at = Some(ctl.time);
+                    travel_at_detection = travel;
+                }
+                // The approach stops at the detection.
+                assert_eq!(travel, travel_at_detection);
+                gripper_after.push(gripper);
+            } else {
+                gripper_before.push(gripper);
+            }
+        }
+    }
+    let summary = s.runner.summary();
+    assert_eq!(
+        outputs(&summary),
+        [
+            ("PreContactHand", "OK"),
+            ("Invite", "OK"),
+            ("MakeContactHand", "OK"),
+            ("ReleaseHand", "OK")
+        ]
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
+    let at = detected_at.expect("a detection");
+    let p0 = start.unwrap();
+    eprintln!(
+        "approach from {:.3?} towards {:.3?} ({:.3} m); detected at t = {at:.3} s after \
+         {travel_at_detection:.3} m",
+        p0.as_slice(),
+        goal.as_slice(),
+        (goal - p0).norm()
+    );
+    // The scripted press starts at 7.0 s (0.3 s ramp): detected after it, within a second
+    // (the 50-sample median alone delays by 0.3 s), never before.
+    assert!((7.0..8.0).contains(&at), "detected at {at:.3} s");
+    assert!(travel_at_detection > 0.02 && travel_at_detection < (goal - p0).norm());
+    // The gripper was opened by PreContact, closed to 0.7 on the contact.
+    assert!(gripper_before.iter().all(|&g| g == 1.0));
+    assert!(!gripper_after.is_empty() && gripper_after.iter().all(|&g| g == 0.7));
 }

@@ -24,13 +24,14 @@
 //!   the goal, the joint with the longest way moving at `joint_speed` rad/s. The goal is
 //!   chosen past the body surface, so that the arm meets the person on its way.
 //!
-//! Either target speeds up and slows down over 1 s ([`RAMP_TIME`]: a trapezoidal speed
+//! The state first holds the arm still for `settle` s (1 s, [`DEFAULT_SETTLE`]), then
+//! either target speeds up and slows down over 1 s ([`RAMP_TIME`]: a trapezoidal speed
 //! profile), so that the free motion has no abrupt start or stop.
 //!
 //! Each step the state checks the contact observer's joints (`contact_joints`):
 //! - `detection = "relative"` (default): contact when any joint's filtered residual
 //!   `contact.<robot>.<joint>.residual` moved more than `threshold` (0.015 rad, the thesis
-//!   controller's `residualThreshold`) from its value when the state started. The
+//!   controller's `residualThreshold`) from its value before the approach. The
 //!   residual of a joint at rest keeps a bias the expected-error model cannot know (the
 //!   servo stuck on friction or backlash, a few hundredths of a radian on the simulated
 //!   Pepper, or the whole gravity sag without a learned model); the change tests only
@@ -73,6 +74,9 @@ pub const DEFAULT_SPEED: f64 = 0.03;
 pub const DEFAULT_JOINT_SPEED: f64 = 0.1;
 /// Default contact hold (s), the thesis controller's `inContactDuration`.
 pub const DEFAULT_HOLD: f64 = 2.0;
+/// Default time the arm holds still before the approach (s): Pepper's servos catch up
+/// with the pre-contact posture and the 50-sample median fills with the arm at rest.
+pub const DEFAULT_SETTLE: f64 = 1.0;
 /// Time the approach target takes to reach its cruise speed, and to stop (s).
 pub const RAMP_TIME: f64 = 1.0;
 /// Default wait for a contact after the travel limit (s): a filter window and a half.
@@ -92,6 +96,9 @@ enum Detection {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Phase {
+    /// Holding still before the approach (time held), so that the arm has caught up with
+    /// its command and the residual baseline is that of an arm at rest.
+    Settle(f64),
     /// The target slides towards the goal.
     Approach,
     /// The target reached its travel limit; waiting for a contact.
@@ -142,6 +149,8 @@ struct Run {
     travel: f64,
     /// Time since the approach began (s).
     elapsed: f64,
+    /// How long to hold still before the approach (s).
+    settle: f64,
     phase: Phase,
     detected_key: String,
     travel_key: String,
@@ -164,7 +173,7 @@ struct Run {
 ///   five: what a `target` approach may move, and what teardown holds);
 /// - `contact_joints` (left `["LShoulderRoll"]`, right `["RElbowRoll"]`), `detection`
 ///   (`"relative"` | `"observer"`), `threshold` (0.015 rad, relative detection only);
-/// - `hold` (2 s); `gripper = { device, opening, speed }` sent on contact (default none;
+/// - `settle` (1 s, still before the approach), `hold` (2 s); `gripper = { device, opening, speed }` sent on contact (default none;
 ///   `device` defaults to the arm's gripper), e.g. `{ opening = 0.7 }` for the hand.
 pub struct MakeContact {
     name: String,
@@ -182,7 +191,7 @@ impl std::fmt::Debug for MakeContact {
 
 impl MakeContact {
     /// The keys the state accepts.
-    pub const KEYS: [&'static str; 19] = [
+    pub const KEYS: [&'static str; 20] = [
         "robot",
         "task",
         "arm",
@@ -201,6 +210,7 @@ impl MakeContact {
         "detection",
         "threshold",
         "hold",
+        "settle",
         "gripper",
     ];
 
@@ -457,6 +467,7 @@ impl State<Controller> for MakeContact {
             return Err(c.error("contact_joints", "the list is empty"));
         }
         let hold = self.non_negative("hold", DEFAULT_HOLD)?;
+        let settle = self.non_negative("settle", DEFAULT_SETTLE)?;
         let wait = self.non_negative("wait", DEFAULT_WAIT)?;
         let detection = self.detection()?;
         let gripper = GripperGoal::read(c, "gripper", c.get("gripper"), Some(arm.gripper()))?;
@@ -618,7 +629,8 @@ impl State<Controller> for MakeContact {
             gripper,
             travel: 0.0,
             elapsed: 0.0,
-            phase: Phase::Approach,
+            phase: Phase::Settle(0.0),
+            settle,
         };
         Self::publish(&run, ctl);
         self.run = Some(run);
@@ -633,6 +645,19 @@ impl State<Controller> for MakeContact {
         let dt = ctl.dt;
         let mut output = None;
         match run.phase {
+            Phase::Settle(t) => {
+                let t = t + dt;
+                run.phase = Phase::Settle(t);
+                if t >= run.settle - 1e-9 {
+                    // The baseline of relative detection: the residuals of the arm at rest.
+                    for (k, r0) in run.residual_keys.iter().zip(run.baseline.iter_mut()) {
+                        if let Ok(r) = ctl.datastore.get::<f64>(k) {
+                            *r0 = *r;
+                        }
+                    }
+                    run.phase = Phase::Approach;
+                }
+            }
             Phase::Approach | Phase::Wait(_) if Self::in_contact(run, ctl) => {
                 // Stop where the command is: the servo keeps the light push it has, the
                 // target goes no deeper.
