@@ -5,9 +5,10 @@
 //! The goal point is fixed in a frame of another robot of the controller — the human
 //! model (`target = { robot = "human", surface = "RightShoulder", offset = [..] }`) —
 //! evaluated once, at start, on that robot's *measured* configuration (what the sensors
-//! report of the person, not the controller's model of it). The controller knows the
-//! person's frames exactly in simulation; with a real person the human robot would be
-//! fitted to the body tracker (`tracker.pelvis`) by the navigation states. Any robot of
+//! report of the person, not the controller's model of it). In simulation that is the
+//! person's exact pose; with a real person the human model's configuration would have to
+//! come from perception, which tact does not do yet (the body tracker only gives the
+//! pelvis and head). Any robot of
 //! the controller may carry the target, the moving robot included (a point fixed in its
 //! own `base_link` where the person is expected), which is how a run without a person is
 //! written.
@@ -36,8 +37,9 @@
 //!   servo stuck on friction or backlash, a few hundredths of a radian on the simulated
 //!   Pepper, or the whole gravity sag without a learned model); the change tests only
 //!   what the approach adds. With the learned models (`examples/contact_observer/models/
-//!   boosted.json`) the free swing changes the residual by < 0.01 rad and a contact
-//!   passes 0.015 within half a second;
+//!   boosted.json`) a free swing of Pepper's left shoulder changes the residual by
+//!   < 0.01 rad, but its stop at the end of the travel by up to 0.02 rad: the tests use
+//!   0.025, which a contact passes 0.7 s after it begins, at 2.6 N;
 //! - `detection = "observer"`: contact when any joint's `contact.<robot>.<joint>.contact`
 //!   flag is set (the observer's own threshold on |residual| decides).
 //!
@@ -52,7 +54,7 @@
 //! travel limit) until the next state moves it.
 //!
 //! The state publishes `phri.<state>.detected` (`bool`) and `phri.<state>.travel` (`f64`,
-//! m travelled by the target) for logs and tests.
+//! the target's progress: m, or rad of the longest joint way) for logs and tests.
 
 use nalgebra::Vector3;
 use tact_framework::controller::Controller;
