@@ -13,8 +13,8 @@ use tact_framework::robot::{
 };
 use tact_framework::sim::tracker::LossReason;
 use tact_framework::sim::{
-    ContactParty, DeviceAction, DeviceCommand, SimContact, Simulation, DEVICE_COMMANDS,
-    HUMAN_CONTACT_FORCE, SIM_CONTACTS,
+    manifest_key, ContactParty, DeviceAction, DeviceCommand, SimContact, Simulation,
+    DEVICE_COMMANDS, HUMAN_CONTACT_FORCE, SIM_CONTACTS,
 };
 use tact_framework::spatial::Transform;
 
@@ -506,7 +506,10 @@ impl RobotModule for Ball {
         vec![]
     }
     fn devices(&self) -> Vec<DeviceDecl> {
-        vec![DeviceDecl::new("Speaker", "ball", DeviceKind::Speaker)]
+        vec![
+            DeviceDecl::new("Speaker", "ball", DeviceKind::Speaker),
+            DeviceDecl::new("Touch", "ball", DeviceKind::TouchSensor),
+        ]
     }
 }
 
@@ -744,6 +747,16 @@ fn behaviour_keys_are_checked_with_named_errors() {
         e.contains("`look_at`") && e.contains("no frame 'tablett'"),
         "{e}"
     );
+    // The key's path within [simulation], for locating it in the manifest.
+    let table: toml::Table = toml::from_str(&format!(
+        "{SCENE}[[human.sway]]\njoint = \"Tail\"\namplitude = 0.1\n"
+    ))
+    .unwrap();
+    let err = Simulation::from_config(&table, &ctl, 0).unwrap_err();
+    assert_eq!(manifest_key(&err), "human.sway[0].joint");
+    let table: toml::Table = toml::from_str("physics_dt = -1.0").unwrap();
+    let err = Simulation::from_config(&table, &ctl, 0).unwrap_err();
+    assert_eq!(manifest_key(&err), "physics_dt");
     let e = sim_err(
         &ctl,
         &format!(
@@ -812,7 +825,7 @@ impl RobotModule for Hands {
 
 /// Offers the left hand to a kinematic ball (radius 4 cm) 0.38 m from the left shoulder;
 /// returns the contact force between hand and ball every period.
-fn press_run(extra: &str) -> (Vec<(f64, f64)>, Simulation) {
+fn press_run(extra: &str) -> (Vec<(f64, f64)>, Simulation, Controller, f64) {
     let mut human = Robot::from_module("human", Arc::new(Hands), None).unwrap();
     for (j, q) in [
         ("LArm_0", -1.4),
@@ -857,8 +870,11 @@ duration = 2.0
         }],
     );
     let mut trace = Vec::new();
+    let q0 = s.plant_q("human").unwrap().clone();
+    let mut excursion: f64 = 0.0;
     for _ in 0..500 {
         cycle(&mut s, &mut ctl);
+        excursion = excursion.max((s.plant_q("human").unwrap() - &q0).amax());
         let f = ctl
             .datastore
             .get::<Vec<SimContact>>(SIM_CONTACTS)
@@ -869,14 +885,16 @@ duration = 2.0
             .sum::<f64>();
         trace.push((ctl.time, f));
     }
-    (trace, s)
+    (trace, s, ctl, excursion)
 }
 
 #[test]
 fn an_offered_hand_rests_on_the_robot_with_the_press_force() {
     // The IK target (the ball's centre) is inside the ball: held all the way there, the
     // hand would press with the series stiffness of the arm's springs and the contact.
-    let (trace, s) = press_run("");
+    let (trace, s, ctl, _) = press_run("");
+    // The robot feels the hand: its touch sensor on the ball reads pressed.
+    assert_eq!(ctl.datastore.get::<bool>("target.touch.Touch"), Ok(&true));
     let peak = trace.iter().map(|p| p.1).fold(0.0, f64::max);
     let late: Vec<f64> = trace.iter().filter(|p| p.0 > 4.5).map(|p| p.1).collect();
     let mean = late.iter().sum::<f64>() / late.len() as f64;
@@ -895,7 +913,7 @@ fn an_offered_hand_rests_on_the_robot_with_the_press_force() {
     );
     assert!(st.reach < 1.0);
     // Without the regulation (press_force huge) the same hand presses several times harder.
-    let (trace_free, s_free) = press_run("press_force = 1e9");
+    let (trace_free, s_free, _, _) = press_run("press_force = 1e9");
     let free = trace_free
         .iter()
         .filter(|p| p.0 > 4.5)
@@ -905,4 +923,53 @@ fn an_offered_hand_rests_on_the_robot_with_the_press_force() {
     eprintln!("unregulated: mean after 4.5 s {free:.2} N");
     assert!(free > 10.0, "{free}");
     assert_eq!(s_free.hand_offers()[0].reach, 1.0);
+}
+
+#[test]
+fn an_offered_hand_returns_after_its_hold_time() {
+    // hold = 0.5 s: placed at 0 + 2 s reach + (the placing phase starts at 2 s), back to
+    // rest over the 2 s duration from 2.5 s, so at 5 s the arm is home again.
+    let (_, s, _, excursion) = press_run("hold = 0.5");
+    let st = &s.hand_offers()[0];
+    assert!(st.started_at.is_some());
+    // It did go out: the arm swung up by most of a radian on the way.
+    assert!(excursion > 0.5, "{excursion}");
+    let human = Robot::from_module("human", Arc::new(Hands), None).unwrap();
+    let q = s.plant_q("human").unwrap();
+    for (name, rest) in [("LArm_0", -1.4), ("LForearm_0", -0.1), ("LArm_1", 0.0)] {
+        let b = human.joint(name).unwrap();
+        let x = q[human.model.joints[b].q_index];
+        // The hold spring's settling after 1 s at rest: within 10 mrad.
+        assert!((x - rest).abs() < 0.01, "{name}: {x} vs {rest}");
+    }
+}
+
+#[test]
+fn retrigger_opens_a_new_gaze_window_per_display_after_the_last() {
+    let look = |retrigger: bool| {
+        format!(
+            "{SCENE}[human.look_at]\nrobot = \"pepper\"\nframe = \"tablet\"\ndelay = 0.2\n\
+             duration = 0.5\nretrigger = {retrigger}\n"
+        )
+    };
+    for retrigger in [false, true] {
+        let mut ctl = controller(vec![pepper(), seated_human([0.9, 0.5])], 0.012);
+        let mut s = sim(&ctl, &look(retrigger), 1);
+        s.start(&mut ctl).unwrap();
+        // Shown at steps 10 (0.12 s), 30 (0.36 s: within the first window, ignored) and
+        // 100 (1.2 s: after the first window ended at 0.82 s).
+        for k in 0..150 {
+            if k == 10 || k == 30 || k == 100 {
+                show(&mut ctl, "x.png");
+            }
+            cycle(&mut s, &mut ctl);
+        }
+        let w = s.gaze_windows();
+        let starts: Vec<f64> = w.iter().map(|w| (w.0 * 1000.0).round() / 1000.0).collect();
+        if retrigger {
+            assert_eq!(starts, vec![0.32, 1.4], "{w:?}");
+        } else {
+            assert_eq!(starts, vec![0.32], "{w:?}");
+        }
+    }
 }

@@ -31,5 +31,5 @@ pub use contact::{ContactParty, SimContact, HUMAN_CONTACT_FORCE, SIM_CONTACTS};
 pub use devices::{DeviceAction, DeviceCommand, DeviceEvent, DEVICE_COMMANDS};
 pub use human::TorqueProfile;
 pub use human_behaviour::HandOfferStatus;
-pub use simulation::Simulation;
+pub use simulation::{manifest_key, Simulation};
 pub use tracker::{TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE};

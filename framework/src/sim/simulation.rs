@@ -1031,6 +1031,18 @@ impl Simulation {
     }
 }
 
+/// The dotted path, within the `[simulation]` table, of the key a configuration error of
+/// [`Simulation::from_config`] names (`human.look_at.frame` for a bad `frame` in
+/// `[simulation.human.look_at]`), for locating it in the manifest: nested tables are read
+/// as their own configs, whose owner strings list the tables in backquotes.
+pub fn manifest_key(e: &ConfigError) -> String {
+    let mut parts: Vec<&str> = e.owner.split('`').skip(1).step_by(2).collect();
+    if !e.key.is_empty() {
+        parts.push(&e.key);
+    }
+    parts.join(".")
+}
+
 /// The owner with the shape's frame dropped: contacts are reported per body.
 fn body_owner(o: Owner) -> Owner {
     match o {
