@@ -25,14 +25,14 @@
 //! ```json
 //! {"model": "examples/contact_observer/models/boosted.json", "seed": 0, "grace_s": 0.4,
 //!  "experiments": [
-//!    {"name": "table1_1_lsroll", "manifest": "….toml", "joint": "LShoulderRoll",
-//!     "threshold_deg": 2.5, "steps": 5000, "windows": 20, "tp": 18, "fp": 1, "fn": 2,
-//!     "fp_samples": 4, "contact_free_samples": 3900, "fp_rate_per_sample": 0.001,
-//!     "mean_latency_steps": 9.5, "fit_nrmse_percent": 78.2,
-//!     "missed_windows": [[31.0, 31.8], [44.2, 45.0]]}],
-//!  "totals": {"windows": 60, "tp": 55, "fp": 2, "fn": 8, "fp_samples": 7,
-//!             "contact_free_samples": 11000, "fp_rate_per_sample": 0.0006,
-//!             "mean_latency_steps": 10.1, "recall": 0.917, "precision": 0.965}}
+//!    {"name": "table1_1_reroll", "manifest": "examples/…/table1_1_reroll.toml",
+//!     "joint": "RElbowRoll", "threshold_deg": 2.5, "steps": 5950, "windows": 20,
+//!     "tp": 17, "fp": 3, "fn": 3, "fp_samples": 67, "contact_free_samples": 3621,
+//!     "fp_rate_per_sample": 0.0185, "mean_latency_steps": 25.0, "fit_nrmse_percent": 49.4,
+//!     "missed_windows": [[13.76, 14.67], [33.09, 34.35], [36.34, 37.67]]}],
+//!  "totals": {"windows": 20, "tp": 17, "fp": 3, "fn": 3, "fp_samples": 67,
+//!             "contact_free_samples": 3621, "fp_rate_per_sample": 0.0185,
+//!             "mean_latency_steps": 25.0, "recall": 0.85, "precision": 0.85}}
 //! ```
 //!
 //! `tp`/`fn`: windows with/without a detection; `fp`: detection episodes (runs of
