@@ -9,6 +9,7 @@
 //! - `infer_*`: the same per-joint work without the datastore: feature vector, model
 //!   inference and median filter for the 17 joints. `step_*` minus `infer_*` is the cost of
 //!   publishing the report and the per-joint entries.
+//! - `datastore_updates`: only the 35 `DataStore::get_mut` calls of a step.
 //! - `train_boosted_20k`: fitting one motor type's boosted model (50 trees, η = 0.3,
 //!   depth 8) on 20 000 rows × 6 features; `train_tree_20k`: one tree on the same rows.
 //!
@@ -173,6 +174,46 @@ fn infer_boosted(bencher: divan::Bencher) {
 fn infer_tree(bencher: divan::Bencher) {
     let m = RegressionTree::fit(&dataset(20_000, 1), &TreeParams::default()).expect("fit");
     bench_infer(bencher, Arc::new(m));
+}
+
+/// The datastore traffic of one observer step alone: `get_mut` of the 35 entries the
+/// observer updates in place (17 residuals, 17 flags, the report), on a store holding just
+/// them.
+#[divan::bench]
+fn datastore_updates(bencher: divan::Bencher) {
+    let mut ctl = pepper();
+    let mut obs = ContactObserver::new("contact", "pepper");
+    obs.reset(&mut ctl).expect("reset");
+    let keys: Vec<String> = {
+        let r = &ctl.robots[0];
+        r.reference_joints
+            .iter()
+            .flat_map(|&b| {
+                let j = &r.model.joints[b].name;
+                [
+                    ContactObserver::residual_key("pepper", j),
+                    ContactObserver::contact_key("pepper", j),
+                ]
+            })
+            .collect()
+    };
+    bencher.bench_local(|| {
+        for (i, k) in keys.iter().enumerate() {
+            if i % 2 == 0 {
+                *ctl.datastore.get_mut::<f64>(k).expect("residual") += 1e-9;
+            } else {
+                let c = ctl.datastore.get_mut::<bool>(k).expect("flag");
+                *c = !*c;
+            }
+        }
+        let report = ctl
+            .datastore
+            .get_mut::<tact_contact_observer::observer::ContactReport>(
+                &ContactObserver::report_key("pepper"),
+            )
+            .expect("report");
+        report.time += 1e-9;
+    });
 }
 
 /// Training one motor type's boosted model on 20k rows × 6 features.
