@@ -84,7 +84,8 @@ pub(crate) struct TouchSensor {
 /// The part of the base a bumper covers, from its device name: a touch sensor whose name
 /// contains `Bumper` senses only forces whose point, in its body frame, is in front
 /// (`x > 0`, name with `Front`) or behind (`x < 0`, `Back` or `Rear`), and on the left
-/// (`y > 0`, `Left`) or right (`y < 0`, `Right`) when the name says so.
+/// (`y > 0`, `Left`) or right (`y < 0`, `Right`) when the name says so (the words after
+/// `Bumper` first, then those before it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct BumperSector {
     /// `Some(true)` front, `Some(false)` back, `None` either.
@@ -96,24 +97,25 @@ pub(crate) struct BumperSector {
 impl BumperSector {
     /// The sector of a touch sensor named `name`, if it is a bumper.
     pub fn from_name(name: &str) -> Option<Self> {
-        if !name.contains("Bumper") {
-            return None;
-        }
-        let front = if name.contains("Front") {
-            Some(true)
-        } else if name.contains("Back") || name.contains("Rear") {
-            Some(false)
-        } else {
-            None
+        let at = name.find("Bumper")?;
+        // The words after `Bumper` win over those before it: NAO's `LeftFootBumperRight`
+        // is the right part of the left foot's bumper.
+        let (before, after) = (&name[..at], &name[at + "Bumper".len()..]);
+        let pick = |yes: &[&str], no: &[&str]| {
+            [after, before].into_iter().find_map(|part| {
+                if yes.iter().any(|w| part.contains(w)) {
+                    Some(true)
+                } else if no.iter().any(|w| part.contains(w)) {
+                    Some(false)
+                } else {
+                    None
+                }
+            })
         };
-        let left = if name.contains("Left") {
-            Some(true)
-        } else if name.contains("Right") {
-            Some(false)
-        } else {
-            None
-        };
-        Some(Self { front, left })
+        Some(Self {
+            front: pick(&["Front"], &["Back", "Rear"]),
+            left: pick(&["Left"], &["Right"]),
+        })
     }
 
     /// Whether a force at `p` (body frame) is on this bumper.
@@ -135,4 +137,25 @@ pub(crate) struct GripperDevice {
     pub lower: f64,
     /// Upper joint limit.
     pub upper: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bumper_sectors_come_from_the_names() {
+        let s = |n| BumperSector::from_name(n);
+        let sector = |front, left| Some(BumperSector { front, left });
+        assert_eq!(s("FrontLeftBumper"), sector(Some(true), Some(true)));
+        assert_eq!(s("FrontRightBumper"), sector(Some(true), Some(false)));
+        assert_eq!(s("BackBumper"), sector(Some(false), None));
+        assert_eq!(s("LeftFootBumperRight"), sector(None, Some(false)));
+        assert_eq!(s("RightFootBumperLeft"), sector(None, Some(true)));
+        assert_eq!(s("HeadTouch"), None);
+        let front_left = s("FrontLeftBumper").unwrap();
+        assert!(front_left.covers(&nalgebra::Vector3::new(0.2, 0.1, 0.0)));
+        assert!(!front_left.covers(&nalgebra::Vector3::new(0.2, -0.1, 0.0)));
+        assert!(!front_left.covers(&nalgebra::Vector3::new(-0.2, 0.1, 0.0)));
+    }
 }
