@@ -29,6 +29,16 @@ pub fn positive(config: &StateConfig, key: &str, default: f64) -> Result<f64, St
     }
 }
 
+/// A number ≥ 0 at `key` (`default` when absent).
+pub fn non_negative(config: &StateConfig, key: &str, default: f64) -> Result<f64, StateError> {
+    let x = config.opt_f64(key)?.unwrap_or(default);
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(config.error(key, format!("must be a number ≥ 0, found {x}")))
+    }
+}
+
 /// Which of Pepper's arms a state moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Arm {

@@ -64,8 +64,8 @@ use tact_framework::tasks::{ControlFrame, PositionTask};
 use toml::{Table, Value};
 
 use super::common::{
-    current_angles, joint_goal, posture_task_name, robot_name, set_posture, Arm, FrameProbe,
-    GripperGoal,
+    current_angles, joint_goal, non_negative, positive, posture_task_name, robot_name, set_posture,
+    Arm, FrameProbe, GripperGoal,
 };
 
 /// Default approach speed of the target (m/s): slow enough that the 50-sample median
@@ -225,26 +225,6 @@ impl MakeContact {
         }
     }
 
-    fn positive(&self, key: &str, default: f64) -> Result<f64, StateError> {
-        let x = self.config.opt_f64(key)?.unwrap_or(default);
-        if !(x.is_finite() && x > 0.0) {
-            return Err(self
-                .config
-                .error(key, format!("must be a number > 0, found {x}")));
-        }
-        Ok(x)
-    }
-
-    fn non_negative(&self, key: &str, default: f64) -> Result<f64, StateError> {
-        let x = self.config.opt_f64(key)?.unwrap_or(default);
-        if !(x.is_finite() && x >= 0.0) {
-            return Err(self
-                .config
-                .error(key, format!("must be a number ≥ 0, found {x}")));
-        }
-        Ok(x)
-    }
-
     fn vector3(&self, key: &str, value: Option<&Value>) -> Result<Vector3<f64>, StateError> {
         let Some(v) = value else {
             return Ok(Vector3::zeros());
@@ -343,9 +323,11 @@ impl MakeContact {
 
     fn detection(&self) -> Result<Detection, StateError> {
         match self.config.opt_str("detection")? {
-            None | Some("relative") => Ok(Detection::Relative(
-                self.positive("threshold", DEFAULT_RELATIVE_THRESHOLD)?,
-            )),
+            None | Some("relative") => Ok(Detection::Relative(positive(
+                &self.config,
+                "threshold",
+                DEFAULT_RELATIVE_THRESHOLD,
+            )?)),
             Some("observer") => {
                 if self.config.get("threshold").is_some() {
                     return Err(self.config.error(
@@ -468,9 +450,9 @@ impl State<Controller> for MakeContact {
         if contact_joints.is_empty() {
             return Err(c.error("contact_joints", "the list is empty"));
         }
-        let hold = self.non_negative("hold", DEFAULT_HOLD)?;
-        let settle = self.non_negative("settle", DEFAULT_SETTLE)?;
-        let wait = self.non_negative("wait", DEFAULT_WAIT)?;
+        let hold = non_negative(&self.config, "hold", DEFAULT_HOLD)?;
+        let settle = non_negative(&self.config, "settle", DEFAULT_SETTLE)?;
+        let wait = non_negative(&self.config, "wait", DEFAULT_WAIT)?;
         let detection = self.detection()?;
         let gripper = GripperGoal::read(c, "gripper", c.get("gripper"), Some(arm.gripper()))?;
         let max_travel = match c.opt_f64("max_travel")? {
@@ -547,7 +529,7 @@ impl State<Controller> for MakeContact {
                         "the arm is already at the goal: nothing to approach",
                     ));
                 }
-                let speed = self.positive("joint_speed", DEFAULT_JOINT_SPEED)?;
+                let speed = positive(&self.config, "joint_speed", DEFAULT_JOINT_SPEED)?;
                 let limit = max_travel.map_or(span, |m| m.min(span));
                 let duration = span / speed;
                 (
@@ -570,9 +552,9 @@ impl State<Controller> for MakeContact {
                 let goal = self.goal(ctl)?;
                 let frame_name = c.opt_str("frame")?.unwrap_or(arm.wrist()).to_string();
                 let point = self.vector3("point", c.get("point"))?;
-                let speed = self.positive("speed", DEFAULT_SPEED)?;
-                let stiffness = self.positive("stiffness", 3.0)?;
-                let weight = self.positive("weight", 300.0)?;
+                let speed = positive(&self.config, "speed", DEFAULT_SPEED)?;
+                let stiffness = positive(&self.config, "stiffness", 3.0)?;
+                let weight = positive(&self.config, "weight", 300.0)?;
                 let frame = r.frame(&frame_name).ok_or_else(|| {
                     c.error(
                         "frame",

@@ -36,7 +36,8 @@ pub fn default_goals(arm: Arm) -> Vec<JointGoal> {
 
 /// Prepares an arm for a contact: opens its gripper and reaches posture goals one after
 /// the other; outputs `"OK"` when the last goal is reached (every joint it names within
-/// `threshold`), `"Timeout"` after `timeout` s.
+/// `threshold` of its target, on the commanded angles as mc_rtc's `jointsNearTarget`),
+/// `"Timeout"` after `timeout` s.
 ///
 /// Config (defaults from the thesis controller):
 /// - `robot` (the controller's first robot), `task` (`<robot>_posture`);
