@@ -280,7 +280,9 @@ impl Behaviour {
                 .ok_or_else(|| cfg.error(key, format!("robot '{}' has no frame '{name}'", r.name)))
         };
         let head_name = h.opt_str("head_frame")?.unwrap_or("HeadLink");
-        let head_frame = frame_of(h, "head_frame", robot, head_name)?;
+        // Needed by the gaze and the hand offers (the arm is what moves the hand but not
+        // the head), not by sway alone.
+        let head = frame_of(h, "head_frame", robot, head_name);
 
         let look = match h.opt_table("look_at")? {
             None => None,
@@ -295,6 +297,7 @@ impl Behaviour {
                     "time_constant",
                     "joints",
                 ])?;
+                let head_frame = head.clone()?;
                 let ri = robot_of(&l)?;
                 let frame = frame_of(&l, "frame", &ctl.robots[ri], l.str("frame")?)?;
                 let trigger = match l.opt_str("after")?.unwrap_or("display") {
@@ -385,7 +388,7 @@ impl Behaviour {
             let hand_frame = frame_of(&o, key, robot, hand_name)?;
             // The arm: the joints that move the hand but not the head (the trunk moves both).
             let hand_body = model.frames[hand_frame].body;
-            let head_support = &model.supports[model.frames[head_frame].body];
+            let head_support = &model.supports[model.frames[head.clone()?].body];
             let mut joints = Vec::new();
             for &b in &model.supports[hand_body] {
                 if head_support.contains(&b) {
