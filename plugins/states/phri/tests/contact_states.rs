@@ -348,3 +348,98 @@ fn make_contact_approaches_a_point_in_the_person_frame_and_closes_the_gripper_on
     assert!(gripper_before.iter().all(|&g| g == 1.0));
     assert!(!gripper_after.is_empty() && gripper_after.iter().all(|&g| g == 0.7));
 }
+
+/// The error a one-state manifest stops with (kinematic interface: no physics needed).
+fn state_error(state: &str, observer: bool) -> String {
+    let observer = if observer {
+        "[[observers]]\nname = \"contact\"\ntype = \"ContactObserver\"\nrobot = \"pepper\"\n\
+         joints = [\"LShoulderRoll\"]\n"
+    } else {
+        ""
+    };
+    let text = format!(
+        "[controller]\ndt = 0.012\nduration = 1.0\ninterface = \"kinematic\"\n\n\
+         [[robots]]\nname = \"pepper\"\nmodule = \"pepper\"\n\n\
+         [[robots]]\nname = \"human\"\nmodule = \"human\"\nroot = \"fixed\"\n\
+         position = [0.5, 0.0, 0.6]\n\n\
+         [[tasks]]\nname = \"pepper_posture\"\ntype = \"posture\"\nrobot = \"pepper\"\n\n\
+         {observer}\n[fsm]\ninit = \"Bad\"\n\n[states.Bad]\n{state}\n"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, text).unwrap();
+    let mut s = Session::open(&path, &SessionOptions::default()).unwrap();
+    while s.runner.cycle().unwrap() {}
+    match s.runner.summary().ending {
+        Ending::StateFailed(m) => m,
+        other => panic!("expected a state failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_contact_state_configs_name_the_state_the_key_and_the_culprit() {
+    let e = state_error("base = \"MakeContact\"\narm = \"left\"\nhodl = 2.0", true);
+    assert!(e.contains("`Bad`") && e.contains("hodl"), "{e}");
+    assert!(e.contains("did you mean `hold`"), "{e}");
+
+    let e = state_error(
+        "base = \"PreContact\"\narm = \"left\"\npostures = { LShoulderRol = 1.0 }",
+        false,
+    );
+    assert!(e.contains("postures.LShoulderRol"), "{e}");
+    assert!(e.contains("has no joint 'LShoulderRol'"), "{e}");
+
+    let e = state_error(
+        "base = \"PreContact\"\npostures = { LShoulderRoll = 3.0 }",
+        false,
+    );
+    assert!(e.contains("outside the joint's limits"), "{e}");
+
+    let e = state_error(
+        "base = \"MakeContact\"\narm = \"left\"\ntarget = { robot = \"human\", surface = \"Shouldr\" }",
+        true,
+    );
+    assert!(
+        e.contains("target.surface") && e.contains("no surface 'Shouldr'"),
+        "{e}"
+    );
+    assert!(
+        e.contains("LeftShoulder"),
+        "the known surfaces are listed: {e}"
+    );
+
+    let e = state_error(
+        "base = \"MakeContact\"\narm = \"left\"\ngoal = { LShoulderRoll = 0.3 }",
+        false,
+    );
+    assert!(
+        e.contains("contact_joints") && e.contains("add a ContactObserver"),
+        "{e}"
+    );
+
+    let e = state_error(
+        "base = \"MakeContact\"\narm = \"left\"\ngoal = { LShoulderRoll = 0.3 }\n\
+         target = { robot = \"human\", frame = \"TorsoLink\" }",
+        true,
+    );
+    assert!(e.contains("either `target` or `goal`"), "{e}");
+
+    let e = state_error(
+        "base = \"MakeContact\"\narm = \"left\"\ngoal = { LShoulderRoll = 0.3 }\n\
+         gripper = { opening = 1.5 }",
+        true,
+    );
+    assert!(e.contains("gripper.opening"), "{e}");
+
+    let e = state_error("base = \"WaitTouch\"\nsensor = \"LeftHandTuch\"", false);
+    assert!(
+        e.contains("LeftHandTuch") && e.contains("LeftHandTouch"),
+        "{e}"
+    );
+
+    let e = state_error(
+        "base = \"Gripper\"\ndevice = \"LeftGriper\"\nopening = 0.5",
+        false,
+    );
+    assert!(e.contains("device") && e.contains("LeftGripper"), "{e}");
+}
