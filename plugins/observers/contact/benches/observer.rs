@@ -6,6 +6,8 @@
 //!   joint with its own model: `boosted` = 50 trees of depth ≤ 8 on the thesis' 6 features
 //!   (self and parent q̇_d, q̈_d, τ_d), `tree` = one regression tree on the same features,
 //!   `zero` = ε_exp = 0 (the cost of everything but inference). Target: boosted ≤ 20 µs.
+//! - `infer_committed_*`: the same with the committed model sets of
+//!   `examples/contact_observer/models/` (each joint its motor type's model and features).
 //! - `infer_*`: the same per-joint work without the datastore: feature vector, model
 //!   inference and median filter for the 17 joints. `step_*` minus `infer_*` is the cost of
 //!   publishing the report and the per-joint entries.
@@ -160,6 +162,67 @@ fn bench_infer(bencher: divan::Bencher, model: Arc<dyn ErrorModel>) {
         }
         divan::black_box(any)
     });
+}
+
+/// Features + inference + filter of the 17 joints with the committed model set `set`
+/// (`examples/contact_observer/models/`), each joint with its motor type's model.
+fn bench_committed(bencher: divan::Bencher, set: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../examples/contact_observer/models")
+        .join(set);
+    let models = tact_contact_observer::model_set::load_model_set(&path).expect("model set");
+    let mut ctl = pepper();
+    let r = &ctl.robots[0];
+    let mut joints: Vec<(JointFeatures, Arc<dyn ErrorModel>, MedianFilter, usize)> = r
+        .reference_joints
+        .iter()
+        .map(|&b| {
+            let name = &r.model.joints[b].name;
+            let jm = &models
+                .iter()
+                .find(|(j, _)| j == name)
+                .unwrap_or_else(|| panic!("no model for {name}"))
+                .1;
+            let f = JointFeatures::resolve(&jm.spec, r, b).expect("features resolve");
+            let mut m = MedianFilter::new(11);
+            m.prime(0.0);
+            (f, Arc::clone(&jm.model), m, r.model.joints[b].q_index)
+        })
+        .collect();
+    assert_eq!(joints.len(), 17, "Pepper has 17 reference joints");
+    let mut buf = vec![0.0; 16];
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = ctl.robots[0].v.len();
+    bencher.bench_local(|| {
+        let r = &mut ctl.robots[0];
+        for i in 0..n {
+            r.v[i] = rng.random_range(-1.0..1.0);
+            r.a[i] = rng.random_range(-2.0..2.0);
+            r.tau[i] = rng.random_range(-2.0..2.0);
+        }
+        let r = &ctl.robots[0];
+        let mut any = false;
+        for (f, model, filter, qi) in &mut joints {
+            let x = &mut buf[..f.len()];
+            f.fill(r, x);
+            let error = r.q[*qi] - r.q_measured[*qi];
+            let filtered = filter.push(error - model.predict(x));
+            any |= filtered.abs() > 0.0436;
+        }
+        divan::black_box(any)
+    });
+}
+
+/// Features + inference + filter, 17 joints, the committed boosted model set.
+#[divan::bench]
+fn infer_committed_boosted(bencher: divan::Bencher) {
+    bench_committed(bencher, "boosted.json");
+}
+
+/// Features + inference + filter, 17 joints, the committed single-tree model set.
+#[divan::bench]
+fn infer_committed_tree(bencher: divan::Bencher) {
+    bench_committed(bencher, "tree.json");
 }
 
 /// Features + inference + filter, 17 joints, 50-tree boosted models.
