@@ -190,7 +190,7 @@ fn bench_committed(bencher: divan::Bencher, set: &str) {
         })
         .collect();
     assert_eq!(joints.len(), 17, "Pepper has 17 reference joints");
-    let mut buf = vec![0.0; 16];
+    let mut buf = vec![0.0; joints.iter().map(|j| j.0.len()).max().unwrap_or(0)];
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let n = ctl.robots[0].v.len();
     bencher.bench_local(|| {
