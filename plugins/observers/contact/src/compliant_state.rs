@@ -339,9 +339,16 @@ impl State<Controller> for CompliantPosture {
             .robot(&self.robot)
             .map_err(|e| self.failed(e.to_string()))?;
         // q, v of the control state before this cycle's step: the last command.
-        let (q, v) = (robot.q.clone(), robot.v.clone());
+        let (q, v) = (&robot.q, &robot.v);
+        let stop = self.mode == ComplianceMode::Stop && !in_contact.is_empty();
         let mut targets = Vec::new();
-        if self.mode == ComplianceMode::Stop && !in_contact.is_empty() {
+        for &(i, _) in &in_contact {
+            let j = &self.compliant[i].0;
+            if !self.yielded.contains(j) {
+                self.yielded.push(j.clone());
+            }
+        }
+        if stop {
             for g in &mut self.goals {
                 g.goal = q[g.q_index];
                 g.ramp = g.goal;
@@ -352,54 +359,44 @@ impl State<Controller> for CompliantPosture {
                     targets.push((j.clone(), q[*qi]));
                 }
             }
-            for &(i, _) in &in_contact {
-                let j = &self.compliant[i].0;
-                if !self.yielded.contains(j) {
-                    self.yielded.push(j.clone());
+        } else {
+            // Compliant joints first: their eq. 2.1 target replaces the goal, so the ramp
+            // below sends it too (and the arm stays there after the push).
+            let mut pushed = Vec::with_capacity(in_contact.len());
+            for &(i, r) in &in_contact {
+                let (j, qi, vi, gains) = &self.compliant[i];
+                let t = compliant_target(q[*qi], v[*vi], r, *gains);
+                if let Some(g) = self.goals.iter_mut().find(|g| g.name == *j) {
+                    g.goal = t;
+                    g.ramp = t;
+                }
+                pushed.push((j.clone(), t));
+            }
+            if self.speed.is_some() || !pushed.is_empty() {
+                targets = self.ramp_targets();
+                for (j, t) in pushed {
+                    match targets.iter_mut().find(|(n, _)| *n == j) {
+                        Some(slot) => slot.1 = t,
+                        None => targets.push((j, t)),
+                    }
                 }
             }
+        }
+        let reached = !self.goals.is_empty()
+            && self
+                .goals
+                .iter()
+                .all(|g| g.ramp == g.goal && (g.goal - q[g.q_index]).abs() <= self.threshold);
+        if !targets.is_empty() {
             ctl.task_mut::<PostureTask>(&self.task)
                 .map_err(|e| self.failed(e.to_string()))?
                 .set_targets(&targets);
-            return Ok(Some(Self::CONTACT.into()));
         }
-        // Compliant joints first: their eq. 2.1 target replaces the goal, so the ramp
-        // below sends it too (and the arm stays there after the push).
-        let mut pushed = Vec::with_capacity(in_contact.len());
-        for &(i, r) in &in_contact {
-            let (j, qi, vi, gains) = &self.compliant[i];
-            let t = compliant_target(q[*qi], v[*vi], r, *gains);
-            if let Some(g) = self.goals.iter_mut().find(|g| g.name == *j) {
-                g.goal = t;
-                g.ramp = t;
-            }
-            if !self.yielded.contains(j) {
-                self.yielded.push(j.clone());
-            }
-            pushed.push((j.clone(), t));
-        }
-        if self.speed.is_some() || !pushed.is_empty() {
-            targets = self.ramp_targets();
-            for (j, t) in pushed {
-                match targets.iter_mut().find(|(n, _)| *n == j) {
-                    Some(slot) => slot.1 = t,
-                    None => targets.push((j, t)),
-                }
-            }
-            if !targets.is_empty() {
-                ctl.task_mut::<PostureTask>(&self.task)
-                    .map_err(|e| self.failed(e.to_string()))?
-                    .set_targets(&targets);
-            }
-        }
-        if self.goals.is_empty() {
-            return Ok(None);
-        }
-        let reached = self
-            .goals
-            .iter()
-            .all(|g| g.ramp == g.goal && (g.goal - q[g.q_index]).abs() <= self.threshold);
-        Ok(reached.then(|| "OK".to_string()))
+        Ok(if stop {
+            Some(Self::CONTACT.into())
+        } else {
+            reached.then(|| "OK".to_string())
+        })
     }
 
     fn teardown(&mut self, ctl: &mut Controller) {
