@@ -569,6 +569,13 @@ position = [-0.285, 0.0, 0.0]
     assert!((force("human", "right") - 30.0).abs() < 1e-6);
     // The left probe's sphere reaches x = −0.19, the wall's face is at −0.185: 5 mm, 15 N.
     assert!((force("left", "wall") - 15.0).abs() < 1e-6);
+    assert_eq!(
+        contacts
+            .iter()
+            .filter(|c| c.first.name().starts_with("wa") || c.second.name().starts_with("wa"))
+            .count(),
+        1
+    );
     let wall = contacts.iter().find(|c| c.between("left", "wall")).unwrap();
     assert!(
         matches!(&wall.first, ContactParty::Robot { robot, body } if robot == "left" && body == "ball")

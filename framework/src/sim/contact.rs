@@ -151,6 +151,15 @@ impl ContactParty {
         }
     }
 
+    /// The robot's or the obstacle's name (`starts_with("chair")` finds every part of a
+    /// chair built from several boxes).
+    pub fn name(&self) -> &str {
+        match self {
+            ContactParty::Robot { robot, .. } => robot,
+            ContactParty::Obstacle(o) => o,
+        }
+    }
+
     /// Whether this party is robot `robot` (any body) or obstacle `robot`.
     pub fn is(&self, name: &str) -> bool {
         match self {
