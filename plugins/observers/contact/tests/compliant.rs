@@ -397,14 +397,16 @@ fn effect(tr: &Trace, p: &Push) -> PushEffect {
     }
     // A retarget happens at a sample flagged in contact: its new target against the last
     // command, compared with the sign of the push torque, for the loaded joints.
-    let mut against = 0;
-    for w in tr.samples[at(p.start)..at(p.end)].windows(2) {
-        for j in 0..4 {
-            if loaded(j) && w[1].contact[j] && (w[1].target[j] - w[0].q_d[j]) * torque[j] < 0.0 {
-                against += 1;
-            }
-        }
-    }
+    let against = tr.samples[at(p.start)..at(p.end)]
+        .windows(2)
+        .map(|w| {
+            (0..4)
+                .filter(|&j| {
+                    loaded(j) && w[1].contact[j] && (w[1].target[j] - w[0].q_d[j]) * torque[j] < 0.0
+                })
+                .count()
+        })
+        .sum();
     PushEffect {
         torque,
         main,
