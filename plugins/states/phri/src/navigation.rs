@@ -22,6 +22,8 @@
 //! | `target_position` | `[0.1, -0.45]` | ʰX_b* position in the pelvis frame (m) |
 //! | `target_yaw` | `1.3` | ʰX_b* heading in the pelvis frame (rad) |
 //! | `threshold` | `0.08` | done when ‖(x, y, yaw)‖ of the PBVS error ≤ this |
+//! | `waypoints` | `[]` | `[{ position = [x, y], yaw }]`: poses in the pelvis frame driven to first, in order (a way round the person's feet) |
+//! | `waypoint_threshold` | `0.15` | a waypoint is passed when the error to it is ≤ this |
 //! | `stiffness`, `weight` | `3`, `100` | PBVS gains (the thesis' controller) |
 //! | `pbvs_task` | none | use this `pbvs` task of the controller (e.g. a manifest task with `weight = 0`, so the log has its columns) instead of a task of the state's own; its weight is set while the state runs and back to 0 after |
 //! | `gaze_stiffness`, `gaze_weight` | `3`, `100` | gaze gains |
@@ -82,6 +84,8 @@ struct Settings {
     posture_task: String,
     gaze_joints: Vec<String>,
     target: Transform,
+    waypoints: Vec<Transform>,
+    waypoint_threshold: f64,
     threshold: f64,
     lost_timeout: f64,
     lost_text: String,
@@ -99,6 +103,10 @@ pub struct NavigateToHuman {
     tracker: PersonTracker,
     /// World pose of the base target (from the latest detection).
     target_world: Option<Transform>,
+    /// Waypoints passed so far.
+    passed: usize,
+    /// Latest pelvis pose in the world (upright).
+    pelvis_world: Option<Transform>,
     /// World pose the base holds while waiting or lost.
     hold: Transform,
     /// Base task taken out of the QP at start, with its completion, to put back.
@@ -131,6 +139,8 @@ impl NavigateToHuman {
             phase: Phase::Waiting,
             tracker: PersonTracker::default(),
             target_world: None,
+            passed: 0,
+            pelvis_world: None,
             hold: Transform::identity(),
             removed: None,
             added_constraint: None,
@@ -177,6 +187,36 @@ impl NavigateToHuman {
             ));
         }
         let yaw = c.opt_f64("target_yaw")?.unwrap_or(1.3);
+        let mut waypoints = Vec::new();
+        if let Some(v) = c.get("waypoints") {
+            let items = v
+                .as_array()
+                .ok_or_else(|| c.error("waypoints", "expected an array of { position, yaw }"))?;
+            for (i, item) in items.iter().enumerate() {
+                let key = format!("waypoints[{i}]");
+                let t = item
+                    .as_table()
+                    .ok_or_else(|| c.error(&key, "expected a table { position = [x, y], yaw }"))?;
+                let w = tact_framework::config::Config::new(
+                    format!("state '{}' `{key}`", self.name),
+                    t,
+                );
+                let bad = |e: tact_framework::config::ConfigError| {
+                    StateError::config(&self.name, format!("{key}.{}", e.key), e.message)
+                };
+                w.check_keys(&["position", "yaw"]).map_err(bad)?;
+                let p = w
+                    .opt_f64_array("position", 2)
+                    .map_err(bad)?
+                    .ok_or_else(|| c.error(&format!("{key}.position"), "missing ([x, y] m)"))?;
+                let yaw = w.opt_f64("yaw").map_err(bad)?.unwrap_or(yaw);
+                waypoints.push(planar(p[0], p[1], yaw, 0.0));
+            }
+        }
+        let waypoint_threshold = c.opt_f64("waypoint_threshold")?.unwrap_or(0.15);
+        if waypoint_threshold <= 0.0 {
+            return Err(c.error("waypoint_threshold", "must be > 0"));
+        }
         let threshold = c.opt_f64("threshold")?.unwrap_or(0.08);
         if threshold <= 0.0 {
             return Err(c.error("threshold", "must be > 0"));
@@ -199,6 +239,8 @@ impl NavigateToHuman {
             camera_frame,
             base_task,
             target: planar(position[0], position[1], yaw, 0.0),
+            waypoints,
+            waypoint_threshold,
             threshold,
             lost_timeout: non_negative(c, "lost_timeout", 0.5)?,
             lost_text: c
@@ -244,6 +286,8 @@ impl State<Controller> for NavigateToHuman {
             "base_task",
             "target_position",
             "target_yaw",
+            "waypoints",
+            "waypoint_threshold",
             "threshold",
             "stiffness",
             "weight",
@@ -359,7 +403,7 @@ impl State<Controller> for NavigateToHuman {
         if self.tracker.update(ctl, now, camera) {
             let d = *self.tracker.latest().expect("just updated");
             self.last_seen = d.published_at;
-            self.target_world = Some(upright(&d.pelvis).compose(&s.target));
+            self.pelvis_world = Some(upright(&d.pelvis));
             if let Ok(g) = ctl.task_mut::<GazeTask>(&self.gaze) {
                 g.set_point_world(d.head.translation);
             }
@@ -370,6 +414,25 @@ impl State<Controller> for NavigateToHuman {
                 ));
             }
             self.phase = Phase::Tracking;
+        }
+        // The current goal: the next waypoint, else the target.
+        if let Some(pelvis) = self.pelvis_world {
+            let goal = s.waypoints.get(self.passed).unwrap_or(&s.target);
+            self.target_world = Some(pelvis.compose(goal));
+            if self.passed < s.waypoints.len() {
+                let e = Self::planar_error(&base, self.target_world.as_ref().unwrap());
+                let norm =
+                    (e.translation.x.powi(2) + e.translation.y.powi(2) + yaw_of(&e).powi(2)).sqrt();
+                if norm <= s.waypoint_threshold {
+                    self.passed += 1;
+                    tact_framework::plugin::info(&format!(
+                        "{}: waypoint {} passed at t = {now:.2} s",
+                        self.name, self.passed
+                    ));
+                    let goal = s.waypoints.get(self.passed).unwrap_or(&s.target);
+                    self.target_world = Some(pelvis.compose(goal));
+                }
+            }
         }
         if let Some(t) = s.timeout {
             if now - self.started_at >= t {
@@ -422,7 +485,7 @@ impl State<Controller> for NavigateToHuman {
                 return Ok(Some("TrackingLost".into()));
             }
         }
-        if let Some(e) = error {
+        if let (Some(e), true) = (error, self.passed == s.waypoints.len()) {
             let norm =
                 (e.translation.x.powi(2) + e.translation.y.powi(2) + yaw_of(&e).powi(2)).sqrt();
             if norm <= s.threshold {

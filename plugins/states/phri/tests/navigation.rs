@@ -118,6 +118,34 @@ fn converges_within_the_base_limits_and_keeps_the_head_in_view() {
     assert!(in_cam.z > 0.0 && u.abs() < 0.1 && v.abs() < 0.1);
 }
 
+#[test]
+fn drives_through_a_waypoint_first() {
+    // A waypoint 0.6 m in front of the person and 0.8 m to their right: (0.4, −0.6) in
+    // the world, off the straight way to the target at (0.75, −0.1).
+    let mut run = Run::open(
+        &manifest(
+            "waypoints = [{ position = [0.6, -0.8] }]\nwaypoint_threshold = 0.1",
+            "",
+        ),
+        7,
+    );
+    let mut closest = f64::INFINITY;
+    let states = run.run(60.0, |s| {
+        let b = common::measured_base(s);
+        closest = closest.min((b.translation.x - 0.4).hypot(b.translation.y + 0.6));
+    });
+    let nav = visit(&states, "Navigate");
+    assert_eq!(nav.output.as_deref(), Some("OK"));
+    eprintln!(
+        "closest to the waypoint {closest:.3} m, done at {:?}",
+        nav.end
+    );
+    // Passed within its threshold (0.1 on x, y and yaw together) plus tracker noise.
+    assert!(closest < 0.11, "closest {closest}");
+    let e = planar_error(&common::measured_base(&run.session), &world_target());
+    assert!(e <= 0.08 + 0.03, "final error {e}");
+}
+
 /// Cycles of one run: time, tracking flag, measured base position and speed.
 struct Trace {
     t: Vec<f64>,
@@ -237,6 +265,11 @@ fn configuration_errors_name_the_state_and_key() {
         msg.contains("target_position") && msg.contains("[x, y]"),
         "{msg}"
     );
+
+    let mut run = Run::open(&manifest("waypoints = [{ position = [1.0] }]", ""), 1);
+    run.run(1.0, |_| {});
+    let msg = format!("{:?}", run.session.runner.ending());
+    assert!(msg.contains("waypoints[0].position"), "{msg}");
 
     let mut run = Run::open(&manifest("camera_frame = \"eye\"", ""), 1);
     run.run(1.0, |_| {});
