@@ -1,8 +1,8 @@
 //! `tact observer train-contact`: expected-tracking-error models from free-motion logs.
 //!
 //! One model per motor type (SPEC §4): the rows of every training joint of a type are
-//! pooled, and the model then serves every joint of the robot with that type (left-side
-//! models serve right-side joints, as in the thesis).
+//! pooled, and the model then serves every joint of the robot with that type (by default
+//! left-side models serve right-side joints, as in the thesis).
 //!
 //! # Training rows: the observer's timing
 //!
@@ -80,7 +80,7 @@ pub struct TrainArgs {
     #[arg(long, value_enum, default_value = "boosted")]
     pub model: ModelChoice,
     /// Training joints (comma-separated); default: every joint without a left twin, i.e.
-    /// the left side, the head and the legs.
+    /// on Pepper the left side, the head and the legs (left models serve right joints).
     #[arg(long, value_delimiter = ',', num_args = 1..)]
     pub joints: Vec<String>,
     /// `auto`: the `--top` most important of the 9 neighbourhood features (q̇_d, q̈_d, τ_d of
@@ -91,7 +91,8 @@ pub struct TrainArgs {
     /// Number of features kept by `--features auto`.
     #[arg(long, default_value_t = 6)]
     pub top: usize,
-    /// Test logs (unseen motion): prints the NRMSE fit (%) per motor type.
+    /// Test logs (unseen motion): prints the NRMSE fit (%) per motor type, over every joint
+    /// the model serves.
     #[arg(long = "test", value_name = "LOG_DIR", num_args = 1..)]
     pub test: Vec<PathBuf>,
     /// Cross-validation folds.
@@ -426,6 +427,7 @@ struct TypeReport {
     cv_rmse_rad: f64,
     cv_max_error_rad: f64,
     target_rms_rad: f64,
+    training_nrmse_fit_percent: f64,
     training_time_s: f64,
     test_rows: Option<usize>,
     test_rmse_rad: Option<f64>,
@@ -654,6 +656,13 @@ pub fn run(args: TrainArgs) -> Result<()> {
         let cv_max = folds.iter().map(|f| f.max_error).fold(0.0, f64::max);
         let target_rms =
             (data.targets.iter().map(|y| y * y).sum::<f64>() / data.n_rows() as f64).sqrt();
+        // The fit on the training rows themselves (the thesis' "estimation dataset" figure).
+        let train_pred: Vec<f64> = data
+            .features
+            .iter()
+            .map(|x| model.model().predict(x))
+            .collect();
+        let train_fit = nrmse_fit(&train_pred, &data.targets);
         let mut lines = vec![format!(
             "{mtype}: joints {}; {} rows{}; features {}",
             joints.join(", "),
@@ -677,10 +686,11 @@ pub fn run(args: TrainArgs) -> Result<()> {
             ));
         }
         lines.push(format!(
-            "  CV RMSE {:.3}°, max error {:.3}° (target RMS {:.3}°); training time {:.2} s (final fit {:.2} s)",
+            "  CV RMSE {:.3}°, max error {:.3}° (target RMS {:.3}°); training-set NRMSE fit {:.2} %; training time {:.2} s (final fit {:.2} s)",
             cv_rmse.to_degrees(),
             cv_max.to_degrees(),
             target_rms.to_degrees(),
+            train_fit,
             total_time,
             fit_time
         ));
@@ -706,13 +716,14 @@ pub fn run(args: TrainArgs) -> Result<()> {
             cv_rmse_rad: cv_rmse,
             cv_max_error_rad: cv_max,
             target_rms_rad: target_rms,
+            training_nrmse_fit_percent: train_fit,
             training_time_s: total_time,
             test_rows: None,
             test_rmse_rad: None,
             test_nrmse_fit_percent: None,
         };
         if !tests.is_empty() {
-            let test = build_rows(&tests, &robot, joints, &spec)
+            let test = build_rows(&tests, &robot, &served, &spec)
                 .with_context(|| format!("test logs, motor type '{mtype}'"))?
                 .data;
             let pred: Vec<f64> = test

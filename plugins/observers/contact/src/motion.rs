@@ -8,7 +8,9 @@
 //!
 //! and half-way through every segment its neighbours jump to new random set-points
 //! `U(lower + margin, upper − margin)`, so that the training data also covers a joint's
-//! error while the joints around it move. The targets are steps on a posture task; its
+//! error while the joints around it move. With `neighbour_jumps = "sequence"` the thesis'
+//! protocol is followed instead: the driven joint plays its segments, its neighbours jump
+//! once, and it plays the same targets again. The targets are steps on a posture task; its
 //! (low) stiffness turns them into the smooth, varied motions a Pepper joint sees.
 //!
 //! Configuration:
@@ -22,8 +24,10 @@
 //! - `margin` (rad kept from the limits, default 0.1), `offset` (largest random offset
 //!   from a limit, rad, default 0.3, capped at half the usable range);
 //! - `seed` (integer, default [`DEFAULT_SEED`]): the same seed gives the same motion;
+//! - `neighbour_jumps`: `"segment"` (default) or `"sequence"` (see above; a driven joint's
+//!   turn is then twice as long);
 //! - `duration` (s, optional): total time; the joint sequences repeat (with new random
-//!   numbers) until it has elapsed. Default: one sequence per driven joint.
+//!   numbers) until it has elapsed. Default: one turn per driven joint.
 //!
 //! Outputs `"OK"` when the duration has elapsed.
 
@@ -99,6 +103,20 @@ pub struct MotionParams {
     pub duration: f64,
     /// RNG seed.
     pub seed: u64,
+    /// When the neighbours jump.
+    pub neighbour_jumps: NeighbourJumps,
+}
+
+/// When the neighbours of the driven joint jump to new set-points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NeighbourJumps {
+    /// Half-way through every segment (`"segment"`, the default).
+    #[default]
+    Segment,
+    /// The thesis' protocol (§1.4, `"sequence"`): the driven joint plays its `segments`
+    /// targets, the neighbours jump once, and the driven joint plays the same targets
+    /// again; a driven joint's turn then lasts `2 × segments` segments.
+    Sequence,
 }
 
 /// One set of posture targets, applied at time `at` (s from the state's start).
@@ -128,19 +146,35 @@ impl MotionPlan {
     pub fn generate(driven: &[DrivenJoint], params: &MotionParams) -> MotionPlan {
         let mut rng = StdRng::seed_from_u64(params.seed);
         let seg = params.segment_duration;
+        let n = params.segments;
+        let turn = match params.neighbour_jumps {
+            NeighbourJumps::Segment => n,
+            NeighbourJumps::Sequence => 2 * n,
+        };
         let mut events = Vec::new();
+        let mut first_half = Vec::with_capacity(n);
         let mut t = 0.0;
         let mut k = 0usize;
-        // Segment index over the whole plan; the driven joint changes every `segments`.
+        // `k` counts segments over the whole plan; the driven joint changes every `turn`.
         while t < params.duration - 1e-9 && !driven.is_empty() {
-            let d = (k / params.segments) % driven.len();
-            let kind = (k % params.segments) % 3;
+            let d = (k / turn) % driven.len();
+            let s = k % turn;
             let DrivenJoint { joint, neighbours } = &driven[d];
-            let offset = params.offset.min(0.5 * (joint.hi - joint.lo)).max(0.0);
-            let target = match kind {
-                0 => joint.hi - rng.random_range(0.0..=offset),
-                1 => joint.lo + rng.random_range(0.0..=offset),
-                _ => joint.uniform(&mut rng),
+            let target = if s >= n {
+                // Sequence mode, second half: the same motion in the new configuration.
+                first_half[s - n]
+            } else {
+                let offset = params.offset.min(0.5 * (joint.hi - joint.lo)).max(0.0);
+                let target = match s % 3 {
+                    0 => joint.hi - rng.random_range(0.0..=offset),
+                    1 => joint.lo + rng.random_range(0.0..=offset),
+                    _ => joint.uniform(&mut rng),
+                };
+                if s == 0 {
+                    first_half.clear();
+                }
+                first_half.push(target);
+                target
             };
             events.push(TargetEvent {
                 at: t,
@@ -148,10 +182,13 @@ impl MotionPlan {
                 neighbours: false,
                 targets: vec![(joint.name.clone(), target)],
             });
-            let mid = t + 0.5 * seg;
-            if !neighbours.is_empty() && mid < params.duration {
+            let jump_at = match params.neighbour_jumps {
+                NeighbourJumps::Segment => Some(t + 0.5 * seg),
+                NeighbourJumps::Sequence => (s == n).then_some(t),
+            };
+            if let Some(at) = jump_at.filter(|&at| !neighbours.is_empty() && at < params.duration) {
                 events.push(TargetEvent {
-                    at: mid,
+                    at,
                     driven: d,
                     neighbours: true,
                     targets: neighbours
@@ -188,7 +225,7 @@ impl RandomJointMotion {
     pub const TYPE_NAME: &'static str = "RandomJointMotion";
 
     /// The configuration keys this state accepts.
-    pub const KEYS: [&'static str; 11] = [
+    pub const KEYS: [&'static str; 12] = [
         "robot",
         "task",
         "joints",
@@ -200,6 +237,7 @@ impl RandomJointMotion {
         "offset",
         "seed",
         "duration",
+        "neighbour_jumps",
     ];
 
     /// A state named `name`.
@@ -327,7 +365,21 @@ impl RandomJointMotion {
                 neighbours,
             });
         }
-        let one_pass = joints.len() as f64 * segments as f64 * segment_duration;
+        let neighbour_jumps = match cfg.opt_str("neighbour_jumps")? {
+            None | Some("segment") => NeighbourJumps::Segment,
+            Some("sequence") => NeighbourJumps::Sequence,
+            Some(other) => {
+                return Err(cfg.error(
+                    "neighbour_jumps",
+                    format!("expected \"segment\" or \"sequence\", found \"{other}\""),
+                ))
+            }
+        };
+        let per_joint = match neighbour_jumps {
+            NeighbourJumps::Segment => segments,
+            NeighbourJumps::Sequence => 2 * segments,
+        };
+        let one_pass = joints.len() as f64 * per_joint as f64 * segment_duration;
         let duration = cfg.opt_f64("duration")?.unwrap_or(one_pass);
         if !(duration > 0.0 && duration.is_finite()) {
             return Err(cfg.error("duration", format!("must be > 0 s, got {duration}")));
@@ -340,6 +392,7 @@ impl RandomJointMotion {
                 offset,
                 duration,
                 seed,
+                neighbour_jumps,
             },
         ))
     }
@@ -675,6 +728,39 @@ mod tests {
     }
 
     #[test]
+    fn the_thesis_protocol_repeats_the_motion_after_one_neighbour_jump() {
+        let p = plan(
+            "joints = ['J1', 'J0']\nsegments = 3\nsegment_duration = 1.0\n\
+             neighbour_jumps = 'sequence'",
+        );
+        // Each driven joint's turn: 3 targets, a jump of its neighbours at 3 s into the
+        // turn, the same 3 targets again; 12 s for the two joints.
+        assert_eq!(p.duration, 12.0);
+        for (d, start) in [(0usize, 0.0), (1, 6.0)] {
+            let driven: Vec<f64> = p
+                .events
+                .iter()
+                .filter(|e| e.driven == d && !e.neighbours)
+                .map(|e| e.targets[0].1)
+                .collect();
+            assert_eq!(driven.len(), 6);
+            assert_eq!(driven[..3], driven[3..]);
+            let jumps: Vec<&TargetEvent> = p
+                .events
+                .iter()
+                .filter(|e| e.driven == d && e.neighbours)
+                .collect();
+            assert_eq!(jumps.len(), 1);
+            assert_eq!(jumps[0].at, start + 3.0);
+        }
+        // The default mode is unchanged by the option's existence.
+        assert_eq!(
+            plan("joints = ['J1']\nneighbour_jumps = 'segment'"),
+            plan("joints = ['J1']")
+        );
+    }
+
+    #[test]
     fn joints_are_driven_one_after_another_and_duration_repeats_them() {
         let p = plan("joints = ['J0', 'J1']\nsegments = 2\nsegment_duration = 1.0");
         let order: Vec<(f64, &str)> = p
@@ -763,5 +849,6 @@ mod tests {
         assert!(err("joints = ['J0']\nneighbours = { J1 = ['J2'] }").contains("neighbours.J1"));
         assert!(err("joints = ['J0']\nsegmets = 3").contains("did you mean `segments`"));
         assert!(err("joints = ['J0']\nsegment_duration = 0").contains("segment_duration"));
+        assert!(err("joints = ['J0']\nneighbour_jumps = 'often'").contains("neighbour_jumps"));
     }
 }
