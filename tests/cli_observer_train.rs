@@ -169,6 +169,37 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         p(&dump_dir),
         "--quiet",
     ]));
+    // The tree, blocked cross-validation and the test figures on the held-out log.
+    let tree = tmp.path().join("tree/tree.json");
+    let out = ok(&tact(&[
+        "observer",
+        "train-contact",
+        "--data",
+        p(&train_log),
+        "--test",
+        p(&test_log),
+        "--out",
+        p(&tree),
+        "--model",
+        "tree",
+        "--cv",
+        "blocked",
+        "--joints",
+        &ARM.join(","),
+        "--quiet",
+    ]));
+    assert!(out.contains("test NRMSE fit over all motor types"), "{out}");
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("tree/tree.report.json")).unwrap(),
+    )
+    .unwrap();
+    let fit = report["test_nrmse_fit_percent"].as_f64().unwrap();
+    // 0 % is the fit of predicting the test set's own mean, which no model trained on
+    // other data can know; measured 62.3 % here, so 30 % fails for a model that learned
+    // little while leaving room for numerical changes in the simulator.
+    assert!(fit > 30.0, "held-out NRMSE fit {fit} %");
+    assert!(load_model_set(&tree).is_ok());
+
     for (joint, motor_type) in [("LShoulderPitch", "yaw_pitch"), ("LElbowRoll", "roll")] {
         let dump = read_dump(&dump_dir.join(format!("{motor_type}.csv")));
         let (_, model) = loaded.iter().find(|(j, _)| j == joint).unwrap();
