@@ -93,14 +93,15 @@ impl DataStore {
 
     /// Mutable access to the value stored under `name`, if it has type `T`.
     pub fn get_mut<T: Any>(&mut self, name: &str) -> Result<&mut T, DataStoreError> {
-        let closest = self.closest(name);
-        let entry = self
-            .entries
-            .get_mut(name)
-            .ok_or_else(|| DataStoreError::Missing {
+        // The closest-name search walks every key: only pay for it when the name is missing
+        // (this is called per joint and per step by observers).
+        if !self.entries.contains_key(name) {
+            return Err(DataStoreError::Missing {
                 name: name.to_string(),
-                closest,
-            })?;
+                closest: self.closest(name),
+            });
+        }
+        let entry = self.entries.get_mut(name).expect("presence checked above");
         let stored = entry.type_name;
         entry
             .value
