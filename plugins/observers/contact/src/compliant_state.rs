@@ -43,7 +43,6 @@ use crate::observer::{ContactObserver, ContactReport};
 struct Goal {
     name: String,
     q_index: usize,
-    v_index: usize,
     /// Where the joint should end (rad); replaced by the compliant target after a push.
     goal: f64,
     /// The ramp's current target (rad); equals `goal` once the ramp is done.
@@ -175,11 +174,10 @@ impl CompliantPosture {
                 .or_else(|| v.as_integer().map(|i| i as f64))
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| self.config.error(&key, "expected a number (rad)"))?;
-            let (q_index, v_index) = self.indices(ctl, &key, joint)?;
+            let (q_index, _) = self.indices(ctl, &key, joint)?;
             goals.push(Goal {
                 name: joint.clone(),
                 q_index,
-                v_index,
                 goal,
                 // Ramps start at the command the state inherits, so nothing jumps.
                 ramp: if self.speed.is_some() {
