@@ -760,4 +760,31 @@ mod step_by_step {
             "{e}"
         );
     }
+
+    #[test]
+    fn posture_compliance_config_errors() {
+        use tact_contact_observer::compliance::PostureCompliance;
+        use tact_framework::observers::Observer;
+        let read =
+            |text: &str| PostureCompliance::read_config("comply", &toml::from_str(text).unwrap());
+        let e = read("gain = {}").unwrap_err().to_string();
+        assert!(e.contains("gain") && e.contains("gains"), "{e}");
+        let e = read("mode = \"soft\"").unwrap_err().to_string();
+        assert!(e.contains("mode") && e.contains("soft"), "{e}");
+        let e = read("gains = {}").unwrap_err().to_string();
+        assert!(e.contains("gains") && e.contains("empty"), "{e}");
+        // Names are checked against the controller at reset.
+        let mut ctl = controller();
+        let mut o = read("gains = { LElbowRol = [1.0, 0.0] }").unwrap();
+        let e = o.reset(&mut ctl).unwrap_err().to_string();
+        assert!(e.contains("comply") && e.contains("LElbowRol"), "{e}");
+        let mut o = read("task = \"arm\"").unwrap();
+        let e = o.reset(&mut ctl).unwrap_err().to_string();
+        assert!(e.contains("arm"), "{e}");
+        // Without a ContactObserver's report the run fails naming the entry.
+        let mut o = read("").unwrap();
+        o.reset(&mut ctl).unwrap();
+        let e = o.run(&mut ctl).unwrap_err().to_string();
+        assert!(e.contains("contact.pepper"), "{e}");
+    }
 }
