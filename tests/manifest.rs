@@ -113,6 +113,13 @@ fn bad_manifests_report_file_line_and_key() {
             "did you mean `duration`?",
         ),
         ("[controller\ndt = 1".to_string(), 1, "invalid TOML"),
+        // A key of a nested simulation table is located at its own line (25), not at the
+        // `[simulation]` header (21); `manifest check` builds the simulator to see it.
+        (
+            format!("{GOOD}\n[simulation]\nphysics_dt = 0.001\n[[simulation.touches]]\nrobot = \"pepper\"\nframe = \"r_wristt\"\n"),
+            25,
+            "simulation.touches[0].frame",
+        ),
     ];
     for (i, (text, line, expected)) in cases.iter().enumerate() {
         let path = write(&dir, &format!("bad{i}.toml"), text);

@@ -23,10 +23,9 @@ pub struct CheckArgs {
 pub fn run(cmd: ManifestCommand) -> Result<()> {
     match cmd {
         ManifestCommand::Check(args) => {
-            let options = SessionOptions {
-                kinematic: true,
-                ..SessionOptions::default()
-            };
+            // The simulator is built too, so that `[simulation]` is checked as `tact run`
+            // would read it.
+            let options = SessionOptions::default();
             let session = Session::open(&args.manifest, &options)?;
             let ctl = &session.runner.controller;
             println!(

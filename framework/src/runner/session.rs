@@ -104,7 +104,7 @@ impl Session {
                 Simulation::from_config(&loaded.simulation, &loaded.controller, options.seed)
                     .map_err(|e| {
                         manifest.error(
-                            &format!("simulation.{}", e.key),
+                            &format!("simulation.{}", crate::sim::manifest_key(&e)),
                             format!("{} ({})", e.message, e.owner),
                         )
                     })?,
