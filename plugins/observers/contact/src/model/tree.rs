@@ -51,6 +51,71 @@ pub enum Node {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tree {
     nodes: Vec<Node>,
+    /// The same tree in the inference layout (see [`Packed`]), derived from `nodes`.
+    packed: Vec<Packed>,
+}
+
+/// A node in the inference layout: 16 bytes instead of the 48 of [`Node`], laid out
+/// breadth-first with the two children of a split next to each other, so that a
+/// prediction's walk touches few cache lines (the observer walks 17 joints × 50 trees
+/// every control step; with [`Node`] it was memory-bound).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Packed {
+    /// Split threshold, or the leaf's value.
+    value: f64,
+    /// Index of the left child (the right one follows it); unused for a leaf.
+    left: u32,
+    /// Tested feature; [`Packed::LEAF`] marks a leaf.
+    feature: u16,
+    /// Whether a missing (NaN) feature goes left.
+    default_left: bool,
+}
+
+impl Packed {
+    /// The `feature` value of a leaf.
+    const LEAF: u16 = u16::MAX;
+}
+
+/// The breadth-first packed layout of checked `nodes`.
+fn pack(nodes: &[Node]) -> Result<Vec<Packed>> {
+    let too_big = || ModelError::InvalidModel("tree too large for the inference layout".into());
+    let mut packed = Vec::with_capacity(nodes.len());
+    // (original index) of each packed slot, filled in breadth-first order.
+    let mut order = vec![0usize];
+    let mut k = 0;
+    while k < order.len() {
+        packed.push(match nodes[order[k]] {
+            Node::Leaf { value } => Packed {
+                value,
+                left: 0,
+                feature: Packed::LEAF,
+                default_left: false,
+            },
+            Node::Split {
+                feature,
+                threshold,
+                left,
+                right,
+                default_left,
+                ..
+            } => {
+                let slot = u32::try_from(order.len()).map_err(|_| too_big())?;
+                order.push(left);
+                order.push(right);
+                Packed {
+                    value: threshold,
+                    left: slot,
+                    feature: u16::try_from(feature)
+                        .ok()
+                        .filter(|&f| f != Packed::LEAF)
+                        .ok_or_else(too_big)?,
+                    default_left,
+                }
+            }
+        });
+        k += 1;
+    }
+    Ok(packed)
 }
 
 impl Tree {
@@ -94,14 +159,15 @@ impl Tree {
                 }
             }
         }
-        Ok(Self { nodes })
+        let packed = pack(&nodes)?;
+        Ok(Self { nodes, packed })
     }
 
     /// A tree that is a single leaf.
     pub fn leaf(value: f64) -> Self {
-        Self {
-            nodes: vec![Node::Leaf { value }],
-        }
+        let nodes = vec![Node::Leaf { value }];
+        let packed = pack(&nodes).expect("a single leaf always packs");
+        Self { nodes, packed }
     }
 
     /// The node array (root first).
@@ -153,25 +219,17 @@ impl Tree {
     pub fn predict_by(&self, feature: impl Fn(usize) -> f64) -> f64 {
         let mut i = 0;
         loop {
-            match self.nodes[i] {
-                Node::Leaf { value } => return value,
-                Node::Split {
-                    feature: j,
-                    threshold,
-                    left,
-                    right,
-                    default_left,
-                    ..
-                } => {
-                    let x = feature(j);
-                    let go_left = if x.is_nan() {
-                        default_left
-                    } else {
-                        x < threshold
-                    };
-                    i = if go_left { left } else { right };
-                }
+            let n = self.packed[i];
+            if n.feature == Packed::LEAF {
+                return n.value;
             }
+            let x = feature(usize::from(n.feature));
+            let go_left = if x.is_nan() {
+                n.default_left
+            } else {
+                x < n.value
+            };
+            i = n.left as usize + usize::from(!go_left);
         }
     }
 
@@ -386,7 +444,8 @@ pub(crate) fn grow(
             }
         }
     }
-    Tree { nodes }
+    let packed = pack(&nodes).expect("trees grown here have few nodes and features");
+    Tree { nodes, packed }
 }
 
 /// Exact greedy scan of every boundary between distinct values of every feature.
@@ -532,5 +591,87 @@ impl ErrorModel for RegressionTree {
     fn predict(&self, features: &[f64]) -> f64 {
         debug_assert_eq!(features.len(), self.feature_names.len());
         self.tree.predict(features)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The prediction by walking the [`Node`] array, the reference for the packed layout.
+    fn walk(nodes: &[Node], x: &[f64]) -> f64 {
+        let mut i = 0;
+        loop {
+            match nodes[i] {
+                Node::Leaf { value } => return value,
+                Node::Split {
+                    feature,
+                    threshold,
+                    left,
+                    right,
+                    default_left,
+                    ..
+                } => {
+                    let go_left = if x[feature].is_nan() {
+                        default_left
+                    } else {
+                        x[feature] < threshold
+                    };
+                    i = if go_left { left } else { right };
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn packed_layout_predicts_like_the_node_walk() {
+        // A depth-first node order whose children are not adjacent (as XGBoost files and
+        // hand-built trees may have): root splits x0 at 0; its left child splits x1 at 1
+        // (NaN goes left); its right child is a leaf stored last.
+        let split = |feature, threshold, left, right, default_left| Node::Split {
+            feature,
+            threshold,
+            left,
+            right,
+            default_left,
+            gain: 1.0,
+        };
+        let nodes = vec![
+            split(0, 0.0, 1, 4, false),
+            split(1, 1.0, 2, 3, true),
+            Node::Leaf { value: -1.0 },
+            Node::Leaf { value: 2.0 },
+            Node::Leaf { value: 5.0 },
+        ];
+        let tree = Tree::new(nodes.clone()).unwrap();
+        let values = [-2.0, -0.0, 0.0, 0.5, 1.0, 3.0, f64::NAN];
+        for &a in &values {
+            for &b in &values {
+                let x = [a, b];
+                let (got, want) = (tree.predict(&x), walk(&nodes, &x));
+                assert_eq!(got.to_bits(), want.to_bits(), "x = {x:?}");
+            }
+        }
+        // Every leaf is reachable, so the check above covered each path.
+        assert_eq!(walk(&nodes, &[-1.0, 0.0]), -1.0);
+        assert_eq!(walk(&nodes, &[-1.0, 2.0]), 2.0);
+        assert_eq!(walk(&nodes, &[1.0, 0.0]), 5.0);
+    }
+
+    #[test]
+    fn a_feature_index_beyond_the_packed_range_is_refused() {
+        let nodes = vec![
+            Node::Split {
+                feature: usize::from(u16::MAX),
+                threshold: 0.0,
+                left: 1,
+                right: 2,
+                default_left: false,
+                gain: 1.0,
+            },
+            Node::Leaf { value: 0.0 },
+            Node::Leaf { value: 1.0 },
+        ];
+        assert!(Tree::new(nodes).is_err());
     }
 }
