@@ -17,10 +17,21 @@
 //! |v + a dt| ≤ v_max              (the next velocity, which the controller integrates)
 //! ```
 //!
-//! These are variable bounds rather than general rows: each touches one variable, which
-//! the solvers handle more cheaply. If the base is already faster than `v_max + a_max dt`
-//! (a state set from outside), the two cannot both hold; the acceleration bound wins and
-//! the base decelerates at `a_max`, which is what the wheels can do.
+//! The yaw rate is bounded so on its own column. The linear part is bounded in one of two
+//! ways ([`LinearBound`], manifest key `linear`):
+//!
+//! - `"norm"` (default): the bounds hold for the norms ‖(v̇x, v̇y)‖ and ‖(vx, vy)‖, as the
+//!   wheels and the simulated base limit them: the two intervals above are imposed on the
+//!   projections n·a, n·v onto 8 directions n spread over a half turn, with limits scaled
+//!   by cos(π/16) so that the 16-sided polygon they cut out lies inside the circle (at
+//!   worst 1.9 % below the limit along a polygon vertex). Bounding each axis alone instead
+//!   lets a diagonal motion reach √2 times the limit, and a controller that integrates such
+//!   a velocity drifts away from a base that cannot follow it.
+//! - `"per_axis"`: mc_pepper's bounds on vx and vy separately, as variable bounds.
+//!
+//! If the base is already faster than `v_max + a_max dt` (a state set from outside), the
+//! two cannot both hold; the acceleration bound wins and the base decelerates at `a_max`,
+//! which is what the wheels can do.
 
 use tact_framework::config::{Config, ConfigError};
 use tact_framework::model::RootJoint;
@@ -30,11 +41,11 @@ use tact_framework::qp::task::{QpContext, UpdateError};
 /// The limits of a mobile base (SI units, base frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BaseLimits {
-    /// Bound on |v̇x| and |v̇y| (m/s²); mc_pepper: 0.3.
+    /// Bound on the linear acceleration (m/s²), see [`LinearBound`]; mc_pepper: 0.3.
     pub max_linear_acceleration: f64,
     /// Bound on |ω̇z| (rad/s²); mc_pepper: 0.75.
     pub max_angular_acceleration: f64,
-    /// Bound on |vx| and |vy| (m/s); mc_pepper: 0.1.
+    /// Bound on the linear speed (m/s), see [`LinearBound`]; mc_pepper: 0.1.
     pub max_linear_speed: f64,
     /// Bound on |ωz| (rad/s); mc_pepper: 0.5.
     pub max_angular_speed: f64,
@@ -51,6 +62,19 @@ impl Default for BaseLimits {
     }
 }
 
+/// How the linear velocity and acceleration of the base are bounded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LinearBound {
+    /// On the norms of (vx, vy) and (v̇x, v̇y), by a 16-sided inner polygon.
+    #[default]
+    Norm,
+    /// On vx and vy separately (mc_pepper).
+    PerAxis,
+}
+
+/// Number of directions, over a half turn, of the polygon approximating the norm bound.
+const NORM_DIRECTIONS: usize = 8;
+
 /// Bounds the base acceleration and next-step speed of one robot's mobile root.
 #[derive(Clone, Debug)]
 pub struct BoundedAccelerationConstraint {
@@ -58,6 +82,8 @@ pub struct BoundedAccelerationConstraint {
     robot: String,
     /// The limits applied.
     pub limits: BaseLimits,
+    /// How the linear part is bounded.
+    pub linear: LinearBound,
 }
 
 impl BoundedAccelerationConstraint {
@@ -67,7 +93,14 @@ impl BoundedAccelerationConstraint {
             name: name.into(),
             robot: robot.into(),
             limits: BaseLimits::default(),
+            linear: LinearBound::default(),
         }
+    }
+
+    /// The same constraint with another linear bound.
+    pub fn with_linear_bound(mut self, linear: LinearBound) -> Self {
+        self.linear = linear;
+        self
     }
 
     /// The same constraint with other limits.
@@ -131,6 +164,9 @@ impl Constraint for BoundedAccelerationConstraint {
         let offset = ctx.layout.robot(r).start;
         let l = &self.limits;
         for (col, angular) in columns {
+            if !angular && self.linear == LinearBound::Norm {
+                continue;
+            }
             let (a_max, v_max) = if angular {
                 (l.max_angular_acceleration, l.max_angular_speed)
             } else {
@@ -139,11 +175,57 @@ impl Constraint for BoundedAccelerationConstraint {
             let (lo, hi) = acceleration_interval(robot.v[col], a_max, v_max, ctx.dt);
             rows.bound(offset + col, lo, hi);
         }
+        if self.linear == LinearBound::Norm {
+            let (cx, cy) = (offset + columns[0].0, offset + columns[1].0);
+            let v = [robot.v[columns[0].0], robot.v[columns[1].0]];
+            for (n, lo, hi) in norm_rows(v, l, ctx.dt) {
+                let row = rows.inequality(lo, hi);
+                row[cx] = n[0];
+                row[cy] = n[1];
+            }
+        }
         Ok(())
     }
 }
 
-/// Builds the constraint from TOML: `robot`, `max_linear_acceleration` (0.3 m/s²),
+/// The rows `lo ≤ n·a ≤ hi` (direction `n`) that keep ‖a‖ ≤ a_max and ‖v + a dt‖ ≤ v_max
+/// for the linear base velocity `v`.
+fn norm_rows(v: [f64; 2], l: &BaseLimits, dt: f64) -> Vec<([f64; 2], f64, f64)> {
+    // Inradius of the 16-gon whose circumradius is the limit.
+    let inner = (std::f64::consts::PI / (2 * NORM_DIRECTIONS) as f64).cos();
+    let (a_max, v_max) = (
+        l.max_linear_acceleration * inner,
+        l.max_linear_speed * inner,
+    );
+    let dirs = (0..NORM_DIRECTIONS).map(|k| {
+        let th = std::f64::consts::PI * k as f64 / NORM_DIRECTIONS as f64;
+        [th.cos(), th.sin()]
+    });
+    let dot = |n: [f64; 2], x: [f64; 2]| n[0] * x[0] + n[1] * x[1];
+    let reachable = dirs.clone().all(|n| dot(n, v).abs() <= v_max + a_max * dt);
+    let mut out: Vec<_> = dirs
+        .map(|n| {
+            let (lo, hi) = if reachable {
+                acceleration_interval(dot(n, v), a_max, v_max, dt)
+            } else {
+                (-a_max, a_max)
+            };
+            (n, lo, hi)
+        })
+        .collect();
+    if !reachable {
+        // Too fast to be back inside in one step (a state set from outside): brake along the
+        // velocity. a = −a_max v̂ meets every row, so the set stays feasible.
+        let speed = v[0].hypot(v[1]);
+        let u = [v[0] / speed, v[1] / speed];
+        let decel = a_max.min((speed - v_max) / dt);
+        out.push((u, -a_max, -decel));
+    }
+    out
+}
+
+/// Builds the constraint from TOML: `robot`, `linear` (`"norm"` or `"per_axis"`, default
+/// `"norm"`), `max_linear_acceleration` (0.3 m/s²),
 /// `max_angular_acceleration` (0.75 rad/s²), `max_linear_speed` (0.1 m/s),
 /// `max_angular_speed` (0.5 rad/s).
 fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, ConfigError> {
@@ -151,6 +233,7 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, C
     c.check_keys(&[
         "type",
         "robot",
+        "linear",
         "max_linear_acceleration",
         "max_angular_acceleration",
         "max_linear_speed",
@@ -171,8 +254,20 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, C
         max_linear_speed: c.f64_at_least("max_linear_speed", d.max_linear_speed, 0.0)?,
         max_angular_speed: c.f64_at_least("max_angular_speed", d.max_angular_speed, 0.0)?,
     };
+    let linear = match c.opt_str("linear")? {
+        None | Some("norm") => LinearBound::Norm,
+        Some("per_axis") => LinearBound::PerAxis,
+        Some(other) => {
+            return Err(c.error(
+                "linear",
+                format!("unknown linear bound '{other}' (expected \"norm\" or \"per_axis\")"),
+            ))
+        }
+    };
     Ok(Box::new(
-        BoundedAccelerationConstraint::new(name, c.str("robot")?).with_limits(limits),
+        BoundedAccelerationConstraint::new(name, c.str("robot")?)
+            .with_limits(limits)
+            .with_linear_bound(linear),
     ))
 }
 
@@ -207,6 +302,13 @@ mod tests {
         assert_eq!(c.limits.max_linear_speed, 0.2);
         assert_eq!(c.limits.max_angular_acceleration, 1.0);
         assert_eq!(c.limits.max_linear_acceleration, 0.3);
+        assert_eq!(c.linear, LinearBound::Norm);
+        let t: toml::Table = toml::from_str("robot = \"p\"\nlinear = \"per_axis\"").unwrap();
+        let c = from_config("base", &t).unwrap();
+        let c = c.downcast_ref::<BoundedAccelerationConstraint>().unwrap();
+        assert_eq!(c.linear, LinearBound::PerAxis);
+        let t: toml::Table = toml::from_str("robot = \"p\"\nlinear = \"diagonal\"").unwrap();
+        assert_eq!(from_config("base", &t).err().unwrap().key, "linear");
         let t: toml::Table = toml::from_str("robot = \"p\"\nmax_linear_speed = -1").unwrap();
         assert_eq!(
             from_config("base", &t).err().unwrap().key,

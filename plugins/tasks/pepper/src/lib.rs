@@ -15,5 +15,5 @@ mod bounded_acceleration;
 mod com_relative_body;
 pub mod scenario;
 
-pub use bounded_acceleration::{BaseLimits, BoundedAccelerationConstraint};
+pub use bounded_acceleration::{BaseLimits, BoundedAccelerationConstraint, LinearBound};
 pub use com_relative_body::{relative_com, CoMRelativeBodyTask};

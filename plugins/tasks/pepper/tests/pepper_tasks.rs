@@ -15,7 +15,7 @@ use tact_framework::robot::Robot;
 use tact_framework::tasks::PostureTask;
 use tact_pepper_tasks::scenario::BaseTargetTask;
 use tact_pepper_tasks::{
-    relative_com, BaseLimits, BoundedAccelerationConstraint, CoMRelativeBodyTask,
+    relative_com, BaseLimits, BoundedAccelerationConstraint, CoMRelativeBodyTask, LinearBound,
 };
 
 fn pepper(root: RootJoint) -> Robot {
@@ -205,8 +205,10 @@ impl Task for PullRoot {
 }
 
 /// Runs `steps` steps pulling the root with `pull` (sign flipped every 300 steps) and
-/// checks that columns `bounded` (with `true` = angular) never exceed the limits.
-fn check_bounds(root: RootJoint, pull: &[f64], bounded: [(usize, bool); 3]) {
+/// checks that columns `bounded` (with `true` = angular; the first two are vx, vy) never
+/// exceed the limits: per column for [`LinearBound::PerAxis`], on the norm of (vx, vy) and
+/// of its acceleration for [`LinearBound::Norm`].
+fn check_bounds(root: RootJoint, pull: &[f64], bounded: [(usize, bool); 3], linear: LinearBound) {
     let limits = BaseLimits::default();
     let mut c = Controller::new(0.012);
     c.add_robot(pepper(root));
@@ -215,10 +217,9 @@ fn check_bounds(root: RootJoint, pull: &[f64], bounded: [(usize, bool); 3]) {
         .unwrap();
     c.add_constraint(Box::new(JointLimitsConstraint::new("limits", "pepper")))
         .unwrap();
-    c.add_constraint(Box::new(BoundedAccelerationConstraint::new(
-        "base_limits",
-        "pepper",
-    )))
+    c.add_constraint(Box::new(
+        BoundedAccelerationConstraint::new("base_limits", "pepper").with_linear_bound(linear),
+    ))
     .unwrap();
     let mut fastest = [0.0f64; 3];
     let mut hardest = [0.0f64; 3];
@@ -237,7 +238,12 @@ fn check_bounds(root: RootJoint, pull: &[f64], bounded: [(usize, bool); 3]) {
             } else {
                 (limits.max_linear_acceleration, limits.max_linear_speed)
             };
-            let (a, v) = (r.a[col], r.v[col]);
+            let (a, v) = if !angular && linear == LinearBound::Norm {
+                let (x, y) = (bounded[0].0, bounded[1].0);
+                (r.a[x].hypot(r.a[y]), r.v[x].hypot(r.v[y]))
+            } else {
+                (r.a[col], r.v[col])
+            };
             assert!(
                 a.abs() <= a_max + 1e-9,
                 "{root:?} step {k}: column {col} acceleration {a}"
@@ -250,10 +256,19 @@ fn check_bounds(root: RootJoint, pull: &[f64], bounded: [(usize, bool); 3]) {
             hardest[i] = hardest[i].max(a.abs() / a_max);
         }
     }
-    // The pull saturates both bounds, so the test did exercise them.
+    // The pull saturates both bounds, so the test did exercise them. The pulls are
+    // diagonal (±45°, a facet normal of the norm polygon), where the polygon reaches
+    // cos(π/16) = 0.9808 of the limit.
+    let reach = |i: usize| {
+        if !bounded[i].1 && linear == LinearBound::Norm {
+            0.98
+        } else {
+            0.999
+        }
+    };
     for i in 0..3 {
         assert!(
-            fastest[i] > 0.999 && hardest[i] > 0.999,
+            fastest[i] > reach(i) && hardest[i] > reach(i),
             "{root:?}: {fastest:?} {hardest:?}"
         );
     }
@@ -261,20 +276,72 @@ fn check_bounds(root: RootJoint, pull: &[f64], bounded: [(usize, bool); 3]) {
 
 #[test]
 fn planar_base_never_exceeds_acceleration_and_speed_bounds() {
-    check_bounds(
-        RootJoint::Planar,
-        &[10.0, -10.0, 20.0],
-        [(0, false), (1, false), (2, true)],
-    );
+    for linear in [LinearBound::Norm, LinearBound::PerAxis] {
+        check_bounds(
+            RootJoint::Planar,
+            &[10.0, -10.0, 20.0],
+            [(0, false), (1, false), (2, true)],
+            linear,
+        );
+    }
 }
 
 #[test]
 fn free_flyer_base_bounds_vx_vy_and_yaw_rate() {
-    check_bounds(
-        RootJoint::FreeFlyer,
-        &[10.0, -10.0, 0.0, 0.0, 0.0, 20.0],
-        [(0, false), (1, false), (5, true)],
-    );
+    for linear in [LinearBound::Norm, LinearBound::PerAxis] {
+        check_bounds(
+            RootJoint::FreeFlyer,
+            &[10.0, -10.0, 0.0, 0.0, 0.0, 20.0],
+            [(0, false), (1, false), (5, true)],
+            linear,
+        );
+    }
+}
+
+#[test]
+fn per_axis_bounds_let_a_diagonal_exceed_the_norm() {
+    // Why the norm is the default: with per-axis bounds a ±45° pull reaches √2 × 0.1 m/s,
+    // which the wheels (and the simulated base) cannot follow.
+    let mut c = Controller::new(0.012);
+    c.add_robot(pepper(RootJoint::Planar));
+    c.add_task(Box::new(PullRoot::new(&[10.0, -10.0, 0.0])), None)
+        .unwrap();
+    c.add_task(Box::new(PostureTask::new("posture", "pepper")), None)
+        .unwrap();
+    c.add_constraint(Box::new(
+        BoundedAccelerationConstraint::new("base_limits", "pepper")
+            .with_linear_bound(LinearBound::PerAxis),
+    ))
+    .unwrap();
+    for _ in 0..200 {
+        c.step().unwrap();
+    }
+    let v = &c.robots[0].v;
+    assert!((v[0].hypot(v[1]) - 0.1 * 2f64.sqrt()).abs() < 1e-9, "{v}");
+}
+
+#[test]
+fn too_fast_a_base_brakes_along_its_velocity() {
+    // A base moving at 0.3 m/s diagonally (set from outside, 3× the limit) cannot be back
+    // inside the bound in one step: the constraint stays feasible and the QP decelerates at
+    // the full (polygon) acceleration, 0.3 · cos(π/16) m/s², against the velocity.
+    let mut c = Controller::new(0.012);
+    c.add_robot(pepper(RootJoint::Planar));
+    c.add_task(Box::new(PostureTask::new("posture", "pepper")), None)
+        .unwrap();
+    c.add_constraint(Box::new(BoundedAccelerationConstraint::new(
+        "base_limits",
+        "pepper",
+    )))
+    .unwrap();
+    let s = 0.3 / 2f64.sqrt();
+    c.robots[0].v[0] = s;
+    c.robots[0].v[1] = s;
+    c.step().unwrap();
+    let a = &c.robots[0].a;
+    let along = (a[0] * s + a[1] * s) / 0.3;
+    let expected = -0.3 * (std::f64::consts::PI / 16.0).cos();
+    assert!((along - expected).abs() < 1e-6, "{along} vs {expected}");
 }
 
 #[test]
