@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::dataset::Dataset;
 use super::error::{ModelError, Result};
-use super::tree::{grow, GrowParams, Presorted, Tree};
+use super::tree::{accumulate, grow, GrowParams, Presorted, Tree};
 use super::ErrorModel;
 
 /// Hyper-parameters of [`BoostedTrees::fit`]; the defaults are the thesis's (Ch. 2).
@@ -197,11 +197,13 @@ impl BoostedTrees {
     /// The prediction of the first `n_trees` trees only (all of them if `n_trees` is larger).
     pub fn predict_n(&self, features: &[f64], n_trees: usize) -> f64 {
         debug_assert_eq!(features.len(), self.feature_names.len());
-        let mut sum = self.base_score;
-        for tree in self.trees.iter().take(n_trees) {
-            sum += self.tree_output(tree, features);
+        let trees = &self.trees[..n_trees.min(self.trees.len())];
+        match self.input_precision {
+            InputPrecision::F64 => accumulate(trees, self.base_score, |j| features[j]),
+            InputPrecision::F32 => {
+                accumulate(trees, self.base_score, |j| f64::from(features[j] as f32))
+            }
         }
-        sum
     }
 
     /// The prediction after each tree: element `t` uses trees `0..=t`.

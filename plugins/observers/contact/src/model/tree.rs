@@ -53,44 +53,82 @@ pub struct Tree {
     nodes: Vec<Node>,
     /// The same tree in the inference layout (see [`Packed`]), derived from `nodes`.
     packed: Vec<Packed>,
+    /// Leaf values by packed index (0 for splits).
+    values: Vec<f64>,
+    /// Depth of the deepest leaf: the number of steps of every walk.
+    depth: usize,
 }
 
-/// A node in the inference layout: 16 bytes instead of the 48 of [`Node`], laid out
-/// breadth-first with the two children of a split next to each other, so that a
-/// prediction's walk touches few cache lines (the observer walks 17 joints × 50 trees
-/// every control step; with [`Node`] it was memory-bound).
+/// A node in the inference layout, breadth-first. A leaf is a node whose two children are
+/// itself, so every prediction walks exactly `depth` steps and reads the value where it
+/// ends: the walk has no data-dependent branch (the observer walks 17 joints × 50 trees
+/// every control step, and with an exit test per node it was bound by mispredicted
+/// branches), and the walks of successive trees overlap in the processor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Packed {
-    /// Split threshold, or the leaf's value.
-    value: f64,
-    /// Index of the left child (the right one follows it); unused for a leaf.
+    /// Split threshold (0 for a leaf, whose children are both itself).
+    threshold: f64,
+    /// Index of the left child.
     left: u32,
-    /// Tested feature; [`Packed::LEAF`] marks a leaf.
+    /// Index of the right child.
+    right: u32,
+    /// Tested feature (0 for a leaf: any feature the tree reads, since both ways lead back).
     feature: u16,
     /// Whether a missing (NaN) feature goes left.
     default_left: bool,
 }
 
-impl Packed {
-    /// The `feature` value of a leaf.
-    const LEAF: u16 = u16::MAX;
+/// Number of trees [`accumulate`] walks side by side.
+const LOCKSTEP: usize = 8;
+
+/// `start` plus the outputs of `trees`, added in tree order (so the sum is the one of a tree
+/// after tree loop, bit for bit), walking up to [`LOCKSTEP`] trees side by side: their node
+/// loads are independent, so they overlap instead of waiting for each other.
+pub(crate) fn accumulate(trees: &[Tree], start: f64, feature: impl Fn(usize) -> f64) -> f64 {
+    let mut sum = start;
+    for group in trees.chunks(LOCKSTEP) {
+        let depth = group.iter().map(|t| t.depth).max().unwrap_or(0);
+        let mut at = [0usize; LOCKSTEP];
+        for _ in 0..depth {
+            // A shallower tree's walk stays on its leaf (a leaf's children are itself).
+            for (t, i) in group.iter().zip(at.iter_mut()) {
+                let n = &t.packed[*i];
+                let x = feature(usize::from(n.feature));
+                let go_left = (x < n.threshold) | (x.is_nan() & n.default_left);
+                *i = if go_left { n.left } else { n.right } as usize;
+            }
+        }
+        for (t, &i) in group.iter().zip(&at) {
+            sum += t.values[i];
+        }
+    }
+    sum
 }
 
-/// The breadth-first packed layout of checked `nodes`.
-fn pack(nodes: &[Node]) -> Result<Vec<Packed>> {
+/// The breadth-first packed layout of checked `nodes`: nodes, leaf values, depth.
+fn pack(nodes: &[Node]) -> Result<(Vec<Packed>, Vec<f64>, usize)> {
     let too_big = || ModelError::InvalidModel("tree too large for the inference layout".into());
     let mut packed = Vec::with_capacity(nodes.len());
-    // (original index) of each packed slot, filled in breadth-first order.
-    let mut order = vec![0usize];
+    let mut values = Vec::with_capacity(nodes.len());
+    // (original index, depth) of each packed slot, filled in breadth-first order.
+    let mut order = vec![(0usize, 0usize)];
+    let mut depth = 0;
     let mut k = 0;
     while k < order.len() {
-        packed.push(match nodes[order[k]] {
-            Node::Leaf { value } => Packed {
+        let (original, d) = order[k];
+        depth = depth.max(d);
+        let slot = u32::try_from(k).map_err(|_| too_big())?;
+        let (node, value) = match nodes[original] {
+            Node::Leaf { value } => (
+                Packed {
+                    threshold: 0.0,
+                    left: slot,
+                    right: slot,
+                    feature: 0,
+                    default_left: false,
+                },
                 value,
-                left: 0,
-                feature: Packed::LEAF,
-                default_left: false,
-            },
+            ),
             Node::Split {
                 feature,
                 threshold,
@@ -99,23 +137,26 @@ fn pack(nodes: &[Node]) -> Result<Vec<Packed>> {
                 default_left,
                 ..
             } => {
-                let slot = u32::try_from(order.len()).map_err(|_| too_big())?;
-                order.push(left);
-                order.push(right);
-                Packed {
-                    value: threshold,
-                    left: slot,
-                    feature: u16::try_from(feature)
-                        .ok()
-                        .filter(|&f| f != Packed::LEAF)
-                        .ok_or_else(too_big)?,
-                    default_left,
-                }
+                let first = u32::try_from(order.len()).map_err(|_| too_big())?;
+                order.push((left, d + 1));
+                order.push((right, d + 1));
+                (
+                    Packed {
+                        threshold,
+                        left: first,
+                        right: first + 1,
+                        feature: u16::try_from(feature).map_err(|_| too_big())?,
+                        default_left,
+                    },
+                    0.0,
+                )
             }
-        });
+        };
+        packed.push(node);
+        values.push(value);
         k += 1;
     }
-    Ok(packed)
+    Ok((packed, values, depth))
 }
 
 impl Tree {
@@ -159,15 +200,29 @@ impl Tree {
                 }
             }
         }
-        let packed = pack(&nodes)?;
-        Ok(Self { nodes, packed })
+        let (packed, values, depth) = pack(&nodes)?;
+        Ok(Self {
+            nodes,
+            packed,
+            values,
+            depth,
+        })
     }
 
     /// A tree that is a single leaf.
     pub fn leaf(value: f64) -> Self {
-        let nodes = vec![Node::Leaf { value }];
-        let packed = pack(&nodes).expect("a single leaf always packs");
-        Self { nodes, packed }
+        Self {
+            nodes: vec![Node::Leaf { value }],
+            packed: vec![Packed {
+                threshold: 0.0,
+                left: 0,
+                right: 0,
+                feature: 0,
+                default_left: false,
+            }],
+            values: vec![value],
+            depth: 0,
+        }
     }
 
     /// The node array (root first).
@@ -218,19 +273,14 @@ impl Tree {
     #[inline]
     pub fn predict_by(&self, feature: impl Fn(usize) -> f64) -> f64 {
         let mut i = 0;
-        loop {
-            let n = self.packed[i];
-            if n.feature == Packed::LEAF {
-                return n.value;
-            }
+        for _ in 0..self.depth {
+            let n = &self.packed[i];
             let x = feature(usize::from(n.feature));
-            let go_left = if x.is_nan() {
-                n.default_left
-            } else {
-                x < n.value
-            };
-            i = n.left as usize + usize::from(!go_left);
+            // Non-short-circuit `|` and `&`: both sides are cheap, and no branch is taken.
+            let go_left = (x < n.threshold) | (x.is_nan() & n.default_left);
+            i = if go_left { n.left } else { n.right } as usize;
         }
+        self.values[i]
     }
 
     /// Adds each split's gain to `importance[feature]` (which must be long enough).
@@ -444,8 +494,14 @@ pub(crate) fn grow(
             }
         }
     }
-    let packed = pack(&nodes).expect("trees grown here have few nodes and features");
-    Tree { nodes, packed }
+    let (packed, values, depth) =
+        pack(&nodes).expect("trees grown here have few nodes and features");
+    Tree {
+        nodes,
+        packed,
+        values,
+        depth,
+    }
 }
 
 /// Exact greedy scan of every boundary between distinct values of every feature.
@@ -659,10 +715,63 @@ mod tests {
     }
 
     #[test]
+    fn lockstep_sum_equals_the_tree_by_tree_sum_bit_for_bit() {
+        // 11 trees of depths 0, 1, 2 (more than one group of 8, mixed depths, so shallow
+        // walks wait on their leaves while deeper ones go on), thresholds spread so that
+        // every path is taken somewhere on the grid below.
+        let split = |feature, threshold, left, right| Node::Split {
+            feature,
+            threshold,
+            left,
+            right,
+            default_left: feature == 1,
+            gain: 1.0,
+        };
+        let trees: Vec<Tree> = (0..11)
+            .map(|k| {
+                let t = 0.3 * k as f64 - 1.5;
+                match k % 3 {
+                    0 => Tree::leaf(0.1 * k as f64),
+                    1 => Tree::new(vec![
+                        split(k % 2, t, 1, 2),
+                        Node::Leaf { value: -0.7 * t },
+                        Node::Leaf {
+                            value: 1.0 / 3.0 + t,
+                        },
+                    ])
+                    .unwrap(),
+                    _ => Tree::new(vec![
+                        split(0, t, 1, 4),
+                        split(1, -t, 2, 3),
+                        Node::Leaf { value: 0.25 * t },
+                        Node::Leaf {
+                            value: -1e-3 * k as f64,
+                        },
+                        Node::Leaf { value: 2.0 / 7.0 },
+                    ])
+                    .unwrap(),
+                }
+            })
+            .collect();
+        let grid = [-2.0, -0.9, -0.3, 0.0, 0.4, 1.1, 2.0, f64::NAN];
+        for &a in &grid {
+            for &b in &grid {
+                let x = [a, b];
+                let mut want = 0.5;
+                for t in &trees {
+                    want += t.predict(&x);
+                }
+                let got = accumulate(&trees, 0.5, |j| x[j]);
+                assert_eq!(got.to_bits(), want.to_bits(), "x = {x:?}");
+            }
+        }
+    }
+
+    #[test]
     fn a_feature_index_beyond_the_packed_range_is_refused() {
         let nodes = vec![
             Node::Split {
-                feature: usize::from(u16::MAX),
+                feature: usize::from(u16::MAX) + 1,
                 threshold: 0.0,
                 left: 1,
                 right: 2,
