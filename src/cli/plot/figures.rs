@@ -303,7 +303,7 @@ impl<'a> Context<'a> {
             residual,
             true,
         );
-        bottom.thresholds(delta, &format!("±δ = {delta}° ({source})"));
+        bottom.thresholds(delta, &format!("±δ = {}° ({source})", short(delta)));
         let mut panels = Vec::new();
         for mut p in [top, middle, bottom] {
             p.touches(&touches);
@@ -461,7 +461,7 @@ impl<'a> Context<'a> {
             let (delta, source) = self.threshold_deg(robot)?;
             if !drawn.contains(&delta) {
                 drawn.push(delta);
-                p.thresholds(delta, &format!("±δ = {delta}° ({source})"));
+                p.thresholds(delta, &format!("±δ = {}° ({source})", short(delta)));
             }
         }
         p.fsm_states();
@@ -586,4 +586,10 @@ impl PanelBuilder<'_, '_> {
         self.panel.y = axis_range(lo, hi, true);
         Ok(self.panel)
     }
+}
+
+/// `x` with at most 3 decimals and no trailing zeros (0.859, 2.5), for legends.
+fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
