@@ -41,19 +41,29 @@ fn fixture() -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(FIXTURE)).expect("fixture")
 }
 
-/// The held-out manifest: another motion seed, and the observer on two joints (one per
-/// motor type) with window 1, so that its logged values are the raw ε and ε_exp.
+/// The held-out manifest: another motion seed, the right elbow roll driven too (it is
+/// served by the mirrored left model), and the observer on three joints (one per motor
+/// type, and the mirrored one) with window 1, so that its logged values are the raw ε and
+/// ε_exp.
 fn held_out_manifest(dir: &Path, models: &Path) -> PathBuf {
-    let text = fixture().replace("seed = 1", "seed = 2").replace(
-        "[fsm]",
-        &format!(
-            "[[observers]]\nname = \"contact\"\ntype = \"ContactObserver\"\nrobot = \"pepper\"\n\
-             joints = [\"LShoulderPitch\", \"LElbowRoll\"]\nwindow = 1\nmodels = \"{}\"\n\n\
-             [log]\ndatastore_prefixes = [\"contact.pepper.\"]\n\n[fsm]",
-            p(models)
-        ),
-    );
+    let text = fixture()
+        .replace("seed = 1", "seed = 2")
+        .replace("\"LElbowRoll\"]\n", "\"LElbowRoll\", \"RElbowRoll\"]\n")
+        .replace(
+            "LElbowRoll = [\"LElbowYaw\"] }",
+            "LElbowRoll = [\"LElbowYaw\"], RElbowRoll = [\"RElbowYaw\"] }",
+        )
+        .replace(
+            "[fsm]",
+            &format!(
+                "[[observers]]\nname = \"contact\"\ntype = \"ContactObserver\"\nrobot = \"pepper\"\n\
+                 joints = [\"LShoulderPitch\", \"LElbowRoll\", \"RElbowRoll\"]\nwindow = 1\n\
+                 models = \"{}\"\n\n[log]\ndatastore_prefixes = [\"contact.pepper.\"]\n\n[fsm]",
+                p(models)
+            ),
+        );
     assert!(text.contains("seed = 2") && text.contains("ContactObserver"));
+    assert!(text.contains("RElbowRoll = [\"RElbowYaw\"]"));
     let path = dir.join("held_out.toml");
     std::fs::write(&path, text).unwrap();
     path
@@ -105,6 +115,10 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "boosted",
         "--joints",
         &ARM.join(","),
+        // With the memory features among the candidates, so that the online/offline
+        // comparison below covers their recursion too.
+        "--features",
+        "memory",
         "--quiet",
     ]));
     // Four folds per motor type, each with RMSE and max error.
@@ -131,7 +145,21 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     assert_eq!(joints, expected);
     for (j, m) in &loaded {
         assert_eq!(m.spec.len(), 6, "{j}: the 6 most important features");
+        // Right joints whose left twin was trained on are served through the mirror.
+        assert_eq!(m.mirror.is_some(), j.starts_with('R'), "{j}");
     }
+    // The selection keeps memory features here (measured: `self.qdot_d_ema` in both
+    // types, `self.qdot_d_dir` for yaw_pitch), so the online check below exercises them.
+    let (_, pitch) = loaded.iter().find(|(j, _)| j == "LShoulderPitch").unwrap();
+    assert!(
+        pitch
+            .spec
+            .names()
+            .iter()
+            .any(|n| n.contains("qdot_d_e") || n.contains("qdot_d_dir")),
+        "{:?}",
+        pitch.spec.names()
+    );
     let report: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(tmp.path().join("models/boosted.report.json")).unwrap(),
     )
@@ -150,7 +178,7 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     ]));
     let log = LogReader::open(&test_log).unwrap();
 
-    // The tool's rows of the held-out log (all 9 candidate features, dumped).
+    // The tool's rows of the held-out log (all 11 candidate features, dumped).
     let dump_dir = tmp.path().join("rows");
     ok(&tact(&[
         "observer",
@@ -162,9 +190,9 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "--model",
         "tree",
         "--features",
-        "all",
+        "memory-all",
         "--joints",
-        "LShoulderPitch,LElbowRoll",
+        "LShoulderPitch,LElbowRoll,RElbowRoll",
         "--dump-rows",
         p(&dump_dir),
         "--quiet",
@@ -200,7 +228,13 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     assert!(fit > 30.0, "held-out NRMSE fit {fit} %");
     assert!(load_model_set(&tree).is_ok());
 
-    for (joint, motor_type) in [("LShoulderPitch", "yaw_pitch"), ("LElbowRoll", "roll")] {
+    // RElbowRoll's rows are dumped in the mirror frame of its left twin (target and
+    // features signed, see train.rs): the observer's values are their negation.
+    for (joint, motor_type, sign) in [
+        ("LShoulderPitch", "yaw_pitch", 1.0),
+        ("LElbowRoll", "roll", 1.0),
+        ("RElbowRoll", "roll", -1.0),
+    ] {
         let dump = read_dump(&dump_dir.join(format!("{motor_type}.csv")));
         let (_, model) = loaded.iter().find(|(j, _)| j == joint).unwrap();
         let columns: Vec<usize> = model
@@ -227,14 +261,14 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
             // and the model's prediction on the training features is what it expected:
             // both to rounding (the log stores shortest round-trip decimals, so exactly).
             assert!(
-                (target - error[*k]).abs() < 1e-12,
+                (sign * target - error[*k]).abs() < 1e-12,
                 "{joint} row {k}: offline target {target} vs online ε {}",
                 error[*k]
             );
             let xs: Vec<f64> = columns.iter().map(|&c| x[c]).collect();
             let pred = model.model.predict(&xs);
             assert!(
-                (pred - expected[*k]).abs() < 1e-12,
+                (sign * pred - expected[*k]).abs() < 1e-12,
                 "{joint} row {k}: offline prediction {pred} vs online ε_exp {}",
                 expected[*k]
             );
@@ -243,6 +277,10 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
             n += 1;
         }
         assert_eq!(n, log.len() - 1, "one row per log row after the first");
+        if sign < 0.0 {
+            // The quality bound below is for the training side.
+            continue;
+        }
         let (rmse_model, rmse_zero) = ((sse_model / n as f64).sqrt(), (sse_zero / n as f64).sqrt());
         // Margin: measured 19 % (LShoulderPitch) and 37 % (LElbowRoll) of the zero
         // predictor's RMSE on this held-out run; 60 % leaves room for numerical changes

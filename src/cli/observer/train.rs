@@ -15,6 +15,19 @@
 //! from log row `k − 1`; the online observer then predicts for exactly the rows it was
 //! trained on.
 //!
+//! Memory features (`qdot_d_ema`, `qdot_d_dir`) are the recursion
+//! [`tact_contact_observer::features::Quantity::advance`] over the log's `qdot_d` column,
+//! from 0 at log row 0: after log row `k − 1` it holds what the observer holds in cycle
+//! `k` (the observer takes in the initial, zero, desired velocity in cycle 0, which leaves
+//! the state at 0).
+//!
+//! # Mirroring
+//!
+//! The model set's `mirror_signs` (see `tact_contact_observer::model_set`) are derived
+//! from the robot model ([`mirror_signs`]); a right joint whose left twin is a training
+//! joint is served mirrored (unless `--no-mirror`), and its test rows are built the same
+//! way: features read with the signs, the target multiplied by the joint's sign.
+//!
 //! # Outputs
 //!
 //! `--out DIR/NAME.json` is a `tact-contact-models` set file; beside it one
@@ -35,6 +48,7 @@ use tact_contact_observer::model::{
     evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel, FoldMetrics,
     RegressionTree, TreeParams,
 };
+use tact_contact_observer::model_set::Mirror;
 use tact_framework::log::LogReader;
 use tact_framework::model::{JointKind, Model};
 use tact_framework::robot::find_robot_module;
@@ -84,8 +98,9 @@ pub struct TrainArgs {
     #[arg(long, value_delimiter = ',', num_args = 1..)]
     pub joints: Vec<String>,
     /// `auto`: the `--top` most important of the 9 neighbourhood features (q̇_d, q̈_d, τ_d of
-    /// the joint, its parent and its child); `all`: all 9; or a comma-separated list such
-    /// as `self.qdot_d,parent.tau_d`.
+    /// the joint, its parent and its child); `all`: all 9; `memory`, `memory-all`: the same
+    /// with the joint's memory features `self.qdot_d_ema`, `self.qdot_d_dir` among the
+    /// candidates (11); or a comma-separated list such as `self.qdot_d,parent.tau_d`.
     #[arg(long, default_value = "auto")]
     pub features: String,
     /// Number of features kept by `--features auto`.
@@ -124,6 +139,9 @@ pub struct TrainArgs {
     /// Also write the training rows, one CSV per motor type, into this directory.
     #[arg(long, value_name = "DIR")]
     pub dump_rows: Option<PathBuf>,
+    /// Serve right joints with the left model as is, without mirroring.
+    #[arg(long)]
+    pub no_mirror: bool,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -282,11 +300,14 @@ struct Rows {
 }
 
 /// The training rows of `joints` (all of one motor type) from `runs`; see the module docs.
+/// The joints in `mirrored` are read through `mirror` (features and target signed).
 fn build_rows(
     runs: &[RunLog],
     robot: &LoggedRobot,
     joints: &[String],
     spec: &FeatureSpec,
+    mirror: &Mirror,
+    mirrored: &[String],
 ) -> Result<Rows> {
     let mut features = Vec::new();
     let mut targets = Vec::new();
@@ -301,18 +322,25 @@ fn build_rows(
             let r = &robot.name;
             let q_d = column(run, &format!("{r}.q_d.{joint}"))?;
             let q = column(run, &format!("{r}.q.{joint}"))?;
+            let flip = mirrored.contains(joint);
+            let sign_of = |n: &str| if flip { mirror.sign(n) } else { 1.0 };
             let cols = spec
                 .features
                 .iter()
                 .map(|f| {
                     robot.feature_joint(b, f)?.map_or(Ok(None), |n| {
-                        column(run, &format!("{r}.{}.{n}", f.quantity.suffix())).map(Some)
+                        let c = column(run, &format!("{r}.{}.{n}", f.quantity.source().suffix()))?;
+                        Ok(Some(feature_column(f, c, sign_of(&n))))
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
+            let out_sign = sign_of(joint);
             for k in 1..q.len() {
-                let target = q_d[k - 1].clamp(j.lower, j.upper) - q[k];
-                let x: Vec<f64> = cols.iter().map(|c| c.map_or(0.0, |c| c[k - 1])).collect();
+                let target = out_sign * (q_d[k - 1].clamp(j.lower, j.upper) - q[k]);
+                let x: Vec<f64> = cols
+                    .iter()
+                    .map(|c| c.as_ref().map_or(0.0, |c| c[k - 1]))
+                    .collect();
                 if !target.is_finite() || x.iter().any(|v| !v.is_finite()) {
                     skipped += 1;
                     continue;
@@ -332,6 +360,86 @@ fn build_rows(
         origin,
         skipped,
     })
+}
+
+/// The values feature `f` takes after each log row, from its source column `c` read with
+/// `sign`: the signed column itself, or for a memory quantity the recursion over it (the
+/// same operations, in the same order, as `JointFeatures::advance`).
+fn feature_column(f: &Feature, c: &[f64], sign: f64) -> Vec<f64> {
+    let q = f.quantity;
+    if !q.has_memory() {
+        return c.iter().map(|v| sign * v).collect();
+    }
+    let mut state = 0.0;
+    c.iter()
+        .map(|v| {
+            state = q.advance(state, sign * v);
+            state
+        })
+        .collect()
+}
+
+/// The sign of every actuated 1-DoF joint's coordinate under the reflection about the
+/// sagittal (x–z) plane, −1 entries only (see `tact_contact_observer::model_set`).
+pub fn mirror_signs(model: &Model) -> Mirror {
+    // Joint axes in the world at the zero configuration: the placements' rotations
+    // composed along the chain.
+    let n = model.nbodies();
+    let mut rot = vec![nalgebra::Matrix3::<f64>::identity(); n];
+    for b in 0..n {
+        let p = model.parents[b];
+        let parent = if p == usize::MAX {
+            nalgebra::Matrix3::identity()
+        } else {
+            rot[p]
+        };
+        rot[b] = parent * model.placements[b].rotation;
+    }
+    let axis = |b: usize| match model.joints[b].kind {
+        JointKind::Revolute { axis } | JointKind::Prismatic { axis } => Some(rot[b] * axis),
+        JointKind::Root(_) => None,
+    };
+    // The image of a rotation axis (a pseudo-vector) under y ↦ −y.
+    let reflect = |a: nalgebra::Vector3<f64>| nalgebra::Vector3::new(-a.x, a.y, -a.z);
+    let axis_sign = |b: usize, twin: usize| match (axis(b), axis(twin)) {
+        (Some(a), Some(t)) if a.dot(&reflect(t)) < -0.5 => -1.0,
+        _ => 1.0,
+    };
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-6;
+    let mut flipped = Vec::new();
+    for (b, j) in model.joints.iter().enumerate() {
+        if j.nv != 1 || j.is_mimic() {
+            continue;
+        }
+        let name = j.name.as_str();
+        let side_free_name = side_free(name);
+        let sign = if name.starts_with('R') && side_free_name != name {
+            let Some(twin) = model
+                .joints
+                .iter()
+                .position(|t| t.name == format!("L{side_free_name}"))
+            else {
+                continue;
+            };
+            let t = &model.joints[twin];
+            let same = close(j.lower, t.lower) && close(j.upper, t.upper);
+            let opposite = close(j.lower, -t.upper) && close(j.upper, -t.lower);
+            match (same, opposite) {
+                (true, false) => 1.0,
+                (false, true) => -1.0,
+                _ => axis_sign(b, twin),
+            }
+        } else if side_free_name == name {
+            axis_sign(b, b)
+        } else {
+            // A left joint: the reference side.
+            1.0
+        };
+        if sign < 0.0 {
+            flipped.push(name.to_string());
+        }
+    }
+    Mirror::new(&flipped)
 }
 
 /// `100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖)`: MATLAB's NRMSE goodness of fit, in percent.
@@ -449,6 +557,8 @@ struct Report {
 struct SetFile {
     format: &'static str,
     version: u32,
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    mirror_signs: BTreeMap<String, f64>,
     models: Vec<SetEntry>,
 }
 
@@ -457,6 +567,8 @@ struct SetEntry {
     file: String,
     features: Vec<String>,
     joints: Vec<String>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    mirrored: Vec<String>,
 }
 
 /// The candidate features and whether to keep only the most important ones.
@@ -464,6 +576,8 @@ fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
     match text {
         "auto" => Ok((FeatureSpec::neighbourhood(), true)),
         "all" => Ok((FeatureSpec::neighbourhood(), false)),
+        "memory" => Ok((FeatureSpec::neighbourhood_with_memory(), true)),
+        "memory-all" => Ok((FeatureSpec::neighbourhood_with_memory(), false)),
         list => {
             let names: Vec<&str> = list.split(',').map(str::trim).collect();
             let spec = FeatureSpec::parse(&names)
@@ -493,6 +607,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         }
     }
     let (candidates, select) = candidate_features(&args.features)?;
+    let mirror = mirror_signs(&robot.model);
     let actuated: Vec<String> = robot
         .model
         .actuated_joints()
@@ -580,11 +695,31 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let (mut all_pred, mut all_test) = (Vec::new(), Vec::new());
     for (mtype, joints) in &by_type {
         bar.set_message(mtype.clone());
+        let served: Vec<String> = actuated
+            .iter()
+            .filter(|j| motor_type(&robot.module, j) == *mtype)
+            .cloned()
+            .collect();
+        // A right joint whose left twin is a training joint is served (and, if it is a
+        // training joint too, trained) through the mirror image: the left model's frame.
+        let mirrored: Vec<String> = if args.no_mirror {
+            Vec::new()
+        } else {
+            served
+                .iter()
+                .filter(|j| {
+                    j.starts_with('R')
+                        && side_free(j) != j.as_str()
+                        && joints.contains(&format!("L{}", side_free(j)))
+                })
+                .cloned()
+                .collect()
+        };
         let Rows {
             data: full,
             origin,
             skipped,
-        } = build_rows(&runs, &robot, joints, &candidates)
+        } = build_rows(&runs, &robot, joints, &candidates, &mirror, &mirrored)
             .with_context(|| format!("motor type '{mtype}'"))?;
         if args.folds > full.n_rows() {
             bail!(
@@ -640,11 +775,6 @@ pub fn run(args: TrainArgs) -> Result<()> {
             dump_rows(&d.join(format!("{mtype}.csv")), &runs, &full, &origin)?;
         }
 
-        let served: Vec<String> = actuated
-            .iter()
-            .filter(|j| motor_type(&robot.module, j) == *mtype)
-            .cloned()
-            .collect();
         let imp = model.importance();
         let total_imp: f64 = imp.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         let cv_rmse = (folds
@@ -723,7 +853,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             test_nrmse_fit_percent: None,
         };
         if !tests.is_empty() {
-            let test = build_rows(&tests, &robot, &served, &spec)
+            let test = build_rows(&tests, &robot, &served, &spec, &mirror, &mirrored)
                 .with_context(|| format!("test logs, motor type '{mtype}'"))?
                 .data;
             let pred: Vec<f64> = test
@@ -752,6 +882,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             file,
             features: spec.names(),
             joints: served,
+            mirrored,
         });
         reports.push(report);
     }
@@ -761,9 +892,15 @@ pub fn run(args: TrainArgs) -> Result<()> {
     if let Some(fit) = overall {
         println!("test NRMSE fit over all motor types: {fit:.2} %");
     }
+    let any_mirrored = entries.iter().any(|e| !e.mirrored.is_empty());
     let set = SetFile {
         format: "tact-contact-models",
         version: 1,
+        mirror_signs: if any_mirrored {
+            mirror.flipped().map(|j| (j.to_string(), -1.0)).collect()
+        } else {
+            BTreeMap::new()
+        },
         models: entries,
     };
     std::fs::write(&args.out, serde_json::to_string_pretty(&set)? + "\n")
@@ -907,6 +1044,62 @@ mod tests {
             let (a, b) = ((2 * f + 1) as f64, (2 * f + 2) as f64);
             assert!((m.rmse - ((a * a + b * b) / 2.0).sqrt()).abs() < 1e-12);
             assert!(!seen[f].contains(&a) && !seen[f].contains(&b));
+        }
+    }
+
+    #[test]
+    fn pepper_mirror_signs_flip_the_roll_and_yaw_joints_only() {
+        // Pepper's URDF: the right shoulder and elbow rolls have the left limits negated;
+        // the elbow and wrist yaws have symmetric limits and axes along x (a reflected x
+        // axis is −x); HipRoll (axis −x) and HeadYaw (z) lie on the middle line. Pitch
+        // joints (axes along y) and the hands (limits [0, 1] on both sides) keep their sign.
+        let module = find_robot_module("pepper").expect("pepper module linked");
+        let model = module.model(RootJoint::Fixed).unwrap();
+        let m = mirror_signs(&model);
+        let flipped: Vec<&str> = m.flipped().collect();
+        assert_eq!(
+            flipped,
+            [
+                "HeadYaw",
+                "HipRoll",
+                "RElbowRoll",
+                "RElbowYaw",
+                "RShoulderRoll",
+                "RWristYaw"
+            ]
+        );
+        for j in [
+            "RShoulderPitch",
+            "RHand",
+            "HipPitch",
+            "KneePitch",
+            "HeadPitch",
+            "LShoulderRoll",
+        ] {
+            assert_eq!(m.sign(j), 1.0, "{j}");
+        }
+    }
+
+    #[test]
+    fn memory_feature_columns_follow_the_online_recursion() {
+        // qdot_d_dir: the last |q̇_d| > 0.02 rad/s sets the sign, rest keeps it; read with
+        // sign −1 (a mirrored joint) it is the negation.
+        let dir: Feature = "self.qdot_d_dir".parse().unwrap();
+        let c = [0.0, 0.5, 0.01, 0.0, -0.3, 0.0];
+        assert_eq!(
+            feature_column(&dir, &c, 1.0),
+            [0.0, 1.0, 1.0, 1.0, -1.0, -1.0]
+        );
+        assert_eq!(
+            feature_column(&dir, &c, -1.0),
+            [0.0, -1.0, -1.0, -1.0, 1.0, 1.0]
+        );
+        // qdot_d_ema of a unit step: 1 − (1 − β)^k after k samples.
+        let ema: Feature = "self.qdot_d_ema".parse().unwrap();
+        let out = feature_column(&ema, &[1.0; 20], 1.0);
+        let beta = tact_contact_observer::features::EMA_RATE;
+        for (k, v) in out.iter().enumerate() {
+            assert!((v - (1.0 - (1.0 - beta).powi(k as i32 + 1))).abs() < 1e-12);
         }
     }
 

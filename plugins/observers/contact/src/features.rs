@@ -13,7 +13,23 @@
 //!   `child` (the first actuated child, in tree order) or a joint name such as
 //!   `LShoulderPitch`. The relative forms let one model serve several joints (SPEC §4:
 //!   "left-side models serve right-side joints; one model per motor type").
-//! - `<quantity>` is `qdot_d` (rad/s), `qddot_d` (rad/s²) or `tau_d` (N·m).
+//! - `<quantity>` is `qdot_d` (rad/s), `qddot_d` (rad/s²) or `tau_d` (N·m), or one of the
+//!   memory quantities below.
+//!
+//! # Memory quantities
+//!
+//! The simulated and the real plant have memory (backlash side, static friction at rest):
+//! at rest the error depends on the direction of the last motion, which no instantaneous
+//! quantity shows. Two features carry it, both recursions over the samples of q̇_d the
+//! observer sees, one per control cycle, starting from 0 ([`Quantity::advance`], shared by
+//! the observer and the training tool so that both compute the same bits):
+//! - `qdot_d_ema` (rad/s): q̇_d smoothed exponentially, s ← s + β (q̇_d − s) with
+//!   β = [`EMA_RATE`] per sample (time constant ≈ 0.23 s at 12 ms);
+//! - `qdot_d_dir` (−1, 0, +1): the sign of the last sample with |q̇_d| >
+//!   [`DIRECTION_THRESHOLD`], held while the joint rests (0 before any motion).
+//!
+//! Both are odd in q̇_d, like the instantaneous quantities, so mirroring (see
+//! [`crate::model_set`]) flips them with the same sign.
 //!
 //! A relative neighbour that does not exist (the parent of a chain's first joint, the child
 //! of a chain's last joint) reads as 0: a constant feature that a tree never splits on, and
@@ -70,24 +86,68 @@ pub enum Quantity {
     QddotD,
     /// Desired joint torque τ_d from inverse dynamics (N·m), `tau_d`.
     TauD,
+    /// q̇_d smoothed exponentially over the past samples (rad/s), `qdot_d_ema`.
+    QdotDEma,
+    /// Sign of the last significant q̇_d, held at rest (−1, 0, 1), `qdot_d_dir`.
+    QdotDDir,
 }
 
+/// Rate β of the `qdot_d_ema` recursion, per sample.
+pub const EMA_RATE: f64 = 0.05;
+
+/// Smallest |q̇_d| (rad/s) that sets `qdot_d_dir`; below it the joint counts as resting.
+pub const DIRECTION_THRESHOLD: f64 = 0.02;
+
 impl Quantity {
-    /// The three quantities in the order of [`FeatureSpec::neighbourhood`].
+    /// The three instantaneous quantities in the order of [`FeatureSpec::neighbourhood`].
     pub const ALL: [Quantity; 3] = [Quantity::QdotD, Quantity::QddotD, Quantity::TauD];
 
-    /// The suffix naming this quantity (`qdot_d`, `qddot_d`, `tau_d`).
+    /// The memory quantities (recursions over past samples of q̇_d).
+    pub const MEMORY: [Quantity; 2] = [Quantity::QdotDEma, Quantity::QdotDDir];
+
+    /// The suffix naming this quantity (`qdot_d`, `qddot_d`, `tau_d`, `qdot_d_ema`,
+    /// `qdot_d_dir`).
     pub fn suffix(self) -> &'static str {
         match self {
             Quantity::QdotD => "qdot_d",
             Quantity::QddotD => "qddot_d",
             Quantity::TauD => "tau_d",
+            Quantity::QdotDEma => "qdot_d_ema",
+            Quantity::QdotDDir => "qdot_d_dir",
         }
     }
 
     /// The quantity named by `suffix`, if any.
     pub fn from_suffix(suffix: &str) -> Option<Quantity> {
-        Quantity::ALL.into_iter().find(|q| q.suffix() == suffix)
+        Quantity::ALL
+            .into_iter()
+            .chain(Quantity::MEMORY)
+            .find(|q| q.suffix() == suffix)
+    }
+
+    /// The logged quantity an offline computation reads (`qdot_d` for the memory ones).
+    pub fn source(self) -> Quantity {
+        match self {
+            Quantity::QdotDEma | Quantity::QdotDDir => Quantity::QdotD,
+            q => q,
+        }
+    }
+
+    /// Whether the value depends on past samples (then see [`Quantity::advance`]).
+    pub fn has_memory(self) -> bool {
+        self.source() != self
+    }
+
+    /// The next state of a memory quantity after the sample `x` of its source, from
+    /// `state` (0 at the start); for an instantaneous quantity, `x` itself.
+    pub fn advance(self, state: f64, x: f64) -> f64 {
+        match self {
+            Quantity::QdotDEma => state + EMA_RATE * (x - state),
+            Quantity::QdotDDir if x > DIRECTION_THRESHOLD => 1.0,
+            Quantity::QdotDDir if x < -DIRECTION_THRESHOLD => -1.0,
+            Quantity::QdotDDir => state,
+            _ => x,
+        }
     }
 }
 
@@ -153,7 +213,8 @@ impl FromStr for Feature {
             .ok_or_else(|| err("expected `<joint>.<quantity>`".into()))?;
         let quantity = Quantity::from_suffix(suffix).ok_or_else(|| {
             err(format!(
-                "unknown quantity `{suffix}`; expected one of qdot_d, qddot_d, tau_d"
+                "unknown quantity `{suffix}`; expected one of qdot_d, qddot_d, tau_d, \
+                 qdot_d_ema, qdot_d_dir"
             ))
         })?;
         let joint = match joint {
@@ -222,6 +283,18 @@ impl FeatureSpec {
         )
     }
 
+    /// The 9 of [`FeatureSpec::neighbourhood`], then the memory quantities of `self`
+    /// (`self.qdot_d_ema`, `self.qdot_d_dir`): the candidates of feature selection.
+    pub fn neighbourhood_with_memory() -> Self {
+        let mut spec = Self::neighbourhood();
+        spec.features.extend(
+            Quantity::MEMORY
+                .into_iter()
+                .map(|q| Feature::new(JointRef::This, q)),
+        );
+        spec
+    }
+
     /// The number of features.
     pub fn len(&self) -> usize {
         self.features.len()
@@ -275,15 +348,19 @@ pub fn actuated_depth(model: &Model, b: usize) -> usize {
         .count()
 }
 
-/// Where one resolved feature reads: a velocity index (`None` for a missing neighbour).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Where one resolved feature reads: a velocity index (`None` for a missing neighbour),
+/// the sign it is read with (−1 for a mirrored joint, see [`crate::model_set`]) and the
+/// state of a memory quantity.
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Slot {
     v_index: Option<usize>,
     quantity: Quantity,
+    sign: f64,
+    state: f64,
 }
 
 /// A [`FeatureSpec`] resolved for one joint of a robot: fills the feature vector each step.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct JointFeatures {
     slots: Vec<Slot>,
 }
@@ -291,6 +368,17 @@ pub struct JointFeatures {
 impl JointFeatures {
     /// Resolves `spec` for the joint of body `body` of `robot`.
     pub fn resolve(spec: &FeatureSpec, robot: &Robot, body: usize) -> Result<Self, FeatureError> {
+        Self::resolve_signed(spec, robot, body, &|_| 1.0)
+    }
+
+    /// Resolves `spec` for the joint of body `body`, each feature read with the sign
+    /// `sign(name of the joint it reads)` (1 or −1; mirroring, see [`crate::model_set`]).
+    pub fn resolve_signed(
+        spec: &FeatureSpec,
+        robot: &Robot,
+        body: usize,
+        sign: &dyn Fn(&str) -> f64,
+    ) -> Result<Self, FeatureError> {
         let model = &robot.model;
         let not_actuated = |b: usize| FeatureError::NotActuated {
             robot: robot.name.clone(),
@@ -321,6 +409,8 @@ impl JointFeatures {
                 Ok(Slot {
                     v_index: b.map(|b| model.joints[b].v_index),
                     quantity: f.quantity,
+                    sign: b.map_or(1.0, |b| sign(&model.joints[b].name)),
+                    state: 0.0,
                 })
             })
             .collect::<Result<_, _>>()?;
@@ -337,7 +427,33 @@ impl JointFeatures {
         self.slots.is_empty()
     }
 
-    /// Writes the features of `robot`'s desired motion into `out[..self.len()]`.
+    /// Whether a feature has memory (then call [`JointFeatures::advance`] every cycle).
+    pub fn has_memory(&self) -> bool {
+        self.slots.iter().any(|s| s.quantity.has_memory())
+    }
+
+    /// Takes in `robot`'s desired motion of this cycle into the memory features; call it
+    /// once per control cycle, before [`JointFeatures::fill`]. Without memory features it
+    /// does nothing.
+    pub fn advance(&mut self, robot: &Robot) {
+        for slot in &mut self.slots {
+            if let (Some(i), true) = (slot.v_index, slot.quantity.has_memory()) {
+                // The state is kept in the served joint's frame (sign applied), so a
+                // mirrored joint's memory is the mirror image of its twin's.
+                slot.state = slot.quantity.advance(slot.state, slot.sign * robot.v[i]);
+            }
+        }
+    }
+
+    /// Forgets the memory features' past (state 0, as at the start of a run).
+    pub fn clear(&mut self) {
+        for slot in &mut self.slots {
+            slot.state = 0.0;
+        }
+    }
+
+    /// Writes the features of `robot`'s desired motion into `out[..self.len()]` (memory
+    /// features: their state after the last [`JointFeatures::advance`]).
     ///
     /// Panics if `out` is shorter than [`JointFeatures::len`].
     pub fn fill(&self, robot: &Robot, out: &mut [f64]) {
@@ -345,9 +461,10 @@ impl JointFeatures {
             *o = match slot.v_index {
                 None => 0.0,
                 Some(i) => match slot.quantity {
-                    Quantity::QdotD => robot.v[i],
-                    Quantity::QddotD => robot.a[i],
-                    Quantity::TauD => robot.tau[i],
+                    Quantity::QdotD => slot.sign * robot.v[i],
+                    Quantity::QddotD => slot.sign * robot.a[i],
+                    Quantity::TauD => slot.sign * robot.tau[i],
+                    Quantity::QdotDEma | Quantity::QdotDDir => slot.state,
                 },
             };
         }

@@ -24,7 +24,13 @@
 //! command it responds to, one period older, and no extra buffer is needed. The features
 //! read `Robot::v`, `Robot::a`, `Robot::tau` at the same moment: q̇_d(k − 1), the
 //! acceleration q̈ of step k − 1 and the inverse-dynamics torque of step k − 1, i.e. the
-//! desired motion that produced q_d(k − 1). This only holds for an observer in the
+//! desired motion that produced q_d(k − 1). Memory features (`qdot_d_ema`, `qdot_d_dir`,
+//! [`crate::features`]) take in that q̇_d(k − 1) once per cycle, from 0 at `reset` (in
+//! cycle 0 the desired velocity is the initial one, zero at rest, which leaves them at 0),
+//! so in cycle k they summarise q̇_d(0 … k − 1), as the training tool computes them from
+//! log rows 0 … k − 1. A mirrored model (a left model on a right joint,
+//! [`crate::model_set`]) reads every feature and returns its output with the joints'
+//! mirror signs. This only holds for an observer in the
 //! pipeline (before the step); evaluated after `Controller::step`, `q` would already be
 //! the next command and ε would be off by one period.
 //!
@@ -77,6 +83,7 @@ use toml::Table;
 use crate::features::{actuated_depth, FeatureSpec, JointFeatures};
 use crate::filter::MedianFilter;
 use crate::model::ErrorModel;
+use crate::model_set::Mirror;
 
 /// Default median window (samples), SPEC §4.
 pub const DEFAULT_WINDOW: usize = 11;
@@ -111,6 +118,9 @@ pub struct JointModel {
     pub spec: FeatureSpec,
     /// The model (shared: one model per motor type serves several joints).
     pub model: Arc<dyn ErrorModel>,
+    /// Served through the reflection about the sagittal plane (a left model on a right
+    /// joint, see [`crate::model_set`]), or as is.
+    pub mirror: Option<Arc<Mirror>>,
 }
 
 impl std::fmt::Debug for JointModel {
@@ -118,6 +128,7 @@ impl std::fmt::Debug for JointModel {
         f.debug_struct("JointModel")
             .field("spec", &self.spec.names())
             .field("n_features", &self.model.n_features())
+            .field("mirrored", &self.mirror.is_some())
             .finish()
     }
 }
@@ -128,7 +139,14 @@ impl JointModel {
         Self {
             spec,
             model: model.into(),
+            mirror: None,
         }
+    }
+
+    /// The same model served through `mirror` (features and output signed per joint).
+    pub fn with_mirror(mut self, mirror: Arc<Mirror>) -> Self {
+        self.mirror = Some(mirror);
+        self
     }
 
     /// The [`ZeroModel`], reading no feature.
@@ -199,6 +217,8 @@ struct JointState {
     depth: usize,
     features: JointFeatures,
     model: Arc<dyn ErrorModel>,
+    /// −1 when a mirrored model serves a joint whose coordinate flips, else 1.
+    output_sign: f64,
     filter: MedianFilter,
     residual_key: String,
     contact_key: String,
@@ -530,8 +550,15 @@ impl ContactObserver {
                     jm.spec.len()
                 )));
             }
-            let features = JointFeatures::resolve(&jm.spec, robot, b)
-                .map_err(|e| self.error(format!("joint '{}': {e}", joint.name)))?;
+            let (features, output_sign) = match &jm.mirror {
+                None => (JointFeatures::resolve(&jm.spec, robot, b), 1.0),
+                Some(m) => (
+                    JointFeatures::resolve_signed(&jm.spec, robot, b, &|n| m.sign(n)),
+                    m.sign(&joint.name),
+                ),
+            };
+            let features =
+                features.map_err(|e| self.error(format!("joint '{}': {e}", joint.name)))?;
             longest = longest.max(features.len());
             joints.push(JointState {
                 name: joint.name.clone(),
@@ -542,6 +569,7 @@ impl ContactObserver {
                 depth: actuated_depth(model, b),
                 features,
                 model: Arc::clone(&jm.model),
+                output_sign,
                 filter: MedianFilter::new(self.window),
                 residual_key: Self::residual_key(&robot.name, &joint.name),
                 contact_key: Self::contact_key(&robot.name, &joint.name),
@@ -692,8 +720,9 @@ impl Observer for ContactObserver {
             }
             let error = commanded - measured;
             let n = j.features.len();
+            j.features.advance(robot);
             j.features.fill(robot, &mut res.features[..n]);
-            let expected = j.model.predict(&res.features[..n]);
+            let expected = j.output_sign * j.model.predict(&res.features[..n]);
             if !expected.is_finite() {
                 failure = Some(format!(
                     "joint '{}': the model predicted {expected}",
