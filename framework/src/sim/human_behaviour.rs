@@ -18,13 +18,23 @@
 //!   position at that instant (plus `offset`, robot-frame axes), solved once by a
 //!   damped least-squares IK of the arm (the joints between the hand frame and the trunk,
 //!   projected on their limits each iteration), with a second solution `standoff` m short
-//!   of it (back towards the hand). The arm's targets follow a minimum-jerk profile to the
-//!   short solution over `duration` s, then the hand is placed: the targets move on
+//!   of it: back towards the hand, or along `approach` (a world direction, e.g. `[0, 0, 1]`
+//!   to come down onto the target from above, clear of the robot's body below it). The
+//!   arm's targets follow a minimum-jerk profile to the
+//!   short solution over `duration` s (through `via`, a point in the person's `base_link`
+//!   frame reached at half time, when the straight way from the rest pose would sweep
+//!   the hand past the robot's body), then the hand is placed: the targets move on
 //!   towards the full solution at `approach_speed` (the hand arrives after
 //!   `duration + standoff / approach_speed`), and once the arm touches the robot the
 //!   progress is regulated so that the contact force settles on `press_force` (the person
 //!   rests the hand on the robot's rather than pushing through it; with the target inside
-//!   the robot's shapes the hold springs alone would press with tens of newtons). Touching
+//!   the robot's shapes the hold springs alone would press with tens of newtons). A touch
+//!   during the fast reach ends it: with an `approach` the hand goes to the standoff point
+//!   and is placed from there (backing off along that path then always frees it), without
+//!   one it is placed from where it touched. The
+//!   regulation acts on the force low-passed over 0.1 s and moves the hand
+//!   back no faster than it comes, so the penalty contact's bounce does not set up a
+//!   limit cycle. Touching
 //!   during the fast reach stops it where the hand is and starts the placing from there.
 //!   The hand stays, compliant, for `hold` s (default for ever), then returns over
 //!   `duration` s to the rest posture.
@@ -102,7 +112,7 @@ enum OfferPhase {
     Placing {
         since: f64,
     },
-    /// Minimum jerk from `from` back to the rest posture, from `start`.
+    /// Minimum jerk through the return legs back to the rest posture, from `start`.
     Returning {
         start: f64,
     },
@@ -129,6 +139,15 @@ struct HandOffer {
     press_force: f64,
     /// Distance (m) short of the target at which the fast reach ends.
     standoff: f64,
+    /// World direction (unit) from the target to the end of the fast reach; `None`: back
+    /// towards where the hand starts.
+    approach: Option<Vector3<f64>>,
+    /// Point in the person's base frame the fast reach passes through at half time.
+    via: Option<Vector3<f64>>,
+    /// The person's base frame (for `via`).
+    base_frame: usize,
+    /// The arm's contact force with the robot, low-passed (N).
+    pressure: f64,
     /// Speed (m/s) of the final, placing approach.
     approach_speed: f64,
     /// Progress (0 to 1) along the placing path `from → to`.
@@ -139,6 +158,11 @@ struct HandOffer {
     from: Vec<f64>,
     pre: Vec<f64>,
     to: Vec<f64>,
+    /// Joint targets at `via` (empty without one).
+    mid: Vec<f64>,
+    /// Postures of the return, first to last (the rest posture): back up the placing path
+    /// to the standoff point with an `approach`, through `via`, then to rest.
+    legs: Vec<Vec<f64>>,
     phase: OfferPhase,
     status: HandOfferStatus,
 }
@@ -148,6 +172,11 @@ struct HandOffer {
 /// the path against the series of the arm's hold springs and the contact (≈ 800 N/m) give
 /// ≈ 30 N per unit of progress, so the pressure settles with a time constant of ≈ 0.3 s.
 const PRESS_GAIN: f64 = 0.1;
+
+/// Time constant (s) of the low-pass on the contact force the press regulation acts on:
+/// the penalty contact's bounce (a hand landing at a few cm/s rings at ≈ 5 Hz between a
+/// few and 15 N) averaged out, still well under the regulation's ≈ 0.3 s.
+const PRESS_FILTER: f64 = 0.1;
 
 /// What a hand offer has done so far (for tests and reports).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -361,6 +390,8 @@ impl Behaviour {
                 "stiffness",
                 "press_force",
                 "standoff",
+                "approach",
+                "via",
                 "approach_speed",
             ])?;
             let when_said = o.str("when_said")?.to_lowercase();
@@ -414,6 +445,19 @@ impl Behaviour {
                 arm_bodies: model.subtrees[first].clone(),
                 press_force: settings::at_least_or_unbounded(&o, "press_force", 3.0, 0.0)?,
                 standoff: o.f64_at_least("standoff", 0.1, 0.0)?,
+                approach: match o.opt_vector3("approach")? {
+                    None => None,
+                    Some(a) if a.norm() > 1e-9 => Some(a.normalize()),
+                    Some(_) => return Err(o.error("approach", "must not be the zero vector")),
+                },
+                pressure: 0.0,
+                via: o.opt_vector3("via")?,
+                base_frame: match o.get("via") {
+                    Some(_) => frame_of(&o, "via", robot, "base_link")?,
+                    None => 0,
+                },
+                mid: Vec::new(),
+                legs: Vec::new(),
                 approach_speed: positive(&o, "approach_speed", 0.05)?,
                 reach: 0.0,
                 path_length: 0.0,
@@ -602,32 +646,44 @@ impl Behaviour {
                     let q = &bodies[self.human].q;
                     let o = &mut self.offers[k];
                     let done = t - start >= o.duration;
-                    let s = min_jerk((t - start) / o.duration);
+                    let u = (t - start) / o.duration;
+                    // Through the via point: two minimum-jerk halves, at rest in between.
+                    let (a, b, s) = match o.mid.is_empty() {
+                        true => (&o.from, &o.pre, min_jerk(u)),
+                        false if u < 0.5 => (&o.from, &o.mid, min_jerk(2.0 * u)),
+                        false => (&o.mid, &o.pre, min_jerk(2.0 * u - 1.0)),
+                    };
                     for (i, j) in o.joints.iter().enumerate() {
-                        self.base[j.drive] = o.from[i] + s * (o.pre[i] - o.from[i]);
+                        self.base[j.drive] = a[i] + s * (b[i] - a[i]);
                     }
-                    // Feeling the robot before the end of the reach, the person stops
-                    // where the hand is and places it from there.
+                    // Feeling the robot before the end of the reach: with an `approach`
+                    // the person goes to the standoff point (clear of the robot on the
+                    // approach side) and places the hand from there, so that backing off
+                    // along the placing path always frees it; without, they stop where
+                    // the hand is and place it from there.
                     let touched = self.arm_pressure(k, contacts) > 0.0;
                     let o = &mut self.offers[k];
-                    if touched {
+                    if touched && o.approach.is_none() {
                         o.from = o.joints.iter().map(|j| q[j.q_index]).collect();
                         o.path_length = o.path_length.min(o.standoff).max(0.01);
-                    } else if done {
+                    } else if touched || done {
                         o.from.clone_from(&o.pre);
                     }
                     if touched || done {
                         o.phase = OfferPhase::Placing { since: t };
                         o.reach = 0.0;
+                        o.pressure = 0.0;
                     }
                 }
                 OfferPhase::Placing { since } => {
                     let f = self.arm_pressure(k, contacts);
                     let o = &mut self.offers[k];
+                    o.pressure += (1.0 - (-h / PRESS_FILTER).exp()) * (f - o.pressure);
                     let creep = o.approach_speed / o.path_length.max(1e-3);
-                    // Free (no contact yet) the hand creeps on at the approach speed.
-                    let rate = if o.press_force.is_finite() && f > 0.0 {
-                        creep.min(PRESS_GAIN * (o.press_force - f))
+                    // Free (no contact yet) the hand creeps on at the approach speed; in
+                    // contact it goes on or back by the filtered pressure, never faster.
+                    let rate = if o.press_force.is_finite() && (f > 0.0 || o.pressure > 0.05) {
+                        (PRESS_GAIN * (o.press_force - o.pressure)).clamp(-creep, creep)
                     } else {
                         creep
                     };
@@ -637,16 +693,28 @@ impl Behaviour {
                         self.base[j.drive] = o.from[i] + o.reach * (o.to[i] - o.from[i]);
                     }
                     if t - since >= o.hold {
-                        o.from = o.joints.iter().map(|j| self.base[j.drive]).collect();
+                        let mut legs = vec![o.joints.iter().map(|j| self.base[j.drive]).collect()];
+                        if o.approach.is_some() {
+                            legs.push(o.pre.clone());
+                        }
+                        if !o.mid.is_empty() {
+                            legs.push(o.mid.clone());
+                        }
+                        legs.push(o.joints.iter().map(|j| self.rest[j.drive]).collect());
+                        o.legs = legs;
                         o.phase = OfferPhase::Returning { start: t };
                     }
                 }
                 OfferPhase::Returning { start } => {
                     let o = &mut self.offers[k];
-                    let s = min_jerk((t - start) / o.duration);
+                    // Each leg a minimum-jerk move over an equal share of `duration`.
+                    let n = o.legs.len() - 1;
+                    let u = ((t - start) / o.duration).clamp(0.0, 1.0) * n as f64;
+                    let leg = (u.floor() as usize).min(n - 1);
+                    let s = min_jerk(u - leg as f64);
+                    let (a, b) = (&o.legs[leg], &o.legs[leg + 1]);
                     for (i, j) in o.joints.iter().enumerate() {
-                        let rest = self.rest[j.drive];
-                        self.base[j.drive] = o.from[i] + s * (rest - o.from[i]);
+                        self.base[j.drive] = a[i] + s * (b[i] - a[i]);
                     }
                     if t - start >= o.duration {
                         o.phase = OfferPhase::Done;
@@ -665,16 +733,31 @@ impl Behaviour {
         let target =
             dynamics::frame_placement(&b.model, &b.data, o.frame).transform_point(&o.offset);
         let (joints, hand, standoff) = (o.joints.clone(), o.hand_frame, o.standoff);
+        let (approach, via, base_frame) = (o.approach, o.via, o.base_frame);
         let q = bodies[self.human].q.clone();
         dynamics::forward_kinematics(&self.model, &mut self.data, &q);
+        let via_point = via.map(|v| {
+            dynamics::frame_placement(&self.model, &self.data, base_frame).transform_point(&v)
+        });
         let now = dynamics::frame_placement(&self.model, &self.data, hand).translation;
-        let back = now - target;
-        let pre_point = if back.norm() > standoff {
-            target + back.normalize() * standoff
-        } else {
-            now
+        let back = via_point.unwrap_or(now) - target;
+        let pre_point = match approach {
+            Some(a) => target + a * standoff,
+            None if back.norm() > standoff => target + back.normalize() * standoff,
+            None => now,
         };
-        let (pre, _) = self.reach(&q, &joints, hand, &pre_point);
+        let (mid, q_start) = match via_point {
+            None => (Vec::new(), q.clone()),
+            Some(p) => {
+                let (mid, _) = self.reach(&q, &joints, hand, &p);
+                let mut q_mid = q.clone();
+                for (j, &x) in joints.iter().zip(&mid) {
+                    q_mid[j.q_index] = x;
+                }
+                (mid, q_mid)
+            }
+        };
+        let (pre, _) = self.reach(&q_start, &joints, hand, &pre_point);
         let mut q_pre = q.clone();
         for (j, &x) in joints.iter().zip(&pre) {
             q_pre[j.q_index] = x;
@@ -693,6 +776,7 @@ impl Behaviour {
         o.path_length = (pre_point - target).norm();
         o.from = from;
         o.pre = pre;
+        o.mid = mid;
         o.to = to;
         o.phase = OfferPhase::Reaching { start: t };
     }

@@ -60,17 +60,17 @@ fn planar_error(a: &Transform, b: &Transform) -> f64 {
     (d.x * d.x + d.y * d.y + wrap(yaw_of(a) - yaw_of(b)).powi(2)).sqrt()
 }
 
-/// Asserts the base stayed within the manifest's bounds: 0.0707 m/s and 0.212 m/s² per
-/// axis in the controller (0.1/√2, 0.3/√2), hence the thesis' 0.1 m/s and 0.3 m/s² on
-/// the norm at the wheels, 0.5 rad/s and 0.75 rad/s² in yaw.
+/// Asserts the base stayed within the manifest's bounds, the thesis' 0.1 m/s and 0.3 m/s²
+/// on the norm of (vx, vy) in the controller (the constraint's 16-gon lies inside the
+/// circle) and at the wheels, 0.5 rad/s and 0.75 rad/s² in yaw.
 fn assert_bounded(m: &BaseMotion) {
     eprintln!("{m:#?}");
-    assert!(m.control_axis_speed <= 0.0707 + 1e-9, "{m:?}");
-    assert!(m.control_axis_acceleration <= 0.212 + 1e-6, "{m:?}");
+    assert!(m.control_speed <= 0.1 + 1e-9, "{m:?}");
+    assert!(m.control_acceleration <= 0.3 + 1e-6, "{m:?}");
     assert!(m.measured_speed <= 0.1 + 1e-9, "{m:?}");
     assert!(m.measured_yaw_rate <= 0.5 + 1e-9, "{m:?}");
-    // + |v| |ω| = 0.035 m/s² of frame rotation in base-frame velocity differences.
-    assert!(m.measured_acceleration <= 0.3 + 0.035, "{m:?}");
+    // + |v| |ω| = 0.05 m/s² of frame rotation in base-frame velocity differences.
+    assert!(m.measured_acceleration <= 0.3 + 0.05, "{m:?}");
     assert!(m.measured_yaw_acceleration <= 0.75 + 1e-6, "{m:?}");
 }
 
@@ -82,12 +82,11 @@ fn converges_within_the_base_limits_and_keeps_the_head_in_view() {
     let nav = visit(&states, "Navigate");
     eprintln!("{states:?}");
     assert_eq!(nav.output.as_deref(), Some("OK"));
-    // The target, (0.75, −0.1) and −0.27 rad, is 0.76 m away, mostly along x: at 0.0707
-    // m/s per axis that alone takes 10.6 s, minus the 0.08 of the threshold, plus the
-    // speed-up and the PD's slower final approach. 25 s fails a base that wanders or
-    // stalls.
+    // The target, (0.75, −0.1) and −0.27 rad, is 0.76 m away: at 0.1 m/s that alone takes
+    // 7.6 s, minus the 0.08 of the threshold, plus the speed-up and the PD's slower final
+    // approach. 25 s fails a base that wanders or stalls.
     let end = nav.end.unwrap();
-    assert!(end > 8.0 && end < 25.0, "navigation took {end} s");
+    assert!(end > 6.0 && end < 25.0, "navigation took {end} s");
     assert_bounded(&motion);
 
     // Where the base really is (plant odometry) against the true target: the state stops
@@ -202,7 +201,7 @@ fn occlusion_stops_the_base_says_so_and_resumes() {
     // The first capture after the occlusion (at 6.0 s) is published at 6.1 s.
     let back = flag_time(&tr, lost, 1.0).expect("tracking never resumed");
     assert!((6.05..=6.2).contains(&back), "back at {back}");
-    // Braking from at most 0.1 m/s at 0.3 m/s² takes 0.33 s (0.47 s at 0.212 per axis):
+    // Braking from at most 0.1 m/s at 0.3 m/s² takes 0.33 s:
     // 0.6 s after the loss the base stands, and stays where it stopped.
     let window: Vec<usize> = (0..tr.t.len())
         .filter(|&i| tr.t[i] >= lost + 0.6 && tr.t[i] < back)

@@ -1,7 +1,9 @@
 //! `examples/phri_init.toml` end to end from 20 start poses (distance to the person's pelvis
 //! 1.0–1.5 m, heading ±30°, one seed each): the whole FSM of thesis Fig. 4.1 must complete
-//! in order in at least 19 of them, Pepper must never touch the chair, and it must touch
-//! the person only in the contact states; the contact force on the person is bounded.
+//! in order in every one of them, Pepper must never touch the chair, it must touch the
+//! person only in the contact states, and the total contact force on the person must stay
+//! under 10 N over the whole run (the hand phase included). The 20 sessions run on the
+//! machine's cores in parallel, without logs.
 
 mod common;
 
@@ -56,6 +58,8 @@ struct Outcome {
     force_before_hand: f64,
     /// Largest contact force on the person over the run (N).
     force_max: f64,
+    /// Largest contact force on the person per state, in the order first visited (N).
+    force_by_state: Vec<(String, f64)>,
     /// First forbidden contact: (time, state, pair).
     violation: Option<(f64, String, String)>,
 }
@@ -93,7 +97,8 @@ fn manifest(distance: f64, heading: f64) -> String {
 }
 
 fn run_one(distance: f64, heading: f64, seed: u64) -> Outcome {
-    let mut run = common::Run::open(&manifest(distance, heading), seed);
+    let mut run = common::Run::open_unlogged(&manifest(distance, heading), seed);
+    let mut force_by_state: Vec<(String, f64)> = Vec::new();
     let mut force_before_hand: f64 = 0.0;
     let mut force_max: f64 = 0.0;
     let mut violation = None;
@@ -113,6 +118,10 @@ fn run_one(distance: f64, heading: f64, seed: u64) -> Outcome {
             .copied()
             .unwrap_or(0.0);
         force_max = force_max.max(f);
+        match force_by_state.last_mut() {
+            Some((name, m)) if *name == state => *m = m.max(f),
+            _ => force_by_state.push((state.clone(), f)),
+        }
         if !hand_asked {
             force_before_hand = force_before_hand.max(f);
         }
@@ -156,6 +165,7 @@ fn run_one(distance: f64, heading: f64, seed: u64) -> Outcome {
         sim_time: run.session.runner.controller.time,
         force_before_hand,
         force_max,
+        force_by_state,
         violation,
     }
 }
@@ -171,12 +181,13 @@ fn poses() -> Vec<(f64, f64, u64)> {
     out
 }
 
-/// Runs `poses` on two threads (the machine's cores).
+/// Runs `poses` on one thread per core (at least two), each taking the next pose.
 fn run_all(poses: &[(f64, f64, u64)]) -> Vec<Outcome> {
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get().max(2));
     let next = AtomicUsize::new(0);
     let out = Mutex::new(Vec::new());
     std::thread::scope(|s| {
-        for _ in 0..2 {
+        for _ in 0..threads.min(poses.len()) {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&(d, h, seed)) = poses.get(i) else {
@@ -192,6 +203,13 @@ fn run_all(poses: &[(f64, f64, u64)]) -> Vec<Outcome> {
                     o.force_before_hand,
                     o.violation
                 );
+                let phases: Vec<String> = o
+                    .force_by_state
+                    .iter()
+                    .filter(|(_, f)| *f > 0.0)
+                    .map(|(n, f)| format!("{n} {f:.2}"))
+                    .collect();
+                eprintln!("  force per state (N): {}", phases.join(", "));
                 if !o.completed {
                     eprintln!("  visited {:?}, ending {}", o.visited, o.ending);
                 }
@@ -217,34 +235,22 @@ fn check(outcomes: &[Outcome], min_completed: usize) {
             o.pose,
             o.violation
         );
-        // The bound holds while Pepper approaches, communicates and touches the back.
-        // The hand phase is reported, not bounded: the simulated person's offered hand
-        // knocks Pepper's hip and wrist at 11–20 N (see the crate README).
+        // The bound, over the whole run: the forearm on the back, the hand
+        // placed on Pepper's and the removal of both.
         assert!(
-            o.force_before_hand < FORCE_BOUND,
-            "{:?}: {:.2} N on the person",
+            o.force_max < FORCE_BOUND,
+            "{:?}: {:.2} N on the person ({:.2} N before the hand was asked for)",
             o.pose,
+            o.force_max,
             o.force_before_hand
         );
     }
 }
 
 #[test]
-fn four_start_poses_complete() {
-    // The corners of the grid: nearest and farthest, turned either way.
-    let all = poses();
-    let picked = [all[0], all[3], all[16], all[19]];
-    let t0 = Instant::now();
-    let outcomes = run_all(&picked);
-    eprintln!("4 runs in {:.1} s", t0.elapsed().as_secs_f64());
-    check(&outcomes, 4);
-}
-
-#[test]
-#[ignore = "20 full runs: about 4 min on 2 shared cores; run with --ignored"]
 fn twenty_start_poses() {
     let t0 = Instant::now();
     let outcomes = run_all(&poses());
     eprintln!("20 runs in {:.1} s", t0.elapsed().as_secs_f64());
-    check(&outcomes, 19);
+    check(&outcomes, 20);
 }

@@ -58,10 +58,10 @@ fn backs_off_then_turns_within_the_limits() {
     assert_eq!(visit(&states, "Thanks").output.as_deref(), Some("OK"));
     let away = visit(&states, "Away");
     assert_eq!(away.output.as_deref(), Some("OK"));
-    // 0.3 m at 0.0707 m/s is 4.2 s, 1 rad at 0.5 rad/s 2 s, plus the PD approaches.
+    // 0.3 m at 0.1 m/s is 3 s, 1 rad at 0.5 rad/s 2 s, plus the PD approaches.
     let took = away.end.unwrap() - away.start;
-    assert!((6.0..25.0).contains(&took), "MoveAway took {took} s");
-    assert!(motion.control_axis_speed <= 0.0707 + 1e-9);
+    assert!((5.0..25.0).contains(&took), "MoveAway took {took} s");
+    assert!(motion.control_speed <= 0.1 + 1e-9);
     assert!(motion.measured_speed <= 0.1 + 1e-9);
     assert!(motion.measured_yaw_rate <= 0.5 + 1e-9);
     assert!(motion.measured_yaw_acceleration <= 0.75 + 1e-6);

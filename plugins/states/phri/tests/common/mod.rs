@@ -58,8 +58,8 @@ robot = "pepper"
 name = "pepper_base_limits"
 type = "bounded_base_acceleration"
 robot = "pepper"
-max_linear_speed = 0.0707
-max_linear_acceleration = 0.212
+max_linear_speed = 0.1
+max_linear_acceleration = 0.3
 
 [[tasks]]
 name = "pepper_posture"
@@ -109,11 +109,21 @@ pub struct Run {
 impl Run {
     /// Opens `text` as a manifest (seed `seed`), logging to a temporary folder.
     pub fn open(text: &str, seed: u64) -> Run {
+        Run::open_with(text, seed, true)
+    }
+
+    /// Opens `text` as a manifest (seed `seed`) without a log (runs that only check the
+    /// controller's state as they go: nothing is written to disk).
+    pub fn open_unlogged(text: &str, seed: u64) -> Run {
+        Run::open_with(text, seed, false)
+    }
+
+    fn open_with(text: &str, seed: u64, log: bool) -> Run {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("m.toml");
         std::fs::write(&path, text).unwrap();
         let options = SessionOptions {
-            log: Some(dir.path().join("log")),
+            log: log.then(|| dir.path().join("log")),
             seed,
             ..Default::default()
         };
@@ -206,6 +216,10 @@ pub struct BaseMotion {
     prev_measured: Option<[f64; 3]>,
     /// Largest per-axis |vx|, |vy| of the control state (m/s).
     pub control_axis_speed: f64,
+    /// Largest ‖(vx, vy)‖ of the control state (m/s).
+    pub control_speed: f64,
+    /// Largest ‖(v̇x, v̇y)‖ of the control state (m/s²).
+    pub control_acceleration: f64,
     /// Largest ‖(vx, vy)‖ measured (m/s).
     pub measured_speed: f64,
     /// Largest |ω| measured (rad/s).
@@ -227,15 +241,18 @@ impl BaseMotion {
         let m = [r.v_measured[0], r.v_measured[1], r.v_measured[2]];
         let dt = ctl.dt;
         self.control_axis_speed = self.control_axis_speed.max(c[0].abs()).max(c[1].abs());
+        self.control_speed = self.control_speed.max(c[0].hypot(c[1]));
         self.measured_speed = self.measured_speed.max(m[0].hypot(m[1]));
         self.measured_yaw_rate = self.measured_yaw_rate.max(m[2].abs());
         if let Some(p) = self.prev_control {
             let a = ((c[0] - p[0]) / dt).abs().max(((c[1] - p[1]) / dt).abs());
             self.control_axis_acceleration = self.control_axis_acceleration.max(a);
+            let n = ((c[0] - p[0]) / dt).hypot((c[1] - p[1]) / dt);
+            self.control_acceleration = self.control_acceleration.max(n);
         }
         if let Some(p) = self.prev_measured {
             // Base-frame velocities: the frame turns by ω dt between samples, which adds
-            // |v| ω up to 0.07 × 0.5 = 0.035 m/s² of apparent acceleration; the limits
+            // |v| ω up to 0.1 × 0.5 = 0.05 m/s² of apparent acceleration; the limits
             // checked below leave room for it.
             let a = ((m[0] - p[0]) / dt).hypot((m[1] - p[1]) / dt);
             self.measured_acceleration = self.measured_acceleration.max(a);
