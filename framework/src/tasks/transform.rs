@@ -280,21 +280,21 @@ macro_rules! frame_task {
 }
 
 frame_task!(
-    /// Drives a frame's pose to a world target: `e = [p* − p; log(R* Rᵀ)]` (linear first),
+    /// Drives a frame's pose to a world target: `e = (p* − p, log(R* Rᵀ))` (linear first),
     /// stiffness 2, weight 1000 (mc_rtc's `body6d`). TOML: `robot`, `frame` or `surface`,
     /// `offset {xyz, rpy}`, `target_position`, `target_rpy` or `target_quaternion`
-    /// `[x, y, z, w]`, `stiffness`, `damping`, `weight`, `dim_weight` [6], `joints`.
+    /// `[x, y, z, w]`, `stiffness`, `damping`, `weight`, `dim_weight` (6 numbers), `joints`.
     TransformTask, "transform", Part::Pose, 6, 2.0, 1000.0, transform_from_config
 );
 
 frame_task!(
     /// Drives a frame's origin (or offset point) to a world point: `e = p* − p`,
-    /// stiffness 2, weight 500. TOML keys as for `transform` (`dim_weight` [3]).
+    /// stiffness 2, weight 500. TOML keys as for `transform` (`dim_weight` of 3 numbers).
     PositionTask, "position", Part::Position, 3, 2.0, 500.0, position_from_config
 );
 
 frame_task!(
     /// Drives a frame's orientation to a world target: `e = log(R* Rᵀ)` (world axes),
-    /// stiffness 2, weight 500. TOML keys as for `transform` (`dim_weight` [3]).
+    /// stiffness 2, weight 500. TOML keys as for `transform` (`dim_weight` of 3 numbers).
     OrientationTask, "orientation", Part::Orientation, 3, 2.0, 500.0, orientation_from_config
 );

@@ -164,7 +164,7 @@ struct Run {
 /// - `robot` (the controller's first), `task` (posture task, `<robot>_posture`);
 /// - `arm`: `"left"` / `"right"` (default), which picks the defaults of `frame`,
 ///   `joints` and `contact_joints`;
-/// - `frame` (`l_wrist` / `r_wrist`) and `point` [3] (m, in `frame`, default 0): the
+/// - `frame` (`l_wrist` / `r_wrist`) and `point` (3 numbers) (m, in `frame`, default 0): the
 ///   moved point;
 /// - either `target = { robot, frame | surface, offset [3] (m, in that frame) }`, the
 ///   goal point, approached at `speed` (0.03 m/s) by a position task of `stiffness` (3)
