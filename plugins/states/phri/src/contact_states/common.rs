@@ -16,6 +16,9 @@ pub const JOINT_NEAR_TARGET: f64 = 0.05;
 /// The posture stiffness the thesis' contact states use while they move an arm.
 pub const ARM_STIFFNESS: f64 = 3.0;
 
+// Shared with the navigation states.
+pub use crate::support::{non_negative, robot_name};
+
 /// A joint goal: joint names and target angles (rad).
 pub type JointGoal = Vec<(String, f64)>;
 
@@ -26,16 +29,6 @@ pub fn positive(config: &StateConfig, key: &str, default: f64) -> Result<f64, St
         Ok(x)
     } else {
         Err(config.error(key, format!("must be a number > 0, found {x}")))
-    }
-}
-
-/// A number ≥ 0 at `key` (`default` when absent).
-pub fn non_negative(config: &StateConfig, key: &str, default: f64) -> Result<f64, StateError> {
-    let x = config.opt_f64(key)?.unwrap_or(default);
-    if x.is_finite() && x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(config.error(key, format!("must be a number ≥ 0, found {x}")))
     }
 }
 
@@ -97,22 +90,6 @@ impl Arm {
             Arm::Left => "l_wrist",
             Arm::Right => "r_wrist",
         }
-    }
-}
-
-/// The robot a state acts on: `robot`, else the controller's first robot.
-pub fn robot_name(config: &StateConfig, ctl: &Controller) -> Result<String, StateError> {
-    match config.opt_str("robot")? {
-        Some(r) => {
-            ctl.robot(r)
-                .map_err(|e| config.error("robot", e.to_string()))?;
-            Ok(r.to_string())
-        }
-        None => ctl
-            .robots
-            .first()
-            .map(|r| r.name.clone())
-            .ok_or_else(|| StateError::failed(config.state(), "the controller has no robot")),
     }
 }
 
