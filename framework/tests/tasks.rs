@@ -937,3 +937,38 @@ fn factories_build_every_task() {
         .unwrap();
     assert!(e.to_string().contains("not both"), "{e}");
 }
+
+#[test]
+fn posture_stiffness_override_applies_at_resolution_and_restores_after() {
+    let mut c = Controller::new(0.01);
+    c.add_robot(arm("arm", RootJoint::Fixed));
+    c.add_task(
+        Box::new(PostureTask::new("posture", "arm").with_gains(4.0, 10.0)),
+        None,
+    )
+    .unwrap();
+    // Before the first update the per-joint gains do not exist: nothing to save, and the
+    // override is what the task resolves with.
+    let t = c.task_mut::<PostureTask>("posture").unwrap();
+    assert_eq!(t.override_stiffness(9.0), None);
+    c.step().unwrap();
+    let g = c
+        .task_mut::<PostureTask>("posture")
+        .unwrap()
+        .gains()
+        .clone();
+    assert!(!g.stiffness.is_empty());
+    assert!(g.stiffness.iter().all(|&k| k == 9.0), "{}", g.stiffness);
+    // Resolved: the override returns the gains it replaced (damping 2√K = 6 for K = 9),
+    // and restoring them gives back exactly those.
+    let t = c.task_mut::<PostureTask>("posture").unwrap();
+    let saved = t
+        .override_stiffness(25.0)
+        .expect("resolved gains are saved");
+    assert!(t.gains().stiffness.iter().all(|&k| k == 25.0));
+    assert!(t.gains().damping.iter().all(|&d| d == 10.0));
+    t.restore_stiffness(saved);
+    assert_eq!(t.gains().stiffness, g.stiffness);
+    assert_eq!(t.gains().damping, g.damping);
+    assert!(g.damping.iter().all(|&d| d == 6.0));
+}

@@ -17,7 +17,7 @@ pub use com::CoMTask;
 pub use common::{log_jacobian, log_jacobian_dot, rotation_exp, rotation_log, ControlFrame};
 pub use gaze::GazeTask;
 pub use pbvs::PbvsTask;
-pub use posture::PostureTask;
+pub use posture::{PostureTask, SavedStiffness};
 pub use relative::RelativeTransformTask;
 pub use transform::{OrientationTask, PositionTask, TransformTask};
 pub use wrench::{AssistiveTorqueTask, ContactRef, WrenchTask};

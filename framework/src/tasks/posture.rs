@@ -23,6 +23,13 @@ pub struct PostureTask {
     resolved: bool,
 }
 
+/// Per-joint gains replaced by [`PostureTask::override_stiffness`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SavedStiffness {
+    stiffness: DVector<f64>,
+    damping: DVector<f64>,
+}
+
 impl PostureTask {
     /// A posture task on `robot` over every actuated joint, target = current posture on the
     /// first update (mc_rtc's default stiffness 1, weight 10).
@@ -54,6 +61,33 @@ impl PostureTask {
         self.gains.set_stiffness(stiffness);
         self.gains.weight = weight;
         self
+    }
+
+    /// Sets a uniform stiffness `k` (damping 2√k) on every joint: now, or, before the
+    /// selection is resolved (the task's first update), for when it is. Returns the gains it
+    /// replaced, for [`PostureTask::restore_stiffness`]; nothing before resolution, when the
+    /// per-joint gains do not exist yet.
+    pub fn override_stiffness(&mut self, k: f64) -> Option<SavedStiffness> {
+        if self.gains.stiffness.is_empty() {
+            self.stiffness = k;
+            return None;
+        }
+        let saved = SavedStiffness {
+            stiffness: self.gains.stiffness.clone(),
+            damping: self.gains.damping.clone(),
+        };
+        self.gains.set_stiffness(k);
+        Some(saved)
+    }
+
+    /// Puts back gains saved by [`PostureTask::override_stiffness`]; a task whose
+    /// selection changed size since keeps its gains.
+    pub fn restore_stiffness(&mut self, saved: SavedStiffness) {
+        let g = &mut self.gains;
+        if g.stiffness.len() == saved.stiffness.len() && g.damping.len() == saved.damping.len() {
+            g.stiffness = saved.stiffness;
+            g.damping = saved.damping;
+        }
     }
 
     /// The robot this task acts on.

@@ -31,8 +31,7 @@
 use tact_framework::config::{Config, ConfigError};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
-use tact_framework::qp::task::Task;
-use tact_framework::tasks::PostureTask;
+use tact_framework::tasks::{PostureTask, SavedStiffness};
 use toml::{Table, Value};
 
 use crate::compliance::{compliant_target, read_gains, ComplianceGains, ComplianceMode, TABLE_2_1};
@@ -63,7 +62,7 @@ pub struct CompliantPosture {
     speed: Option<f64>,
     threshold: f64,
     dt: f64,
-    previous_gains: Option<(nalgebra::DVector<f64>, nalgebra::DVector<f64>)>,
+    previous_gains: Option<SavedStiffness>,
     /// Controller time of the first contact seen, if any.
     contact_time: Option<f64>,
     /// Joints retargeted by compliance so far (names, in first-contact order).
@@ -288,19 +287,10 @@ impl State<Controller> for CompliantPosture {
                     .config
                     .error("stiffness", format!("must be > 0, got {k}")));
             }
-            let task = ctl
+            self.previous_gains = ctl
                 .task_mut::<PostureTask>(&self.task)
-                .map_err(|e| self.config.error("task", e.to_string()))?;
-            let g = task.gains();
-            if g.stiffness.is_empty() {
-                // Not resolved yet (first state of the FSM): set the stiffness the task
-                // applies when it resolves; there is nothing to restore.
-                let weight = g.weight;
-                *task = task.clone().with_gains(k, weight);
-            } else {
-                self.previous_gains = Some((g.stiffness.clone(), g.damping.clone()));
-                task.gains_mut().set_stiffness(k);
-            }
+                .map_err(|e| self.config.error("task", e.to_string()))?
+                .override_stiffness(k);
         }
         if !self.goals.is_empty() {
             let targets = self.ramp_targets();
@@ -398,13 +388,9 @@ impl State<Controller> for CompliantPosture {
     }
 
     fn teardown(&mut self, ctl: &mut Controller) {
-        if let Some((k, d)) = self.previous_gains.take() {
-            if let Ok(t) = ctl.task_entry_mut(&self.task) {
-                let g = t.task.gains_mut();
-                if g.stiffness.len() == k.len() && g.damping.len() == d.len() {
-                    g.stiffness = k;
-                    g.damping = d;
-                }
+        if let Some(saved) = self.previous_gains.take() {
+            if let Ok(task) = ctl.task_mut::<PostureTask>(&self.task) {
+                task.restore_stiffness(saved);
             }
         }
     }

@@ -33,14 +33,12 @@
 
 use std::collections::BTreeMap;
 
-use nalgebra::DVector;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
-use tact_framework::qp::task::Task;
 use tact_framework::robot::Robot;
-use tact_framework::tasks::PostureTask;
+use tact_framework::tasks::{PostureTask, SavedStiffness};
 use toml::{Table, Value};
 
 use crate::features::{actuated_children, actuated_parent};
@@ -217,7 +215,7 @@ pub struct RandomJointMotion {
     next_event: usize,
     steps: u64,
     dt: f64,
-    previous_gains: Option<(DVector<f64>, DVector<f64>)>,
+    previous_gains: Option<SavedStiffness>,
 }
 
 impl RandomJointMotion {
@@ -517,21 +515,10 @@ impl State<Controller> for RandomJointMotion {
                     .config
                     .error("stiffness", format!("must be > 0, got {k}")));
             }
-            let task = ctl
+            self.previous_gains = ctl
                 .task_mut::<PostureTask>(&self.task)
-                .map_err(|e| self.config.error("task", e.to_string()))?;
-            let g = task.gains();
-            if g.stiffness.is_empty() {
-                // Not resolved yet (the state starts before the task's first update): set
-                // the stiffness the task applies at resolution. Nothing to restore then
-                // beyond the task's own default, which is lost; the FSM usually starts
-                // after a first posture state anyway.
-                let weight = g.weight;
-                *task = task.clone().with_gains(k, weight);
-            } else {
-                self.previous_gains = Some((g.stiffness.clone(), g.damping.clone()));
-                task.gains_mut().set_stiffness(k);
-            }
+                .map_err(|e| self.config.error("task", e.to_string()))?
+                .override_stiffness(k);
         }
         self.dt = ctl.dt;
         self.steps = 0;
@@ -552,13 +539,9 @@ impl State<Controller> for RandomJointMotion {
     }
 
     fn teardown(&mut self, ctl: &mut Controller) {
-        if let Some((k, d)) = self.previous_gains.take() {
-            if let Ok(t) = ctl.task_entry_mut(&self.task) {
-                let g = t.task.gains_mut();
-                if g.stiffness.len() == k.len() && g.damping.len() == d.len() {
-                    g.stiffness = k;
-                    g.damping = d;
-                }
+        if let Some(saved) = self.previous_gains.take() {
+            if let Ok(task) = ctl.task_mut::<PostureTask>(&self.task) {
+                task.restore_stiffness(saved);
             }
         }
     }
