@@ -115,10 +115,10 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "boosted",
         "--joints",
         &ARM.join(","),
-        // With the memory features among the candidates, so that the online/offline
-        // comparison below covers their recursion too.
+        // With the memory and lagged-load features among the candidates, so that the
+        // online/offline comparison below covers their recursions too.
         "--features",
-        "memory",
+        "lagged-memory",
         "--quiet",
     ]));
     // Four folds per motor type, each with RMSE and max error.
@@ -148,18 +148,20 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         // Right joints whose left twin was trained on are served through the mirror.
         assert_eq!(m.mirror.is_some(), j.starts_with('R'), "{j}");
     }
-    // The selection keeps memory features here (measured: `self.qdot_d_ema` in both
-    // types, `self.qdot_d_dir` for yaw_pitch), so the online check below exercises them.
-    let (_, pitch) = loaded.iter().find(|(j, _)| j == "LShoulderPitch").unwrap();
-    assert!(
-        pitch
-            .spec
-            .names()
-            .iter()
-            .any(|n| n.contains("qdot_d_e") || n.contains("qdot_d_dir")),
-        "{:?}",
-        pitch.spec.names()
-    );
+    // The selection keeps features with memory here (printed; measured: `self.tau_d_ema` and
+    // `self.qdot_d_ema` in both types, `self.qdot_d_dir` for yaw_pitch), so the
+    // online check below exercises their recursions.
+    for joint in ["LShoulderPitch", "LShoulderRoll"] {
+        let (_, m) = loaded.iter().find(|(j, _)| j == joint).unwrap();
+        let names = m.spec.names();
+        println!("{joint}: {names:?}");
+        assert!(
+            names
+                .iter()
+                .any(|n| n.ends_with("_ema") || n.ends_with("_dir")),
+            "{joint}: {names:?}"
+        );
+    }
     let report: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(tmp.path().join("models/boosted.report.json")).unwrap(),
     )
@@ -178,7 +180,7 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     ]));
     let log = LogReader::open(&test_log).unwrap();
 
-    // The tool's rows of the held-out log (all 11 candidate features, dumped).
+    // The tool's rows of the held-out log (all 17 candidate features, dumped).
     let dump_dir = tmp.path().join("rows");
     ok(&tact(&[
         "observer",
@@ -190,7 +192,7 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "--model",
         "tree",
         "--features",
-        "memory-all",
+        "lagged-memory-all",
         "--joints",
         "LShoulderPitch,LElbowRoll,RElbowRoll",
         "--dump-rows",

@@ -269,3 +269,31 @@ fn say_and_show_reach_the_devices_and_the_log() {
     assert_eq!(csv.matches("Hello, I am Pepper").count(), 1, "speech event");
     assert_eq!(csv.matches("hello.png").count(), 1, "display event");
 }
+
+#[test]
+fn every_contact_observer_example_manifest_checks() {
+    // Data collection, Table 1.1 and compliance manifests: each builds (controller, FSM
+    // and simulator) from the repository root, where their model paths are rooted.
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/contact_observer");
+    let mut manifests: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    manifests.sort();
+    assert!(manifests.len() >= 9, "{manifests:?}");
+    for m in &manifests {
+        let out = tact()
+            .args(["manifest", "check"])
+            .arg(m)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            m.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

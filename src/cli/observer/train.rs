@@ -72,6 +72,15 @@ impl ModelChoice {
     }
 }
 
+/// What the boosted trees start from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BaseChoice {
+    /// The mean training error (XGBoost's `base_score`), as in the thesis.
+    Constant,
+    /// A least-squares linear model of the selected features; the trees fit its residual.
+    Linear,
+}
+
 /// How cross-validation folds are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum CvMode {
@@ -100,7 +109,10 @@ pub struct TrainArgs {
     /// `auto`: the `--top` most important of the 9 neighbourhood features (q̇_d, q̈_d, τ_d of
     /// the joint, its parent and its child); `all`: all 9; `memory`, `memory-all`: the same
     /// with the joint's memory features `self.qdot_d_ema`, `self.qdot_d_dir` among the
-    /// candidates (11); or a comma-separated list such as `self.qdot_d,parent.tau_d`.
+    /// candidates (11); `lagged`: the 9 and the lagged loads `qddot_d_ema`, `tau_d_ema` of
+    /// the joint, its parent and its child (15); `lagged-memory`: those and the joint's
+    /// memory features (17); `lagged-all`, `lagged-memory-all`: all of them, no selection;
+    /// or a comma-separated list such as `self.qdot_d,parent.tau_d`.
     #[arg(long, default_value = "auto")]
     pub features: String,
     /// Number of features kept by `--features auto`.
@@ -116,6 +128,11 @@ pub struct TrainArgs {
     /// Boosting rounds N.
     #[arg(long, default_value_t = 50)]
     pub trees: usize,
+    /// What the boosted ensemble starts from (`--model boosted`): `constant`, the mean error;
+    /// `linear`, a least-squares linear model of the selected features, so that the
+    /// prediction keeps following speed, acceleration and load beyond the training range.
+    #[arg(long, value_enum, default_value = "constant")]
+    pub base: BaseChoice,
     /// Learning rate η.
     #[arg(long, default_value_t = 0.3)]
     pub learning_rate: f64,
@@ -485,6 +502,7 @@ impl Trained {
                     n_trees: args.trees,
                     learning_rate: args.learning_rate,
                     max_depth: args.max_depth,
+                    linear_base: args.base == BaseChoice::Linear,
                     ..BoostParams::default()
                 },
             )?),
@@ -578,6 +596,10 @@ fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
         "all" => Ok((FeatureSpec::neighbourhood(), false)),
         "memory" => Ok((FeatureSpec::neighbourhood_with_memory(), true)),
         "memory-all" => Ok((FeatureSpec::neighbourhood_with_memory(), false)),
+        "lagged" => Ok((FeatureSpec::neighbourhood_with_lag(false), true)),
+        "lagged-all" => Ok((FeatureSpec::neighbourhood_with_lag(false), false)),
+        "lagged-memory" => Ok((FeatureSpec::neighbourhood_with_lag(true), true)),
+        "lagged-memory-all" => Ok((FeatureSpec::neighbourhood_with_lag(true), false)),
         list => {
             let names: Vec<&str> = list.split(',').map(str::trim).collect();
             let spec = FeatureSpec::parse(&names)
@@ -605,6 +627,9 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 robot.module
             );
         }
+    }
+    if args.model == ModelChoice::Tree && args.base == BaseChoice::Linear {
+        bail!("--base linear is for --model boosted (a \"tree\" model has no base)");
     }
     let (candidates, select) = candidate_features(&args.features)?;
     let mirror = mirror_signs(&robot.model);
@@ -1078,6 +1103,35 @@ mod tests {
         ] {
             assert_eq!(m.sign(j), 1.0, "{j}");
         }
+    }
+
+    #[test]
+    fn lagged_load_columns_follow_the_online_recursion() {
+        // tau_d_ema and qddot_d_ema of a unit step: 1 − (1 − β)^(k+1) after sample k, with
+        // the load rate β; read with sign −1 the negation, bit for bit.
+        let beta = tact_contact_observer::features::LOAD_EMA_RATE;
+        for name in ["self.tau_d_ema", "parent.qddot_d_ema"] {
+            let f: Feature = name.parse().unwrap();
+            assert_eq!(f.to_string(), name);
+            let out = feature_column(&f, &[1.0; 30], 1.0);
+            for (k, v) in out.iter().enumerate() {
+                let want = 1.0 - (1.0 - beta).powi(k as i32 + 1);
+                assert!((v - want).abs() < 1e-12, "{name} sample {k}: {v} vs {want}");
+            }
+            let neg = feature_column(&f, &[1.0; 30], -1.0);
+            assert!(out
+                .iter()
+                .zip(&neg)
+                .all(|(a, b)| a.to_bits() == (-b).to_bits()));
+        }
+        // The candidates: 9 + lagged loads of self, parent, child (+ 2 memory features).
+        let (lag, select) = candidate_features("lagged").unwrap();
+        assert!(select);
+        assert_eq!(lag.len(), 15);
+        assert!(lag.names().contains(&"child.tau_d_ema".to_string()));
+        let (all, select) = candidate_features("lagged-memory-all").unwrap();
+        assert!(!select);
+        assert_eq!(all.len(), 17);
     }
 
     #[test]

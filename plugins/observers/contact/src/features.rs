@@ -28,7 +28,17 @@
 //! - `qdot_d_dir` (−1, 0, +1): the sign of the last sample with |q̇_d| >
 //!   [`DIRECTION_THRESHOLD`], held while the joint rests (0 before any motion).
 //!
-//! Both are odd in q̇_d, like the instantaneous quantities, so mirroring (see
+//!
+//! Two more follow the load the link actually feels, which lags the desired one: the servo
+//! tracks q_d late, so the accelerations of the joint and of the chain around it (and with
+//! them the inertial torques) reach the link low-pass filtered.
+//! - `qddot_d_ema` (rad/s²) and `tau_d_ema` (N·m): q̈_d and τ_d smoothed exponentially with
+//!   β = [`LOAD_EMA_RATE`] per sample (time constant ≈ 0.14 s at 12 ms). Measured on the
+//!   simulated Pepper: a resting joint's error follows a change of its load ≈ 0.2–0.3 s
+//!   late (the servo is strongly damped by the motor's back-EMF); of β = 0.3 and 0.08 the
+//!   slower one gives the better unseen-motion fit (55.4 % against 61.8 %, boosted).
+//!
+//! All are odd in their source, like the instantaneous quantities, so mirroring (see
 //! [`crate::model_set`]) flips them with the same sign.
 //!
 //! A relative neighbour that does not exist (the parent of a chain's first joint, the child
@@ -90,10 +100,17 @@ pub enum Quantity {
     QdotDEma,
     /// Sign of the last significant q̇_d, held at rest (−1, 0, 1), `qdot_d_dir`.
     QdotDDir,
+    /// q̈_d smoothed exponentially over the last few samples (rad/s²), `qddot_d_ema`.
+    QddotDEma,
+    /// τ_d smoothed exponentially over the last few samples (N·m), `tau_d_ema`.
+    TauDEma,
 }
 
 /// Rate β of the `qdot_d_ema` recursion, per sample.
 pub const EMA_RATE: f64 = 0.05;
+
+/// Rate β of the `qddot_d_ema` and `tau_d_ema` recursions, per sample.
+pub const LOAD_EMA_RATE: f64 = 0.08;
 
 /// Smallest |q̇_d| (rad/s) that sets `qdot_d_dir`; below it the joint counts as resting.
 pub const DIRECTION_THRESHOLD: f64 = 0.02;
@@ -102,8 +119,11 @@ impl Quantity {
     /// The three instantaneous quantities in the order of [`FeatureSpec::neighbourhood`].
     pub const ALL: [Quantity; 3] = [Quantity::QdotD, Quantity::QddotD, Quantity::TauD];
 
-    /// The memory quantities (recursions over past samples of q̇_d).
+    /// The memory quantities of the motion's direction (recursions over past samples of q̇_d).
     pub const MEMORY: [Quantity; 2] = [Quantity::QdotDEma, Quantity::QdotDDir];
+
+    /// The lagged-load quantities (recursions over past samples of q̈_d and τ_d).
+    pub const LAGGED: [Quantity; 2] = [Quantity::QddotDEma, Quantity::TauDEma];
 
     /// The suffix naming this quantity (`qdot_d`, `qddot_d`, `tau_d`, `qdot_d_ema`,
     /// `qdot_d_dir`).
@@ -114,6 +134,8 @@ impl Quantity {
             Quantity::TauD => "tau_d",
             Quantity::QdotDEma => "qdot_d_ema",
             Quantity::QdotDDir => "qdot_d_dir",
+            Quantity::QddotDEma => "qddot_d_ema",
+            Quantity::TauDEma => "tau_d_ema",
         }
     }
 
@@ -122,13 +144,16 @@ impl Quantity {
         Quantity::ALL
             .into_iter()
             .chain(Quantity::MEMORY)
+            .chain(Quantity::LAGGED)
             .find(|q| q.suffix() == suffix)
     }
 
-    /// The logged quantity an offline computation reads (`qdot_d` for the memory ones).
+    /// The logged quantity an offline computation reads (the smoothed one for a memory one).
     pub fn source(self) -> Quantity {
         match self {
             Quantity::QdotDEma | Quantity::QdotDDir => Quantity::QdotD,
+            Quantity::QddotDEma => Quantity::QddotD,
+            Quantity::TauDEma => Quantity::TauD,
             q => q,
         }
     }
@@ -143,6 +168,7 @@ impl Quantity {
     pub fn advance(self, state: f64, x: f64) -> f64 {
         match self {
             Quantity::QdotDEma => state + EMA_RATE * (x - state),
+            Quantity::QddotDEma | Quantity::TauDEma => state + LOAD_EMA_RATE * (x - state),
             Quantity::QdotDDir if x > DIRECTION_THRESHOLD => 1.0,
             Quantity::QdotDDir if x < -DIRECTION_THRESHOLD => -1.0,
             Quantity::QdotDDir => state,
@@ -214,7 +240,7 @@ impl FromStr for Feature {
         let quantity = Quantity::from_suffix(suffix).ok_or_else(|| {
             err(format!(
                 "unknown quantity `{suffix}`; expected one of qdot_d, qddot_d, tau_d, \
-                 qdot_d_ema, qdot_d_dir"
+                 qdot_d_ema, qdot_d_dir, qddot_d_ema, tau_d_ema"
             ))
         })?;
         let joint = match joint {
@@ -292,6 +318,28 @@ impl FeatureSpec {
                 .into_iter()
                 .map(|q| Feature::new(JointRef::This, q)),
         );
+        spec
+    }
+
+    /// The 9 of [`FeatureSpec::neighbourhood`], then the lagged-load quantities
+    /// (`qddot_d_ema`, `tau_d_ema`) of `self`, `parent` and `child`, then with `memory` the
+    /// memory quantities of `self`: the candidates of feature selection.
+    pub fn neighbourhood_with_lag(memory: bool) -> Self {
+        let mut spec = Self::neighbourhood();
+        for j in [JointRef::This, JointRef::Parent, JointRef::Child] {
+            spec.features.extend(
+                Quantity::LAGGED
+                    .into_iter()
+                    .map(|q| Feature::new(j.clone(), q)),
+            );
+        }
+        if memory {
+            spec.features.extend(
+                Quantity::MEMORY
+                    .into_iter()
+                    .map(|q| Feature::new(JointRef::This, q)),
+            );
+        }
         spec
     }
 
@@ -440,7 +488,12 @@ impl JointFeatures {
             if let (Some(i), true) = (slot.v_index, slot.quantity.has_memory()) {
                 // The state is kept in the served joint's frame (sign applied), so a
                 // mirrored joint's memory is the mirror image of its twin's.
-                slot.state = slot.quantity.advance(slot.state, slot.sign * robot.v[i]);
+                let x = match slot.quantity.source() {
+                    Quantity::QddotD => robot.a[i],
+                    Quantity::TauD => robot.tau[i],
+                    _ => robot.v[i],
+                };
+                slot.state = slot.quantity.advance(slot.state, slot.sign * x);
             }
         }
     }
@@ -464,7 +517,10 @@ impl JointFeatures {
                     Quantity::QdotD => slot.sign * robot.v[i],
                     Quantity::QddotD => slot.sign * robot.a[i],
                     Quantity::TauD => slot.sign * robot.tau[i],
-                    Quantity::QdotDEma | Quantity::QdotDDir => slot.state,
+                    Quantity::QdotDEma
+                    | Quantity::QdotDDir
+                    | Quantity::QddotDEma
+                    | Quantity::TauDEma => slot.state,
                 },
             };
         }

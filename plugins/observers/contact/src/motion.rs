@@ -27,7 +27,11 @@
 //! - `neighbour_jumps`: `"segment"` (default) or `"sequence"` (see above; a driven joint's
 //!   turn is then twice as long);
 //! - `duration` (s, optional): total time; the joint sequences repeat (with new random
-//!   numbers) until it has elapsed. Default: one turn per driven joint.
+//!   numbers) until it has elapsed. Default: one turn per driven joint;
+//! - `ramp_speed` (rad/s, optional): the driven joint's target, instead of stepping, moves
+//!   to each new set-point at this constant speed (the neighbours still jump). Slow ramps
+//!   are the motions of guarded approaches and compliant ramps (`MakeContact`,
+//!   `CompliantPosture`), which steps on a low-stiffness posture task never produce.
 //!
 //! Outputs `"OK"` when the duration has elapsed.
 
@@ -216,6 +220,17 @@ pub struct RandomJointMotion {
     steps: u64,
     dt: f64,
     previous_gains: Option<SavedStiffness>,
+    ramp_speed: Option<f64>,
+    ramp: Option<Ramp>,
+    robot: String,
+}
+
+/// The driven joint's target moving at `ramp_speed` towards `goal`.
+#[derive(Debug, Clone)]
+struct Ramp {
+    joint: String,
+    current: f64,
+    goal: f64,
 }
 
 impl RandomJointMotion {
@@ -223,7 +238,7 @@ impl RandomJointMotion {
     pub const TYPE_NAME: &'static str = "RandomJointMotion";
 
     /// The configuration keys this state accepts.
-    pub const KEYS: [&'static str; 12] = [
+    pub const KEYS: [&'static str; 13] = [
         "robot",
         "task",
         "joints",
@@ -236,6 +251,7 @@ impl RandomJointMotion {
         "seed",
         "duration",
         "neighbour_jumps",
+        "ramp_speed",
     ];
 
     /// A state named `name`.
@@ -249,6 +265,9 @@ impl RandomJointMotion {
             steps: 0,
             dt: 0.0,
             previous_gains: None,
+            ramp_speed: None,
+            ramp: None,
+            robot: String::new(),
         }
     }
 
@@ -473,8 +492,36 @@ impl RandomJointMotion {
         let now = self.steps as f64 * self.dt + 0.5 * self.dt;
         let mut due = Vec::new();
         while self.next_event < plan.events.len() && plan.events[self.next_event].at <= now {
-            due.extend(plan.events[self.next_event].targets.iter().cloned());
+            let event = &plan.events[self.next_event];
+            match self.ramp_speed {
+                Some(_) if !event.neighbours => {
+                    let (joint, goal) = event.targets[0].clone();
+                    // A ramp starts from where the last one got to (or, for a joint's
+                    // first target, from its desired position now).
+                    let current = match &self.ramp {
+                        Some(r) if r.joint == joint => r.current,
+                        _ => {
+                            let r = ctl
+                                .robot(&self.robot)
+                                .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+                            r.joint(&joint)
+                                .map_or(goal, |b| r.q[r.model.joints[b].q_index])
+                        }
+                    };
+                    self.ramp = Some(Ramp {
+                        joint,
+                        current,
+                        goal,
+                    });
+                }
+                _ => due.extend(event.targets.iter().cloned()),
+            }
             self.next_event += 1;
+        }
+        if let (Some(speed), Some(r)) = (self.ramp_speed, &mut self.ramp) {
+            let step = speed * self.dt;
+            r.current += (r.goal - r.current).clamp(-step, step);
+            due.push((r.joint.clone(), r.current));
         }
         if !due.is_empty() {
             ctl.task_mut::<PostureTask>(&self.task)
@@ -520,6 +567,16 @@ impl State<Controller> for RandomJointMotion {
                 .map_err(|e| self.config.error("task", e.to_string()))?
                 .override_stiffness(k);
         }
+        self.ramp_speed = match self.config.opt_f64("ramp_speed")? {
+            Some(v) if !(v > 0.0 && v.is_finite()) => {
+                return Err(self
+                    .config
+                    .error("ramp_speed", format!("must be > 0 rad/s, got {v}")));
+            }
+            v => v,
+        };
+        self.ramp = None;
+        self.robot = robot;
         self.dt = ctl.dt;
         self.steps = 0;
         self.next_event = 0;
@@ -812,6 +869,69 @@ mod tests {
             stiffness(&ctl).iter().all(|&k| k == 1.0),
             "stiffness restored"
         );
+    }
+
+    #[test]
+    fn with_ramp_speed_the_driven_target_moves_at_that_speed_and_reaches_its_set_points() {
+        let mut ctl = controller();
+        ctl.step().unwrap();
+        // 2 s segments at 0.5 rad/s: J0's range minus the margin is ±1.9 rad, so a ramp
+        // covers at most 1 rad of it per segment and every step moves 0.5 · 0.012 = 6 mrad
+        // until a set-point is reached.
+        let speed = 0.5;
+        let mut s = state(&format!(
+            "joints = ['J0']\nsegments = 3\nsegment_duration = 2.0\nramp_speed = {speed}\n\
+             neighbours = ['J1']"
+        ));
+        let start = ctl.robots[0].q[0];
+        s.start(&mut ctl).unwrap();
+        let events = s.plan().unwrap().events.clone();
+        let goals: Vec<f64> = events
+            .iter()
+            .filter(|e| !e.neighbours)
+            .map(|e| e.targets[0].1)
+            .collect();
+        let jumps: Vec<f64> = events
+            .iter()
+            .filter(|e| e.neighbours)
+            .map(|e| e.targets[0].1)
+            .collect();
+        let (mut j0, mut j1) = (vec![start], Vec::new());
+        loop {
+            ctl.step().unwrap();
+            let t = ctl
+                .task_mut::<PostureTask>("arm_posture")
+                .unwrap()
+                .target()
+                .clone();
+            j0.push(t[0]);
+            j1.push(t[1]);
+            if s.run(&mut ctl).unwrap().is_some() {
+                break;
+            }
+        }
+        let step = speed * DT;
+        for w in j0.windows(2) {
+            assert!((w[1] - w[0]).abs() <= step + 1e-12, "{} → {}", w[0], w[1]);
+        }
+        // Each segment's ramp heads for its set-point: it either arrives or is still moving
+        // at full speed when the next segment starts (≈ 167 steps per segment).
+        let per_segment = (2.0 / DT).round() as usize;
+        for (k, goal) in goals.iter().enumerate() {
+            let end = j0[(k + 1) * per_segment - 1];
+            let before = j0[(k + 1) * per_segment - 2];
+            assert!(
+                (end - goal).abs() < 1e-12 || ((end - before).abs() - step).abs() < 1e-12,
+                "segment {k}: at {end}, set-point {goal}"
+            );
+        }
+        // The neighbours still jump (no ramp on them).
+        assert!(jumps.iter().all(|v| j1.contains(v)));
+        let mut bad = RandomJointMotion::new("Motion");
+        bad.configure(&toml::from_str("joints = ['J0']\nramp_speed = -1.0").unwrap())
+            .unwrap();
+        let e = bad.start(&mut ctl).unwrap_err().to_string();
+        assert!(e.contains("ramp_speed"), "{e}");
     }
 
     #[test]

@@ -205,6 +205,150 @@ fn boosting_with_huge_gamma_keeps_only_the_base_score() {
     assert!((model.predict(&data.features[0]) - mean).abs() < 1e-12);
 }
 
+/// `y = 0.4 + 1.5 x0 − 0.7 x3 + 0.2 sin(3 x1)` over `[-1, 1]^6`: a linear trend and a small
+/// bounded wiggle the trees must take.
+fn trend_dataset(n: usize, seed: u64, half_width: f64) -> Dataset {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let features: Vec<Vec<f64>> = (0..n)
+        .map(|_| {
+            (0..6)
+                .map(|_| rng.random_range(-half_width..half_width))
+                .collect()
+        })
+        .collect();
+    let targets = features
+        .iter()
+        .map(|x| 0.4 + 1.5 * x[0] - 0.7 * x[3] + 0.2 * (3.0 * x[1]).sin())
+        .collect();
+    Dataset::with_default_names(features, targets).unwrap()
+}
+
+#[test]
+fn linear_base_recovers_an_exactly_linear_target() {
+    // A target that is exactly linear leaves the trees nothing: the least-squares base is
+    // the generating plane (to rounding, 1e-9 ridge on unit-scaled columns) and every
+    // prediction, inside the data or far outside it, is on the plane.
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let w = [0.3, -1.2, 0.0, 2.5, 0.05, -0.4];
+    let features: Vec<Vec<f64>> = (0..800)
+        .map(|_| (0..6).map(|_| rng.random_range(-2.0..2.0)).collect())
+        .collect();
+    let plane = |x: &[f64]| -0.1 + x.iter().zip(&w).map(|(x, w)| x * w).sum::<f64>();
+    let targets = features.iter().map(|x| plane(x)).collect();
+    let data = Dataset::with_default_names(features, targets).unwrap();
+    let params = BoostParams {
+        linear_base: true,
+        ..BoostParams::default()
+    };
+    let model = BoostedTrees::fit(&data, &params).unwrap();
+    for (got, want) in model.linear().iter().zip(&w) {
+        assert!((got - want).abs() < 1e-8, "coefficient {got} vs {want}");
+    }
+    assert!((model.base_score() + 0.1).abs() < 1e-8);
+    for x in random_points(200, 32)
+        .iter()
+        .map(|x| x.iter().map(|v| 4.0 * v).collect::<Vec<_>>())
+    {
+        assert!((model.predict(&x) - plane(&x)).abs() < 1e-7, "at {x:?}");
+    }
+}
+
+#[test]
+fn linear_base_extrapolates_a_trend_that_constant_base_trees_flatten() {
+    // Trained on [-1, 1]^6, asked on [1.5, 2]: trees alone predict the value at the edge
+    // of the data (1.5·1 − 0.7·(−1) + 0.4 ≈ 2.6 at most), the true target reaches
+    // 0.4 + 3 + 1.4 = 4.8. The linear base follows the trend and the trees take the wiggle
+    // (x1 stays inside the data); 0.5 allows for a wiggle (amplitude 0.2) not learnt at all.
+    let data = trend_dataset(3_000, 33, 1.0);
+    let constant = BoostedTrees::fit(&data, &BoostParams::default()).unwrap();
+    let linear = BoostedTrees::fit(
+        &data,
+        &BoostParams {
+            linear_base: true,
+            ..BoostParams::default()
+        },
+    )
+    .unwrap();
+    let outside = trend_dataset(500, 34, 1.0);
+    let shifted: Vec<Vec<f64>> = outside
+        .features
+        .iter()
+        .map(|x| {
+            let mut x = x.clone();
+            x[0] = 1.75 + 0.25 * x[0];
+            x[3] = -1.75 + 0.25 * x[3];
+            x
+        })
+        .collect();
+    let truth = |x: &[f64]| 0.4 + 1.5 * x[0] - 0.7 * x[3] + 0.2 * (3.0 * x[1]).sin();
+    let worst = |m: &BoostedTrees| {
+        shifted
+            .iter()
+            .map(|x| (m.predict(x) - truth(x)).abs())
+            .fold(0.0, f64::max)
+    };
+    let (err_constant, err_linear) = (worst(&constant), worst(&linear));
+    println!("worst error outside the data: constant base {err_constant:.3}, linear base {err_linear:.3}");
+    assert!(err_constant > 0.9, "trees alone flatten beyond the data");
+    assert!(err_linear < 0.5, "the linear base follows the trend");
+    // Inside the data the linear base is no worse (it has the trend for free; the trees
+    // then spend their splits on the wiggle).
+    let inside = trend_dataset(500, 35, 1.0);
+    let (in_linear, in_constant) = (rmse_of(&linear, &inside), rmse_of(&constant, &inside));
+    println!(
+        "held-out RMSE inside the data: constant base {in_constant:.4}, linear base {in_linear:.4}"
+    );
+    assert!(in_linear <= in_constant, "{in_linear} vs {in_constant}");
+}
+
+#[test]
+fn linear_base_survives_the_json_round_trip_and_is_checked() {
+    let data = trend_dataset(1_000, 36, 1.0);
+    let model = BoostedTrees::fit(
+        &data,
+        &BoostParams {
+            linear_base: true,
+            n_trees: 10,
+            ..BoostParams::default()
+        },
+    )
+    .unwrap();
+    let json = model.to_json();
+    let back = BoostedTrees::from_json(&json).unwrap();
+    assert_eq!(back, model);
+    assert_same_predictions(&model, &back, &random_points(500, 37));
+    let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(value["linear"].as_array().unwrap().len(), 6);
+    // A constant-base model writes no `linear` field.
+    let plain = BoostedTrees::fit(
+        &data,
+        &BoostParams {
+            n_trees: 2,
+            ..BoostParams::default()
+        },
+    )
+    .unwrap();
+    assert!(serde_json::from_str::<serde_json::Value>(&plain.to_json())
+        .unwrap()
+        .get("linear")
+        .is_none());
+    // Wrong length, non-finite values, and a linear term on a "tree" file are refused.
+    let mut v = value.clone();
+    v["linear"] = serde_json::json!([1.0, 2.0]);
+    let e = BoostedTrees::from_json(&v.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 linear coefficients for 6 features"), "{e}");
+    let mut v = value.clone();
+    v["kind"] = serde_json::json!("tree");
+    v["trees"] = serde_json::json!([{"nodes": [{"leaf": 0.0}]}]);
+    v["base_score"] = serde_json::json!(0.0);
+    let e = RegressionTree::from_json(&v.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no linear term"), "{e}");
+}
+
 #[test]
 fn invalid_parameters_and_data_are_rejected() {
     let data = smooth_dataset(50, 7);

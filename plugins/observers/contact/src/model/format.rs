@@ -30,6 +30,9 @@
 //!   Optional split fields: `gain` (loss reduction, used for feature importance; default 0)
 //!   and `default_left` (where NaN goes; default `false`, i.e. right). A leaf is
 //!   `{"leaf": w}`.
+//! * Optional `linear` (kind `"boosted"` only): one coefficient per feature, `w`; the
+//!   prediction is then `base_score + Σ_k w_k x_k + Σ_trees leaf(x)` (a least-squares
+//!   linear base the trees correct, written by `--base linear` training). Absent: `w = 0`.
 //! * Optional `input_precision`: `"f64"` (default) or `"f32"` (round features to f32 before
 //!   comparing, as XGBoost does; set for XGBoost imports).
 //!
@@ -69,6 +72,8 @@ struct ModelFile {
     kind: ModelKind,
     feature_names: Vec<String>,
     base_score: f64,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    linear: Vec<f64>,
     learning_rate: Option<f64>,
     #[serde(default, skip_serializing_if = "is_f64_precision")]
     input_precision: InputPrecision,
@@ -172,6 +177,7 @@ fn to_json(
     input_precision: InputPrecision,
     trees: &[Tree],
     base_score: f64,
+    linear: &[f64],
     learning_rate: Option<f64>,
 ) -> String {
     let file = ModelFile {
@@ -180,6 +186,7 @@ fn to_json(
         kind,
         feature_names: feature_names.to_vec(),
         base_score,
+        linear: linear.to_vec(),
         learning_rate,
         input_precision,
         trees: trees.iter().map(TreeFile::from).collect(),
@@ -214,7 +221,8 @@ fn parse(json: &str) -> Result<(ModelKind, BoostedTrees)> {
         file.learning_rate,
         file.feature_names,
         file.input_precision,
-    )?;
+    )?
+    .with_linear(file.linear)?;
     Ok((file.kind, model))
 }
 
@@ -241,6 +249,7 @@ impl BoostedTrees {
             self.input_precision,
             &self.trees,
             self.base_score,
+            &self.linear,
             self.learning_rate,
         )
     }
@@ -270,6 +279,7 @@ impl RegressionTree {
             InputPrecision::F64,
             std::slice::from_ref(&self.tree),
             0.0,
+            &[],
             Some(1.0),
         )
     }
@@ -299,10 +309,12 @@ impl RegressionTree {
 fn tree_from_boosted(model: &mut BoostedTrees) -> Result<RegressionTree> {
     if model.trees.len() != 1
         || model.base_score != 0.0
+        || !model.linear.is_empty()
         || model.input_precision != InputPrecision::F64
     {
         return Err(ModelError::InvalidModel(
-            "a \"tree\" model has exactly one tree, base_score 0 and f64 inputs".into(),
+            "a \"tree\" model has exactly one tree, base_score 0, no linear term and f64 inputs"
+                .into(),
         ));
     }
     RegressionTree::from_tree(
