@@ -286,6 +286,17 @@ fn train_boosted_20k(bencher: divan::Bencher) {
     bencher.bench_local(|| BoostedTrees::fit(&data, &BoostParams::default()).expect("fit"));
 }
 
+/// The same with the least-squares linear base (`--base linear`).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn train_boosted_20k_linear_base(bencher: divan::Bencher) {
+    let data = dataset(20_000, 16);
+    let params = BoostParams {
+        linear_base: true,
+        ..BoostParams::default()
+    };
+    bencher.bench_local(|| BoostedTrees::fit(&data, &params).expect("fit"));
+}
+
 /// Training one regression tree on 20k rows × 6 features.
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn train_tree_20k(bencher: divan::Bencher) {
