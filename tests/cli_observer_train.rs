@@ -115,10 +115,10 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "boosted",
         "--joints",
         &ARM.join(","),
-        // With the memory and lagged-load features among the candidates, so that the
-        // online/offline comparison below covers their recursions too.
+        // With the memory, lagged-load and measured-gravity features among the candidates,
+        // so that the online/offline comparison below covers them too.
         "--features",
-        "lagged-memory",
+        "gravity",
         "--quiet",
     ]));
     // Four folds per motor type, each with RMSE and max error.
@@ -148,9 +148,11 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         // Right joints whose left twin was trained on are served through the mirror.
         assert_eq!(m.mirror.is_some(), j.starts_with('R'), "{j}");
     }
-    // The selection keeps features with memory here (printed; measured: `self.tau_d_ema` and
-    // `self.qdot_d_ema` in both types, `self.qdot_d_dir` for yaw_pitch), so the
-    // online check below exercises their recursions.
+    // The selection keeps features with memory here, and the measured gravity (printed;
+    // measured: `self.tau_d_ema` and `self.qdot_d_ema` in both types, `self.qdot_d_dir`
+    // for yaw_pitch, `self.tau_g_meas` first for roll), so the online check below
+    // exercises their recursions and the gravity at the measured configuration.
+    let mut gravity_used = false;
     for joint in ["LShoulderPitch", "LShoulderRoll"] {
         let (_, m) = loaded.iter().find(|(j, _)| j == joint).unwrap();
         let names = m.spec.names();
@@ -161,7 +163,9 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
                 .any(|n| n.ends_with("_ema") || n.ends_with("_dir")),
             "{joint}: {names:?}"
         );
+        gravity_used |= names.iter().any(|n| n.ends_with("tau_g_meas"));
     }
+    assert!(gravity_used, "no model selected a measured-gravity feature");
     let report: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(tmp.path().join("models/boosted.report.json")).unwrap(),
     )
@@ -180,7 +184,7 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     ]));
     let log = LogReader::open(&test_log).unwrap();
 
-    // The tool's rows of the held-out log (all 17 candidate features, dumped).
+    // The tool's rows of the held-out log (all 20 candidate features, dumped).
     let dump_dir = tmp.path().join("rows");
     ok(&tact(&[
         "observer",
@@ -192,7 +196,7 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "--model",
         "tree",
         "--features",
-        "lagged-memory-all",
+        "gravity-all",
         "--joints",
         "LShoulderPitch,LElbowRoll,RElbowRoll",
         "--dump-rows",

@@ -132,6 +132,44 @@ fn aba_inverts_rnea() {
     }
 }
 
+#[test]
+fn gravity_pass_equals_rnea_at_rest_and_the_potential_gradient() {
+    // The gravity-only pass against the full RNEA with v = a = 0 (to rounding: the same
+    // sums in a different order) on 18 random trees, and against a central difference of
+    // the potential energy along each velocity coordinate (g(q) = ∂V/∂q; with h = 1e-6 the
+    // difference is good to about 1e-9 relative).
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for model in random_models(40) {
+        let mut data = Data::new(&model);
+        for _ in 0..5 {
+            let q = model.random_configuration(&mut rng);
+            let zero = DVector::zeros(model.nv);
+            let want = dynamics::rnea(&model, &mut data, &q, &zero, &zero).clone();
+            let got = dynamics::gravity(&model, &mut data, &q).clone();
+            assert!(
+                (&got - &want).norm() < 1e-12 * want.norm().max(1.0),
+                "gravity {got} vs RNEA {want}"
+            );
+            // Independently: the generalised gravity is the gradient of the potential.
+            let h = 1e-6;
+            for k in 0..model.nv {
+                let mut e = DVector::zeros(model.nv);
+                e[k] = h;
+                let qp = model.integrate(&q, &e, 1.0);
+                let qm = model.integrate(&q, &(-e), 1.0);
+                let dv = (dynamics::potential_energy(&model, &mut data, &qp)
+                    - dynamics::potential_energy(&model, &mut data, &qm))
+                    / (2.0 * h);
+                assert!(
+                    (dv - got[k]).abs() < 1e-6 * got.norm().max(1.0),
+                    "coordinate {k}: ∂V {dv} vs g {}",
+                    got[k]
+                );
+            }
+        }
+    }
+}
+
 /// Angular velocity (world axes) taking rotation `r0` to `r1` in unit time.
 ///
 /// For the tiny angles of a finite difference the skew part `(R − Rᵀ)/2 = sin θ [u]×` is

@@ -95,7 +95,36 @@ pub fn nonlinear_effects<'d>(
 }
 
 /// Generalised gravity `g(q)` = RNEA with zero velocity and acceleration, in `data.tau`.
+///
+/// A pass of its own: with no velocity and no joint acceleration every body's spatial
+/// acceleration is the world's upward one with no angular part, so the forward pass only
+/// rotates a 3-vector and a body's force is `(m a, m c × a)`. It fills `data.li_mi` and
+/// `data.f` (not `o_mi`, `v`, `a_gf`) and costs about half of [`rnea`].
 pub fn gravity<'d>(model: &Model, data: &'d mut Data, q: &DVector<f64>) -> &'d DVector<f64> {
-    rnea_impl(model, data, q, None, None, None);
+    let up = -model.gravity;
+    for i in 0..model.nbodies() {
+        let li = joint_placement(model, i, q);
+        data.li_mi[i] = li;
+        let p = model.parents[i];
+        let parent_up = if p == usize::MAX {
+            up
+        } else {
+            data.a_gf[p].linear
+        };
+        let a = li.rotation.tr_mul(&parent_up);
+        data.a_gf[i] = Motion::new(a, nalgebra::Vector3::zeros());
+        let y = &model.inertias[i];
+        let lin = a * y.mass;
+        data.f[i] = Force::new(lin, y.com.cross(&lin));
+    }
+    data.tau.fill(0.0);
+    for i in (0..model.nbodies()).rev() {
+        add_joint_torque(model, i, &data.f[i], &mut data.tau);
+        let p = model.parents[i];
+        if p != usize::MAX {
+            let fp = data.li_mi[i].act_force(&data.f[i]);
+            data.f[p] += fp;
+        }
+    }
     &data.tau
 }

@@ -331,6 +331,8 @@ fn build_rows(
     let mut origin = Vec::new();
     let mut skipped = 0usize;
     for (ri, run) in runs.iter().enumerate() {
+        // Gravity torques at the measured configurations, computed once per log if needed.
+        let mut gravity: Option<Result<Vec<Vec<f64>>>> = None;
         for joint in joints {
             let b = robot
                 .body(joint)
@@ -346,6 +348,12 @@ fn build_rows(
                 .iter()
                 .map(|f| {
                     robot.feature_joint(b, f)?.map_or(Ok(None), |n| {
+                        if f.quantity.is_measured() {
+                            let g = gravity.get_or_insert_with(|| measured_gravity(run, robot));
+                            let g = g.as_ref().map_err(|e| anyhow!("{e:#}"))?;
+                            let v = robot.model.joints[robot.body(&n).expect("a joint")].v_index;
+                            return Ok(Some(g.iter().map(|row| sign_of(&n) * row[v]).collect()));
+                        }
                         let c = column(run, &format!("{r}.{}.{n}", f.quantity.source().suffix()))?;
                         Ok(Some(feature_column(f, c, sign_of(&n))))
                     })
@@ -377,6 +385,59 @@ fn build_rows(
         origin,
         skipped,
     })
+}
+
+/// The gravity torques (one per velocity coordinate) the observer computes in the cycle of
+/// each log row's successor: row `k` holds `g(q_measured[k + 1])`, so that features read
+/// at row `k − 1` (the desired-motion convention, see the module docs) see the measurement
+/// of cycle `k`, as online. The last row repeats its predecessor (it is never read).
+///
+/// The root joint stays at its neutral pose: gravity is the same for every pose of a fixed
+/// or planar base (a turn about the vertical and a shift in the floor plane); a free-flying
+/// base's tilt is not in the training logs, so a free-flyer robot is refused.
+fn measured_gravity(run: &RunLog, robot: &LoggedRobot) -> Result<Vec<Vec<f64>>> {
+    let model = &robot.model;
+    if model
+        .joints
+        .iter()
+        .any(|j| matches!(j.kind, JointKind::Root(RootJoint::FreeFlyer)))
+    {
+        bail!(
+            "robot '{}' has a free-flying base, whose tilt changes the gravity torques: the \
+             `tau_g_meas` features are for fixed or planar bases (choose other --features)",
+            robot.name
+        );
+    }
+    let cols = model
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|&(b, j)| robot.is_actuated(b) && j.nq == 1)
+        .map(|(_, j)| {
+            Ok((
+                j.q_index,
+                column(run, &format!("{}.q.{}", robot.name, j.name))?,
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut data = tact_framework::dynamics::Data::new(model);
+    let mut q = model.neutral();
+    let n = run.log.len();
+    let mut rows = Vec::with_capacity(n);
+    for k in 1..n {
+        for (i, c) in &cols {
+            q[*i] = c[k];
+        }
+        rows.push(
+            tact_framework::dynamics::gravity(model, &mut data, &q)
+                .as_slice()
+                .to_vec(),
+        );
+    }
+    if let Some(last) = rows.last().cloned() {
+        rows.push(last);
+    }
+    Ok(rows)
 }
 
 /// The values feature `f` takes after each log row, from its source column `c` read with
@@ -600,6 +661,14 @@ fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
         "lagged-all" => Ok((FeatureSpec::neighbourhood_with_lag(false), false)),
         "lagged-memory" => Ok((FeatureSpec::neighbourhood_with_lag(true), true)),
         "lagged-memory-all" => Ok((FeatureSpec::neighbourhood_with_lag(true), false)),
+        "gravity" => Ok((
+            FeatureSpec::neighbourhood_with_lag(true).with_measured_gravity(),
+            true,
+        )),
+        "gravity-all" => Ok((
+            FeatureSpec::neighbourhood_with_lag(true).with_measured_gravity(),
+            false,
+        )),
         list => {
             let names: Vec<&str> = list.split(',').map(str::trim).collect();
             let spec = FeatureSpec::parse(&names)

@@ -6,7 +6,10 @@
 //!   joint with its own model: `boosted` = 50 trees of depth ≤ 8 on the thesis' 6 features
 //!   (self and parent q̇_d, q̈_d, τ_d), `tree` = one regression tree on the same features,
 //!   `zero` = ε_exp = 0 (the cost of everything but inference). Target: boosted ≤ 20 µs.
-//! - `infer_committed_*`: the same with the committed model sets of
+//! - `step_committed_*`: the whole step with the committed model sets of
+//!   `examples/contact_observer/models/` (their memory and measured-gravity features
+//!   included). Target: boosted ≤ 20 µs.
+//! - `infer_committed_*`: features + inference + filter with the committed model sets of
 //!   `examples/contact_observer/models/` (each joint its motor type's model and features).
 //! - `infer_*`: the same per-joint work without the datastore: feature vector, model
 //!   inference and median filter for the 17 joints. `step_*` minus `infer_*` is the cost of
@@ -210,6 +213,56 @@ fn bench_committed(bencher: divan::Bencher, set: &str) {
             any |= filtered.abs() > 0.0436;
         }
         divan::black_box(any)
+    });
+}
+
+/// The whole `ContactObserver::run` (as `step_*`) with the committed model set `set`:
+/// memory features, the gravity torques at the measured configuration (one RNEA per step
+/// when a model reads them), inference, filter, isolation and datastore updates.
+fn bench_step_committed(bencher: divan::Bencher, set: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../examples/contact_observer/models")
+        .join(set);
+    let models = tact_contact_observer::model_set::load_model_set(&path).expect("model set");
+    let mut ctl = pepper();
+    let mut obs = ContactObserver::new("contact", "pepper").with_models(models);
+    obs.reset(&mut ctl).expect("reset");
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = ctl.robots[0].v.len();
+    bencher.bench_local(|| {
+        let r = &mut ctl.robots[0];
+        for i in 0..n {
+            r.v[i] = rng.random_range(-1.0..1.0);
+            r.a[i] = rng.random_range(-2.0..2.0);
+            r.tau[i] = rng.random_range(-2.0..2.0);
+        }
+        obs.run(&mut ctl).expect("run");
+        divan::black_box(&ctl.datastore);
+    });
+}
+
+/// The whole observer step, 17 joints, the committed boosted model set.
+#[divan::bench(sample_count = 2000)]
+fn step_committed_boosted(bencher: divan::Bencher) {
+    bench_step_committed(bencher, "boosted.json");
+}
+
+/// The whole observer step, 17 joints, the committed single-tree model set.
+#[divan::bench(sample_count = 2000)]
+fn step_committed_tree(bencher: divan::Bencher) {
+    bench_step_committed(bencher, "tree.json");
+}
+
+/// The gravity pass at the measured configuration that `tau_g_meas` features need (once
+/// per step for all joints).
+#[divan::bench(sample_count = 2000)]
+fn measured_gravity_pass(bencher: divan::Bencher) {
+    let ctl = pepper();
+    let r = &ctl.robots[0];
+    let mut data = tact_framework::dynamics::Data::new(&r.model);
+    let q = r.q_measured.clone();
+    bencher.bench_local(|| {
+        divan::black_box(tact_framework::dynamics::gravity(&r.model, &mut data, &q)[0]);
     });
 }
 

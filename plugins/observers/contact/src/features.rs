@@ -41,12 +41,23 @@
 //! All are odd in their source, like the instantaneous quantities, so mirroring (see
 //! [`crate::model_set`]) flips them with the same sign.
 //!
+//! # Measured gravity
+//!
+//! `tau_g_meas` (N·m) is the gravity torque at the **measured** configuration
+//! ([`Robot::q_measured`]), one gravity pass of the whole robot per cycle, taken in by
+//! [`JointFeatures::take_measured_gravity`]. τ_d is the load the joint would carry if every
+//! joint tracked its command; the joints around it lag theirs by degrees, and the gravity
+//! load the servo actually holds follows where the links are. It is the one feature not
+//! read from the desired motion: a contact that moves the joint itself also moves its
+//! `tau_g_meas`, by little (≈ 0.25 N·m for a gravity-loaded Pepper roll joint lifted by 5°),
+//! so a small part of the residual is given back. Odd under mirroring like a torque.
+//!
 //! A relative neighbour that does not exist (the parent of a chain's first joint, the child
 //! of a chain's last joint) reads as 0: a constant feature that a tree never splits on, and
 //! the value the training pipeline must use for the same joints.
 //!
 //! Where the values come from: [`Robot::v`], [`Robot::a`] and [`Robot::tau`] of the
-//! controller. Read by an observer (before the QP step of this cycle), they describe the
+//! controller, and for `tau_g_meas` [`Robot::q_measured`]. Read by an observer (before the QP step of this cycle), they describe the
 //! desired motion of the previous step, i.e. the motion that produced the command the
 //! encoders are now tracking (see the `observer` module for the full timing convention).
 
@@ -104,6 +115,8 @@ pub enum Quantity {
     QddotDEma,
     /// τ_d smoothed exponentially over the last few samples (N·m), `tau_d_ema`.
     TauDEma,
+    /// Gravity torque at the measured configuration (N·m), `tau_g_meas`.
+    TauGMeas,
 }
 
 /// Rate β of the `qdot_d_ema` recursion, per sample.
@@ -136,6 +149,7 @@ impl Quantity {
             Quantity::QdotDDir => "qdot_d_dir",
             Quantity::QddotDEma => "qddot_d_ema",
             Quantity::TauDEma => "tau_d_ema",
+            Quantity::TauGMeas => "tau_g_meas",
         }
     }
 
@@ -145,6 +159,7 @@ impl Quantity {
             .into_iter()
             .chain(Quantity::MEMORY)
             .chain(Quantity::LAGGED)
+            .chain([Quantity::TauGMeas])
             .find(|q| q.suffix() == suffix)
     }
 
@@ -161,6 +176,12 @@ impl Quantity {
     /// Whether the value depends on past samples (then see [`Quantity::advance`]).
     pub fn has_memory(self) -> bool {
         self.source() != self
+    }
+
+    /// Whether the value comes from the measured configuration, not the desired motion
+    /// (then see [`JointFeatures::take_measured_gravity`]).
+    pub fn is_measured(self) -> bool {
+        self == Quantity::TauGMeas
     }
 
     /// The next state of a memory quantity after the sample `x` of its source, from
@@ -240,7 +261,7 @@ impl FromStr for Feature {
         let quantity = Quantity::from_suffix(suffix).ok_or_else(|| {
             err(format!(
                 "unknown quantity `{suffix}`; expected one of qdot_d, qddot_d, tau_d, \
-                 qdot_d_ema, qdot_d_dir, qddot_d_ema, tau_d_ema"
+                 qdot_d_ema, qdot_d_dir, qddot_d_ema, tau_d_ema, tau_g_meas"
             ))
         })?;
         let joint = match joint {
@@ -341,6 +362,15 @@ impl FeatureSpec {
             );
         }
         spec
+    }
+
+    /// These features, then the measured-configuration gravity torque (`tau_g_meas`) of
+    /// `self`, `parent` and `child`.
+    pub fn with_measured_gravity(mut self) -> Self {
+        for j in [JointRef::This, JointRef::Parent, JointRef::Child] {
+            self.features.push(Feature::new(j, Quantity::TauGMeas));
+        }
+        self
     }
 
     /// The number of features.
@@ -498,6 +528,23 @@ impl JointFeatures {
         }
     }
 
+    /// Whether a feature reads the measured configuration's gravity torques.
+    pub fn needs_measured_gravity(&self) -> bool {
+        self.slots.iter().any(|s| s.quantity.is_measured())
+    }
+
+    /// Takes in the gravity torques at the measured configuration (`g`, one per velocity
+    /// coordinate, e.g. `dynamics::gravity` at `Robot::q_measured`) for the `tau_g_meas`
+    /// features; call it every cycle before [`JointFeatures::fill`] when
+    /// [`JointFeatures::needs_measured_gravity`].
+    pub fn take_measured_gravity(&mut self, g: &[f64]) {
+        for slot in &mut self.slots {
+            if let (Some(i), true) = (slot.v_index, slot.quantity.is_measured()) {
+                slot.state = slot.sign * g[i];
+            }
+        }
+    }
+
     /// Forgets the memory features' past (state 0, as at the start of a run).
     pub fn clear(&mut self) {
         for slot in &mut self.slots {
@@ -520,7 +567,8 @@ impl JointFeatures {
                     Quantity::QdotDEma
                     | Quantity::QdotDDir
                     | Quantity::QddotDEma
-                    | Quantity::TauDEma => slot.state,
+                    | Quantity::TauDEma
+                    | Quantity::TauGMeas => slot.state,
                 },
             };
         }

@@ -76,6 +76,7 @@ use serde::Serialize;
 use tact_framework::config::{Config, ConfigError};
 use tact_framework::controller::Controller;
 use tact_framework::datastore::DataStore;
+use tact_framework::dynamics::{gravity, Data};
 use tact_framework::observers::{Observer, ObserverError};
 use tact_framework::robot::Robot;
 use toml::Table;
@@ -234,6 +235,9 @@ struct Resolved {
     /// Feature scratch buffer, as long as the longest spec.
     features: Vec<f64>,
     report_key: String,
+    /// Dynamics workspace for the gravity torques at the measured configuration, when a
+    /// joint's features read them (`tau_g_meas`); computed once per cycle for all joints.
+    measured_gravity: Option<Data>,
 }
 
 /// The contact observer; see the module documentation.
@@ -577,12 +581,17 @@ impl ContactObserver {
                 expected_key: Self::expected_key(&robot.name, &joint.name),
             });
         }
+        let measured_gravity = joints
+            .iter()
+            .any(|j| j.features.needs_measured_gravity())
+            .then(|| Data::new(model));
         Ok(Resolved {
             robot: robot.name.clone(),
             robot_index,
             joints,
             features: vec![0.0; longest],
             report_key: Self::report_key(&robot.name),
+            measured_gravity,
         })
     }
 
@@ -700,6 +709,12 @@ impl Observer for ContactObserver {
                 ..ContactReport::default()
             },
         };
+        if let Some(data) = res.measured_gravity.as_mut() {
+            let g = gravity(&robot.model, data, &robot.q_measured);
+            for j in &mut res.joints {
+                j.features.take_measured_gravity(g.as_slice());
+            }
+        }
         let mut isolated: Option<(usize, f64, usize)> = None;
         // A failure stops the loop but still puts the report back, so the datastore never
         // keeps the placeholder left by `take`.

@@ -352,7 +352,8 @@ struct PushEffect {
     main: Option<usize>,
     /// First contact flag of `main` after the push started (s).
     detected: Option<f64>,
-    /// Last contact flag before the push end + 1 s (s).
+    /// Last contact flag of the push: before the first 0.2 s without any flag after the
+    /// push end (within the push end + 1 s; s).
     cleared: Option<f64>,
     /// Command displacement of the main joint along its push torque, from detection to
     /// 0.5 s after the push (rad).
@@ -382,11 +383,29 @@ fn effect(tr: &Trace, p: &Push) -> PushEffect {
         .max_by(|&a, &b| torque[a].abs().total_cmp(&torque[b].abs()));
     let window = &tr.samples[at(p.start)..at(p.end + 1.0)];
     let detected = main.and_then(|m| window.iter().find(|s| s.contact[m]).map(|s| s.t));
-    let cleared = window
+    // The push's flags end at the last flag before the first quiet stretch of 0.2 s after
+    // the push end (every joint unflagged): the release rebound and the median's delay
+    // stay with the push, a free-motion false positive later in the window does not.
+    let flagged = |s: &Sample| s.contact.iter().any(|&c| c);
+    let mut cleared = window.iter().rev().find(|s| flagged(s)).map(|s| s.t);
+    let mut quiet_since: Option<f64> = None;
+    let mut last_flag = window
         .iter()
         .rev()
-        .find(|s| s.contact.iter().any(|&c| c))
+        .find(|s| s.t < p.end - 1e-9 && flagged(s))
         .map(|s| s.t);
+    for s in window.iter().filter(|s| s.t >= p.end - 1e-9) {
+        if flagged(s) {
+            last_flag = Some(s.t);
+            quiet_since = None;
+        } else {
+            let since = *quiet_since.get_or_insert(s.t);
+            if s.t - since >= 0.2 - 1e-9 {
+                cleared = last_flag;
+                break;
+            }
+        }
+    }
     let (mut moved, mut target_moved) = (0.0, 0.0);
     if let (Some(m), Some(t)) = (main, detected) {
         let k0 = at(t);
