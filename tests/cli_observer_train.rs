@@ -378,3 +378,52 @@ fn a_log_without_the_needed_columns_names_the_column() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("no actuated joint 'LShoulderPich'"));
 }
+
+#[test]
+fn measured_gravity_features_refuse_a_free_flying_robot_by_name() {
+    // NAO's base floats: its tilt changes the gravity torques and is not in the logs, so
+    // `tau_g_meas` cannot be rebuilt offline; the instantaneous features still train.
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = tmp.path().join("nao.toml");
+    std::fs::write(
+        &manifest,
+        "[controller]\ndt = 0.012\nduration = 0.6\n\n[[robots]]\nname = \"nao\"\nmodule = \"nao\"\n\n\
+         [[tasks]]\nname = \"nao_posture\"\ntype = \"posture\"\nrobot = \"nao\"\n",
+    )
+    .unwrap();
+    let log = tmp.path().join("log");
+    ok(&tact(&[
+        "run",
+        p(&manifest),
+        "--log",
+        p(&log),
+        "--quiet",
+        "--kinematic",
+    ]));
+    let train = |features: &str| {
+        tact(&[
+            "observer",
+            "train-contact",
+            "--data",
+            p(&log),
+            "--out",
+            p(&tmp.path().join(format!("{features}/m.json"))),
+            "--joints",
+            "LShoulderRoll",
+            "--features",
+            features,
+            "--quiet",
+        ])
+    };
+    let out = train("gravity");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("robot 'nao'")
+            && err.contains("free-flying base")
+            && err.contains("tau_g_meas"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("gravity/m.json").exists());
+    ok(&train("auto"));
+}

@@ -71,6 +71,12 @@ fn rnea_impl(
         }
         data.f[i] = f;
     }
+    backward_pass(model, data);
+}
+
+/// The joint torques of the body forces in `data.f` (body frames), accumulated from the
+/// leaves to the root through `data.li_mi`, into `data.tau`.
+fn backward_pass(model: &Model, data: &mut Data) {
     data.tau.fill(0.0);
     for i in (0..model.nbodies()).rev() {
         add_joint_torque(model, i, &data.f[i], &mut data.tau);
@@ -117,14 +123,6 @@ pub fn gravity<'d>(model: &Model, data: &'d mut Data, q: &DVector<f64>) -> &'d D
         let lin = a * y.mass;
         data.f[i] = Force::new(lin, y.com.cross(&lin));
     }
-    data.tau.fill(0.0);
-    for i in (0..model.nbodies()).rev() {
-        add_joint_torque(model, i, &data.f[i], &mut data.tau);
-        let p = model.parents[i];
-        if p != usize::MAX {
-            let fp = data.li_mi[i].act_force(&data.f[i]);
-            data.f[p] += fp;
-        }
-    }
+    backward_pass(model, data);
     &data.tau
 }

@@ -122,6 +122,7 @@ impl Session {
                     "dt": loaded.controller.dt,
                     "robots": loaded.controller.robots.iter().map(|r| serde_json::json!({
                         "name": r.name,
+                        "module": r.module.as_ref().map(|m| m.name().to_string()),
                         "model": r.model.name,
                         "root": r.model.root().as_str(),
                         "joint_order": r.reference_joints.iter().map(|&b| r.model.joints[b].name.clone()).collect::<Vec<_>>(),

@@ -253,7 +253,13 @@ fn logged_robot(log: &LogReader, dir: &Path, wanted: Option<&str>) -> Result<Log
             .and_then(|v| v.as_str())
             .ok_or_else(|| anyhow!("{}: robot entry without `{k}`", dir.display()))
     };
-    let (name, module, root) = (field("name")?, field("model")?, field("root")?);
+    // The robot module's name (logs written before it was recorded: the model's name,
+    // which is the module's for Pepper).
+    let module = entry
+        .get("module")
+        .and_then(|v| v.as_str())
+        .map_or_else(|| field("model"), Ok)?;
+    let (name, root) = (field("name")?, field("root")?);
     let root: RootJoint = root
         .parse()
         .map_err(|_| anyhow!("{}: unknown root joint '{root}'", dir.display()))?;
