@@ -656,6 +656,11 @@ struct SetEntry {
     mirrored: Vec<String>,
 }
 
+/// The 9 neighbourhood features, the lagged loads, then the memory features.
+fn lagged_memory() -> FeatureSpec {
+    FeatureSpec::neighbourhood().with_lagged().with_memory()
+}
+
 /// The candidate features and whether to keep only the most important ones.
 fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
     match text {
@@ -663,18 +668,12 @@ fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
         "all" => Ok((FeatureSpec::neighbourhood(), false)),
         "memory" => Ok((FeatureSpec::neighbourhood_with_memory(), true)),
         "memory-all" => Ok((FeatureSpec::neighbourhood_with_memory(), false)),
-        "lagged" => Ok((FeatureSpec::neighbourhood_with_lag(false), true)),
-        "lagged-all" => Ok((FeatureSpec::neighbourhood_with_lag(false), false)),
-        "lagged-memory" => Ok((FeatureSpec::neighbourhood_with_lag(true), true)),
-        "lagged-memory-all" => Ok((FeatureSpec::neighbourhood_with_lag(true), false)),
-        "gravity" => Ok((
-            FeatureSpec::neighbourhood_with_lag(true).with_measured_gravity(),
-            true,
-        )),
-        "gravity-all" => Ok((
-            FeatureSpec::neighbourhood_with_lag(true).with_measured_gravity(),
-            false,
-        )),
+        "lagged" => Ok((FeatureSpec::neighbourhood().with_lagged(), true)),
+        "lagged-all" => Ok((FeatureSpec::neighbourhood().with_lagged(), false)),
+        "lagged-memory" => Ok((lagged_memory(), true)),
+        "lagged-memory-all" => Ok((lagged_memory(), false)),
+        "gravity" => Ok((lagged_memory().with_measured_gravity(), true)),
+        "gravity-all" => Ok((lagged_memory().with_measured_gravity(), false)),
         list => {
             let names: Vec<&str> = list.split(',').map(str::trim).collect();
             let spec = FeatureSpec::parse(&names)

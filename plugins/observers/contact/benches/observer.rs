@@ -65,6 +65,27 @@ fn dataset(n: usize, seed: u64) -> Dataset {
     Dataset::with_default_names(features, targets).expect("valid dataset")
 }
 
+/// New desired motion (and with it a new tracking error) for the next step: outside the
+/// observer's cost, but cheap next to it (3 × 20 random numbers).
+fn new_motion(r: &mut Robot, rng: &mut ChaCha8Rng) {
+    for i in 0..r.v.len() {
+        r.v[i] = rng.random_range(-1.0..1.0);
+        r.a[i] = rng.random_range(-2.0..2.0);
+        r.tau[i] = rng.random_range(-2.0..2.0);
+    }
+}
+
+/// Times `obs.run` after a reset, the desired motion changing every step.
+fn bench_run(bencher: divan::Bencher, mut ctl: Controller, mut obs: ContactObserver) {
+    obs.reset(&mut ctl).expect("reset");
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    bencher.bench_local(|| {
+        new_motion(&mut ctl.robots[0], &mut rng);
+        obs.run(&mut ctl).expect("run");
+        divan::black_box(&ctl.datastore);
+    });
+}
+
 fn pepper() -> Controller {
     let module = find_robot_module("pepper").expect("the pepper module is linked");
     let robot = Robot::from_module("pepper", Arc::from(module), None).expect("pepper");
@@ -76,7 +97,7 @@ fn pepper() -> Controller {
 /// An observer on all of Pepper's reference joints, each with `model`, after one warm-up
 /// run; the control state moves between runs so that the features change.
 fn bench_step(bencher: divan::Bencher, model: Option<Arc<dyn ErrorModel>>) {
-    let mut ctl = pepper();
+    let ctl = pepper();
     let mut obs = ContactObserver::new("contact", "pepper");
     let joints: Vec<String> = {
         let r = &ctl.robots[0];
@@ -92,21 +113,7 @@ fn bench_step(bencher: divan::Bencher, model: Option<Arc<dyn ErrorModel>>) {
             obs = obs.with_model(j.as_str(), spec.clone(), Arc::clone(m));
         }
     }
-    obs.reset(&mut ctl).expect("reset");
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let n = ctl.robots[0].v.len();
-    bencher.bench_local(|| {
-        // New desired motion and a small tracking error each step (outside the model
-        // cost, but cheap next to it: 3 × 20 random numbers).
-        let r = &mut ctl.robots[0];
-        for i in 0..n {
-            r.v[i] = rng.random_range(-1.0..1.0);
-            r.a[i] = rng.random_range(-2.0..2.0);
-            r.tau[i] = rng.random_range(-2.0..2.0);
-        }
-        obs.run(&mut ctl).expect("run");
-        divan::black_box(&ctl.datastore);
-    });
+    bench_run(bencher, ctl, obs);
 }
 
 /// Observer step, 17 joints, 50-tree boosted models.
@@ -147,14 +154,8 @@ fn bench_infer(bencher: divan::Bencher, model: Arc<dyn ErrorModel>) {
     assert_eq!(joints.len(), 17, "Pepper has 17 reference joints");
     let mut buf = vec![0.0; FEATURES.len()];
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let n = ctl.robots[0].v.len();
     bencher.bench_local(|| {
-        let r = &mut ctl.robots[0];
-        for i in 0..n {
-            r.v[i] = rng.random_range(-1.0..1.0);
-            r.a[i] = rng.random_range(-2.0..2.0);
-            r.tau[i] = rng.random_range(-2.0..2.0);
-        }
+        new_motion(&mut ctl.robots[0], &mut rng);
         let r = &ctl.robots[0];
         let mut any = false;
         for (f, filter, qi) in &mut joints {
@@ -195,14 +196,8 @@ fn bench_committed(bencher: divan::Bencher, set: &str) {
     assert_eq!(joints.len(), 17, "Pepper has 17 reference joints");
     let mut buf = vec![0.0; joints.iter().map(|j| j.0.len()).max().unwrap_or(0)];
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let n = ctl.robots[0].v.len();
     bencher.bench_local(|| {
-        let r = &mut ctl.robots[0];
-        for i in 0..n {
-            r.v[i] = rng.random_range(-1.0..1.0);
-            r.a[i] = rng.random_range(-2.0..2.0);
-            r.tau[i] = rng.random_range(-2.0..2.0);
-        }
+        new_motion(&mut ctl.robots[0], &mut rng);
         let r = &ctl.robots[0];
         let mut any = false;
         for (f, model, filter, qi) in &mut joints {
@@ -224,21 +219,9 @@ fn bench_step_committed(bencher: divan::Bencher, set: &str) {
         .join("../../../examples/contact_observer/models")
         .join(set);
     let models = tact_contact_observer::model_set::load_model_set(&path).expect("model set");
-    let mut ctl = pepper();
-    let mut obs = ContactObserver::new("contact", "pepper").with_models(models);
-    obs.reset(&mut ctl).expect("reset");
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let n = ctl.robots[0].v.len();
-    bencher.bench_local(|| {
-        let r = &mut ctl.robots[0];
-        for i in 0..n {
-            r.v[i] = rng.random_range(-1.0..1.0);
-            r.a[i] = rng.random_range(-2.0..2.0);
-            r.tau[i] = rng.random_range(-2.0..2.0);
-        }
-        obs.run(&mut ctl).expect("run");
-        divan::black_box(&ctl.datastore);
-    });
+    let ctl = pepper();
+    let obs = ContactObserver::new("contact", "pepper").with_models(models);
+    bench_run(bencher, ctl, obs);
 }
 
 /// The whole observer step, 17 joints, the committed boosted model set.

@@ -333,44 +333,39 @@ impl FeatureSpec {
     /// The 9 of [`FeatureSpec::neighbourhood`], then the memory quantities of `self`
     /// (`self.qdot_d_ema`, `self.qdot_d_dir`): the candidates of feature selection.
     pub fn neighbourhood_with_memory() -> Self {
-        let mut spec = Self::neighbourhood();
-        spec.features.extend(
-            Quantity::MEMORY
-                .into_iter()
-                .map(|q| Feature::new(JointRef::This, q)),
-        );
-        spec
+        Self::neighbourhood().with_memory()
     }
 
-    /// The 9 of [`FeatureSpec::neighbourhood`], then the lagged-load quantities
-    /// (`qddot_d_ema`, `tau_d_ema`) of `self`, `parent` and `child`, then with `memory` the
-    /// memory quantities of `self`: the candidates of feature selection.
-    pub fn neighbourhood_with_lag(memory: bool) -> Self {
-        let mut spec = Self::neighbourhood();
-        for j in [JointRef::This, JointRef::Parent, JointRef::Child] {
-            spec.features.extend(
-                Quantity::LAGGED
-                    .into_iter()
-                    .map(|q| Feature::new(j.clone(), q)),
-            );
+    /// These features, then `quantities` of each of `joints` (joint-major).
+    fn with(mut self, joints: &[JointRef], quantities: &[Quantity]) -> Self {
+        for j in joints {
+            self.features
+                .extend(quantities.iter().map(|&q| Feature::new(j.clone(), q)));
         }
-        if memory {
-            spec.features.extend(
-                Quantity::MEMORY
-                    .into_iter()
-                    .map(|q| Feature::new(JointRef::This, q)),
-            );
-        }
-        spec
+        self
+    }
+
+    /// These features, then the memory quantities (`qdot_d_ema`, `qdot_d_dir`) of `self`.
+    pub fn with_memory(self) -> Self {
+        self.with(&[JointRef::This], &Quantity::MEMORY)
+    }
+
+    /// These features, then the lagged-load quantities (`qddot_d_ema`, `tau_d_ema`) of
+    /// `self`, `parent` and `child`.
+    pub fn with_lagged(self) -> Self {
+        self.with(
+            &[JointRef::This, JointRef::Parent, JointRef::Child],
+            &Quantity::LAGGED,
+        )
     }
 
     /// These features, then the measured-configuration gravity torque (`tau_g_meas`) of
     /// `self`, `parent` and `child`.
-    pub fn with_measured_gravity(mut self) -> Self {
-        for j in [JointRef::This, JointRef::Parent, JointRef::Child] {
-            self.features.push(Feature::new(j, Quantity::TauGMeas));
-        }
-        self
+    pub fn with_measured_gravity(self) -> Self {
+        self.with(
+            &[JointRef::This, JointRef::Parent, JointRef::Child],
+            &[Quantity::TauGMeas],
+        )
     }
 
     /// The number of features.
