@@ -171,6 +171,27 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     )
     .unwrap();
     assert_eq!(report["motor_types"].as_array().unwrap().len(), 2);
+    // The thesis' false-positive rate (§2.3.3): held-out rows over δ = 2.5°. Per type it
+    // is the folds' counts over the type's rows, a fold has such rows exactly when its
+    // worst error exceeds δ, and the run's rate is the rows-weighted mean of the types'.
+    let delta = report["delta_deg"].as_f64().unwrap();
+    assert_eq!(delta, 2.5);
+    let (mut over_all, mut rows_all) = (0.0, 0.0);
+    for t in report["motor_types"].as_array().unwrap() {
+        let rows = t["rows"].as_f64().unwrap();
+        let mut over = 0.0;
+        for f in t["folds"].as_array().unwrap() {
+            let n = f["over_delta"].as_f64().unwrap();
+            over += n;
+            let worst = f["max_error_rad"].as_f64().unwrap();
+            assert_eq!(n > 0.0, worst > delta.to_radians(), "{f}");
+        }
+        assert!((t["cv_over_delta_rate"].as_f64().unwrap() - over / rows).abs() < 1e-15);
+        over_all += over;
+        rows_all += rows;
+    }
+    assert!((report["cv_over_delta_rate"].as_f64().unwrap() - over_all / rows_all).abs() < 1e-15);
+    assert!(report["test_over_delta_rate"].is_null(), "no --test given");
 
     // Held-out motion, observed online with the trained models.
     let manifest = held_out_manifest(tmp.path(), &set);
@@ -228,6 +249,8 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     )
     .unwrap();
     let fit = report["test_nrmse_fit_percent"].as_f64().unwrap();
+    let over = report["test_over_delta_rate"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&over), "test rows over δ: {over}");
     // 0 % is the fit of predicting the test set's own mean, which no model trained on
     // other data can know; measured 62.3 % here, so 30 % fails for a model that learned
     // little while leaving room for numerical changes in the simulator.
@@ -320,6 +343,26 @@ fn a_missing_log_is_a_clear_error() {
         "{err}"
     );
     assert!(!tmp.path().join("m.json").exists());
+}
+
+#[test]
+fn a_non_positive_delta_is_refused_naming_the_option() {
+    let tmp = tempfile::tempdir().unwrap();
+    for bad in ["0", "-1", "NaN"] {
+        let out = tact(&[
+            "observer",
+            "train-contact",
+            "--data",
+            p(&tmp.path().join("log")),
+            "--out",
+            p(&tmp.path().join("m.json")),
+            &format!("--delta={bad}"),
+        ]);
+        assert!(!out.status.success(), "--delta {bad} accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--delta"), "--delta {bad}: {err}");
+        assert!(!tmp.path().join("m.json").exists());
+    }
 }
 
 #[test]

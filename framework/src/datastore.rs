@@ -52,7 +52,9 @@ struct Entry {
 /// Typed values by name; see the module documentation.
 #[derive(Default)]
 pub struct DataStore {
-    entries: HashMap<String, Entry>,
+    // Observers update dozens of entries per control step: a fast non-cryptographic hash
+    // (the keys come from the manifest and code, not from an adversary).
+    entries: HashMap<String, Entry, foldhash::fast::RandomState>,
 }
 
 impl fmt::Debug for DataStore {

@@ -989,8 +989,22 @@ proptest! {
         let pairs = [("tip", "tip"), ("forearm", "tip"), ("tip", "forearm")];
         let mut closest = f64::INFINITY;
         for step in 0..700 {
-            if step % 175 == 0 {
-                // Around the zero posture, where the tips overlap: the tasks drive into each other.
+            if step == 0 {
+                // First the zero posture itself, where the tips overlap: every case drives the
+                // shapes into each other at least once (random targets alone could all miss,
+                // e.g. seed 796 at stiffness 20 came no closer than 0.089 m).
+                for (i, name) in ["a", "b"].iter().enumerate() {
+                    let zeros: Vec<(String, f64)> = c.robots[i]
+                        .model
+                        .actuated_joints()
+                        .map(|j| (j.name.clone(), 0.0))
+                        .collect();
+                    c.task_mut::<PostureTask>(&format!("posture_{name}"))
+                        .unwrap()
+                        .set_targets(&zeros);
+                }
+            } else if step % 175 == 0 {
+                // Around the zero posture: the tasks drive into each other from other sides.
                 for (i, name) in ["a", "b"].iter().enumerate() {
                     random_targets(&mut c, &format!("posture_{name}"), i, &mut rng, 0.3);
                 }

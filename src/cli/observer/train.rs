@@ -45,8 +45,8 @@ use tact_contact_observer::features::{
     actuated_children, actuated_parent, Feature, FeatureSpec, JointRef,
 };
 use tact_contact_observer::model::{
-    evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel, FoldMetrics,
-    RegressionTree, TreeParams,
+    count_over, evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel,
+    FoldMetrics, RegressionTree, TreeParams,
 };
 use tact_contact_observer::model_set::Mirror;
 use tact_framework::log::LogReader;
@@ -125,6 +125,10 @@ pub struct TrainArgs {
     /// Cross-validation folds.
     #[arg(long, default_value_t = 4)]
     pub folds: usize,
+    /// Contact threshold δ (degrees) the validation and test errors are counted against:
+    /// the share of rows over it is the thesis' false-positive rate (§2.3.3).
+    #[arg(long, default_value_t = 2.5)]
+    pub delta: f64,
     /// Boosting rounds N.
     #[arg(long, default_value_t = 50)]
     pub trees: usize,
@@ -604,6 +608,10 @@ impl Trained {
 struct FoldReport {
     rmse_rad: f64,
     max_error_rad: f64,
+    /// Held-out rows whose error exceeds δ.
+    over_delta: usize,
+    /// Their share of the fold's rows.
+    over_delta_rate: f64,
 }
 
 /// What was learned for one motor type (written to `NAME.report.json`).
@@ -619,12 +627,16 @@ struct TypeReport {
     folds: Vec<FoldReport>,
     cv_rmse_rad: f64,
     cv_max_error_rad: f64,
+    /// Share of all held-out rows whose error exceeds δ (the thesis' false-positive rate).
+    cv_over_delta_rate: f64,
     target_rms_rad: f64,
     training_nrmse_fit_percent: f64,
     training_time_s: f64,
     test_rows: Option<usize>,
     test_rmse_rad: Option<f64>,
     test_nrmse_fit_percent: Option<f64>,
+    /// Share of the test rows whose unfiltered error exceeds δ.
+    test_over_delta_rate: Option<f64>,
 }
 
 /// The whole training run's report.
@@ -635,6 +647,12 @@ struct Report {
     test: Vec<String>,
     motor_types: Vec<TypeReport>,
     test_nrmse_fit_percent: Option<f64>,
+    /// The threshold δ (degrees) the `*_over_delta_rate` figures count against.
+    delta_deg: f64,
+    /// Share of all validation rows over δ, every motor type together.
+    cv_over_delta_rate: f64,
+    /// Share of all test rows over δ (unfiltered), every motor type together.
+    test_over_delta_rate: Option<f64>,
 }
 
 /// The set file (`tact-contact-models`, read by `model_set::load_model_set`).
@@ -687,6 +705,12 @@ fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
 pub fn run(args: TrainArgs) -> Result<()> {
     if args.folds < 2 {
         bail!("--folds must be at least 2");
+    }
+    if !(args.delta.is_finite() && args.delta > 0.0) {
+        bail!(
+            "--delta must be a positive number of degrees, got {}",
+            args.delta
+        );
     }
     let runs = open_logs(&args.data)?;
     let tests = open_logs(&args.test)?;
@@ -792,6 +816,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let mut reports = Vec::new();
     let mut entries = Vec::new();
     let (mut all_pred, mut all_test) = (Vec::new(), Vec::new());
+    let (mut all_cv_over, mut all_cv_rows, mut all_test_over) = (0usize, 0usize, 0usize);
+    let delta = args.delta.to_radians();
     for (mtype, joints) in &by_type {
         bar.set_message(mtype.clone());
         let served: Vec<String> = actuated
@@ -855,10 +881,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
             Ok(TrainedModel(m))
         };
         let folds = match args.cv {
-            CvMode::Shuffled => data.k_fold(args.folds, args.seed, fit_fold)?,
+            CvMode::Shuffled => data.k_fold(args.folds, args.seed, delta, fit_fold)?,
             CvMode::Blocked => {
                 let lens: Vec<usize> = runs.iter().map(|r| r.log.len()).collect();
-                blocked_k_fold(&data, &origin, &lens, args.folds, &mut fit_fold)?
+                blocked_k_fold(&data, &origin, &lens, args.folds, delta, &mut fit_fold)?
             }
         };
         let fit_start = Instant::now();
@@ -883,6 +909,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
             / data.n_rows() as f64)
             .sqrt();
         let cv_max = folds.iter().map(|f| f.max_error).fold(0.0, f64::max);
+        let cv_over: usize = folds.iter().map(|f| f.over_delta).sum();
+        let cv_over_rate = cv_over as f64 / data.n_rows() as f64;
+        all_cv_over += cv_over;
+        all_cv_rows += data.n_rows();
         let target_rms =
             (data.targets.iter().map(|y| y * y).sum::<f64>() / data.n_rows() as f64).sqrt();
         // The fit on the training rows themselves (the thesis' "estimation dataset" figure).
@@ -905,19 +935,22 @@ pub fn run(args: TrainArgs) -> Result<()> {
         )];
         for f in &folds {
             lines.push(format!(
-                "  fold {}: RMSE {:.3}° ({:.2e} rad), max error {:.3}°  [{} train / {} test rows]",
+                "  fold {}: RMSE {:.3}° ({:.2e} rad), max error {:.3}°, {} over δ ({:.3} %)  [{} train / {} test rows]",
                 f.fold + 1,
                 f.rmse.to_degrees(),
                 f.rmse,
                 f.max_error.to_degrees(),
+                f.over_delta,
+                100.0 * f.over_delta_rate(),
                 f.n_train,
                 f.n_test
             ));
         }
         lines.push(format!(
-            "  CV RMSE {:.3}°, max error {:.3}° (target RMS {:.3}°); training-set NRMSE fit {:.2} %; training time {:.2} s (final fit {:.2} s)",
+            "  CV RMSE {:.3}°, max error {:.3}°, over δ {:.3} % (target RMS {:.3}°); training-set NRMSE fit {:.2} %; training time {:.2} s (final fit {:.2} s)",
             cv_rmse.to_degrees(),
             cv_max.to_degrees(),
+            100.0 * cv_over_rate,
             target_rms.to_degrees(),
             train_fit,
             total_time,
@@ -940,16 +973,20 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 .map(|f| FoldReport {
                     rmse_rad: f.rmse,
                     max_error_rad: f.max_error,
+                    over_delta: f.over_delta,
+                    over_delta_rate: f.over_delta_rate(),
                 })
                 .collect(),
             cv_rmse_rad: cv_rmse,
             cv_max_error_rad: cv_max,
+            cv_over_delta_rate: cv_over_rate,
             target_rms_rad: target_rms,
             training_nrmse_fit_percent: train_fit,
             training_time_s: total_time,
             test_rows: None,
             test_rmse_rad: None,
             test_nrmse_fit_percent: None,
+            test_over_delta_rate: None,
         };
         if !tests.is_empty() {
             let test = build_rows(&tests, &robot, &served, &spec, &mirror, &mirrored)
@@ -962,15 +999,20 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 .collect();
             let fit = nrmse_fit(&pred, &test.targets);
             let m = evaluate(model.model(), &test);
+            let over = count_over(&pred, &test.targets, delta);
+            let over_rate = over as f64 / test.n_rows().max(1) as f64;
             lines.push(format!(
-                "  test: {} rows, RMSE {:.3}°, NRMSE fit {:.2} %",
+                "  test: {} rows, RMSE {:.3}°, NRMSE fit {:.2} %, over δ {:.3} % (unfiltered)",
                 test.n_rows(),
                 m.rmse.to_degrees(),
-                fit
+                fit,
+                100.0 * over_rate
             ));
             report.test_rows = Some(test.n_rows());
             report.test_rmse_rad = Some(m.rmse);
             report.test_nrmse_fit_percent = Some(fit);
+            report.test_over_delta_rate = Some(over_rate);
+            all_test_over += over;
             all_pred.extend(pred);
             all_test.extend(test.targets);
         }
@@ -987,9 +1029,21 @@ pub fn run(args: TrainArgs) -> Result<()> {
     }
     bar.finish_and_clear();
 
+    let cv_over_delta_rate = all_cv_over as f64 / all_cv_rows.max(1) as f64;
+    println!(
+        "validation rows over δ = {}° over all motor types: {all_cv_over} of {all_cv_rows} ({:.3} %)",
+        args.delta,
+        100.0 * cv_over_delta_rate
+    );
     let overall = (!all_test.is_empty()).then(|| nrmse_fit(&all_pred, &all_test));
-    if let Some(fit) = overall {
-        println!("test NRMSE fit over all motor types: {fit:.2} %");
+    let test_over_delta_rate =
+        (!all_test.is_empty()).then(|| all_test_over as f64 / all_test.len() as f64);
+    if let (Some(fit), Some(over)) = (overall, test_over_delta_rate) {
+        println!(
+            "test NRMSE fit over all motor types: {fit:.2} %; rows over δ (unfiltered): {all_test_over} of {} ({:.3} %)",
+            all_test.len(),
+            100.0 * over
+        );
     }
     let any_mirrored = entries.iter().any(|e| !e.mirrored.is_empty());
     let set = SetFile {
@@ -1010,6 +1064,9 @@ pub fn run(args: TrainArgs) -> Result<()> {
         test: args.test.iter().map(|d| d.display().to_string()).collect(),
         motor_types: reports,
         test_nrmse_fit_percent: overall,
+        delta_deg: args.delta,
+        cv_over_delta_rate,
+        test_over_delta_rate,
     };
     let report_path = out_dir.join(format!("{stem}.report.json"));
     std::fs::write(&report_path, serde_json::to_string_pretty(&report)? + "\n")
@@ -1036,6 +1093,7 @@ fn blocked_k_fold(
     origin: &[(usize, String, usize)],
     log_lens: &[usize],
     k_folds: usize,
+    delta: f64,
     fit: &mut dyn FnMut(&Dataset) -> tact_contact_observer::model::Result<TrainedModel>,
 ) -> Result<Vec<FoldMetrics>> {
     let fold_of = |&(run, _, k): &(usize, String, usize)| {
@@ -1050,14 +1108,13 @@ fn blocked_k_fold(
             bail!("blocked cross-validation: fold {} is empty", fold + 1);
         }
         let model = fit(&data.subset(&train))?;
-        let m = evaluate(&model, &data.subset(&test));
-        out.push(FoldMetrics {
+        out.push(FoldMetrics::score(
             fold,
-            n_train: train.len(),
-            n_test: test.len(),
-            rmse: m.rmse,
-            max_error: m.max_error,
-        });
+            train.len(),
+            &model,
+            &data.subset(&test),
+            delta,
+        ));
     }
     Ok(out)
 }
@@ -1135,7 +1192,7 @@ mod tests {
                 .unwrap(),
             )))
         };
-        let folds = blocked_k_fold(&data, &origin, &[9, 9], 4, &mut fit).unwrap();
+        let folds = blocked_k_fold(&data, &origin, &[9, 9], 4, 1.5, &mut fit).unwrap();
         assert_eq!(folds.len(), 4);
         // Fold f holds k ∈ {2f + 1, 2f + 2} of both logs: 4 test rows, 12 training rows.
         for (f, m) in folds.iter().enumerate() {
@@ -1143,6 +1200,8 @@ mod tests {
             let (a, b) = ((2 * f + 1) as f64, (2 * f + 2) as f64);
             assert!((m.rmse - ((a * a + b * b) / 2.0).sqrt()).abs() < 1e-12);
             assert!(!seen[f].contains(&a) && !seen[f].contains(&b));
+            // The errors are the targets a, b (twice each): only fold 0's a = 1 is under 1.5.
+            assert_eq!(m.over_delta, if f == 0 { 2 } else { 4 }, "fold {f}");
         }
     }
 

@@ -14,7 +14,8 @@
 //! - `infer_*`: the same per-joint work without the datastore: feature vector, model
 //!   inference and median filter for the 17 joints. `step_*` minus `infer_*` is the cost of
 //!   publishing the report and the per-joint entries.
-//! - `datastore_updates`: only the 35 `DataStore::get_mut` calls of a step.
+//! - `datastore_updates`: only the 69 `DataStore::get_mut` calls of a step (4 entries per
+//!   joint and the report).
 //! - `train_boosted_20k`: fitting one motor type's boosted model (50 trees, η = 0.3,
 //!   depth 8) on 20 000 rows × 6 features; `train_tree_20k`: one tree on the same rows.
 //!
@@ -292,17 +293,19 @@ fn datastore_updates(bencher: divan::Bencher) {
                 [
                     ContactObserver::residual_key("pepper", j),
                     ContactObserver::contact_key("pepper", j),
+                    ContactObserver::error_key("pepper", j),
+                    ContactObserver::expected_key("pepper", j),
                 ]
             })
             .collect()
     };
     bencher.bench_local(|| {
         for (i, k) in keys.iter().enumerate() {
-            if i % 2 == 0 {
-                *ctl.datastore.get_mut::<f64>(k).expect("residual") += 1e-9;
-            } else {
+            if i % 4 == 1 {
                 let c = ctl.datastore.get_mut::<bool>(k).expect("flag");
                 *c = !*c;
+            } else {
+                *ctl.datastore.get_mut::<f64>(k).expect("number") += 1e-9;
             }
         }
         let report = ctl

@@ -5,8 +5,9 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tact_contact_observer::model::{
-    evaluate, fold_indices, metrics, select_top_features, BoostParams, BoostedTrees, Dataset,
-    ErrorModel, InputPrecision, ModelError, Node, RegressionTree, SavedModel, Tree, TreeParams,
+    count_over, evaluate, fold_indices, metrics, select_top_features, BoostParams, BoostedTrees,
+    Dataset, ErrorModel, InputPrecision, ModelError, Node, RegressionTree, SavedModel, Tree,
+    TreeParams,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -402,7 +403,7 @@ fn k_fold_reports_four_folds() {
         ..BoostParams::default()
     };
     let folds = data
-        .k_fold(4, 42, |train| BoostedTrees::fit(train, &params))
+        .k_fold(4, 42, 0.5, |train| BoostedTrees::fit(train, &params))
         .unwrap();
     assert_eq!(folds.len(), 4);
     let spread = metrics(&vec![0.0; data.n_rows()], &data.targets).rmse;
@@ -420,12 +421,27 @@ fn k_fold_reports_four_folds() {
         // spread), so 0.75 is the bar.
         assert!(f.rmse > 0.0 && f.rmse <= f.max_error, "{f:?}");
         assert!(f.rmse < 0.75 * spread, "{f:?} vs spread {spread}");
+        // Rows over δ: none if the worst error is under it, at least one otherwise, and by
+        // Markov's inequality on e² no more than a (rmse / δ)² share of the fold.
+        assert_eq!(f.delta, 0.5);
+        assert_eq!(f.over_delta == 0, f.max_error <= 0.5, "{f:?}");
+        assert!(f.over_delta_rate() <= (f.rmse / 0.5).powi(2), "{f:?}");
     }
     // Same seed, same folds, same numbers.
     let again = data
-        .k_fold(4, 42, |train| BoostedTrees::fit(train, &params))
+        .k_fold(4, 42, 0.5, |train| BoostedTrees::fit(train, &params))
         .unwrap();
     assert_eq!(folds, again);
+}
+
+#[test]
+fn count_over_counts_strictly_larger_misses() {
+    // Misses 0.1, 0.5, 0.5, 2.0 (signs mixed): strictly over 0.5 is only the 2.0.
+    let predictions = [1.1, 0.5, -0.5, 3.0];
+    let targets = [1.0, 0.0, 0.0, 1.0];
+    assert_eq!(count_over(&predictions, &targets, 0.5), 1);
+    assert_eq!(count_over(&predictions, &targets, 0.05), 4);
+    assert_eq!(count_over(&predictions, &targets, 2.0), 0);
 }
 
 #[test]

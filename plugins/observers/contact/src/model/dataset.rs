@@ -114,8 +114,15 @@ impl Dataset {
     /// k-fold cross-validation: trains `fit` on k−1 folds and scores it on the held-out one.
     ///
     /// Rows are shuffled with a seeded RNG and dealt into `k` folds whose sizes differ by at
-    /// most one. Returns one [`FoldMetrics`] per fold, in fold order.
-    pub fn k_fold<M, F>(&self, k: usize, seed: u64, mut fit: F) -> Result<Vec<FoldMetrics>>
+    /// most one. Returns one [`FoldMetrics`] per fold, in fold order; held-out errors larger
+    /// than `delta` in magnitude are counted (the thesis' validation false positives, §2.3.3).
+    pub fn k_fold<M, F>(
+        &self,
+        k: usize,
+        seed: u64,
+        delta: f64,
+        mut fit: F,
+    ) -> Result<Vec<FoldMetrics>>
     where
         M: ErrorModel,
         F: FnMut(&Dataset) -> Result<M>,
@@ -130,14 +137,13 @@ impl Dataset {
                 .flat_map(|(_, rows)| rows.iter().copied())
                 .collect();
             let model = fit(&self.subset(&train_rows))?;
-            let metrics = evaluate(&model, &self.subset(test_rows));
-            out.push(FoldMetrics {
+            out.push(FoldMetrics::score(
                 fold,
-                n_train: train_rows.len(),
-                n_test: test_rows.len(),
-                rmse: metrics.rmse,
-                max_error: metrics.max_error,
-            });
+                train_rows.len(),
+                &model,
+                &self.subset(test_rows),
+                delta,
+            ));
         }
         Ok(out)
     }
@@ -190,6 +196,52 @@ pub struct FoldMetrics {
     pub rmse: f64,
     /// Largest absolute error on the held-out fold.
     pub max_error: f64,
+    /// The threshold `over_delta` counts against.
+    pub delta: f64,
+    /// Held-out rows whose absolute error exceeds `delta`.
+    pub over_delta: usize,
+}
+
+impl FoldMetrics {
+    /// Scores `model` on the held-out rows `test` of fold `fold`.
+    pub fn score(
+        fold: usize,
+        n_train: usize,
+        model: &dyn ErrorModel,
+        test: &Dataset,
+        delta: f64,
+    ) -> Self {
+        let predictions: Vec<f64> = test.features.iter().map(|x| model.predict(x)).collect();
+        let m = metrics(&predictions, &test.targets);
+        Self {
+            fold,
+            n_train,
+            n_test: test.n_rows(),
+            rmse: m.rmse,
+            max_error: m.max_error,
+            delta,
+            over_delta: count_over(&predictions, &test.targets, delta),
+        }
+    }
+
+    /// Fraction of held-out rows over `delta` (0 for an empty fold).
+    pub fn over_delta_rate(&self) -> f64 {
+        if self.n_test == 0 {
+            0.0
+        } else {
+            self.over_delta as f64 / self.n_test as f64
+        }
+    }
+}
+
+/// How many `predictions` miss their `targets` by more than `delta` (same length).
+pub fn count_over(predictions: &[f64], targets: &[f64], delta: f64) -> usize {
+    assert_eq!(predictions.len(), targets.len(), "length mismatch");
+    predictions
+        .iter()
+        .zip(targets)
+        .filter(|(p, y)| (*p - *y).abs() > delta)
+        .count()
 }
 
 /// RMSE and maximum absolute error of `model` on `data` (zeros for an empty set).

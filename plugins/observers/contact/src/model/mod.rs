@@ -16,8 +16,8 @@ pub mod xgboost;
 
 pub use boosted::{BoostParams, BoostedTrees, InputPrecision};
 pub use dataset::{
-    default_feature_names, evaluate, fold_indices, metrics, select_top_features, Dataset,
-    FoldMetrics, Metrics,
+    count_over, default_feature_names, evaluate, fold_indices, metrics, select_top_features,
+    Dataset, FoldMetrics, Metrics,
 };
 pub use error::{ModelError, Result};
 pub use format::{ModelKind, SavedModel, FORMAT_NAME, FORMAT_VERSION};
