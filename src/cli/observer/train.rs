@@ -45,7 +45,7 @@ use tact_contact_observer::features::{
     actuated_children, actuated_parent, Feature, FeatureSpec, JointRef,
 };
 use tact_contact_observer::model::{
-    count_over, evaluate, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel,
+    count_over, metrics, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel,
     FoldMetrics, RegressionTree, TreeParams,
 };
 use tact_contact_observer::model_set::Mirror;
@@ -998,7 +998,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
                 .map(|x| model.model().predict(x))
                 .collect();
             let fit = nrmse_fit(&pred, &test.targets);
-            let m = evaluate(model.model(), &test);
+            let m = metrics(&pred, &test.targets);
             let over = count_over(&pred, &test.targets, delta);
             let over_rate = over as f64 / test.n_rows().max(1) as f64;
             lines.push(format!(
