@@ -303,11 +303,11 @@ fn table1_1_lsroll_scenario_with_the_committed_boosted_model() {
     assert_eq!(e["windows"].as_u64(), Some(expected_windows));
     let (tp, fn_) = (e["tp"].as_u64().unwrap(), e["fn"].as_u64().unwrap());
     assert_eq!(tp + fn_, expected_windows);
-    // The full run detects all 20 pushes with this model (README, Table 1.1 section); the
-    // first 16 s are the same simulation (deterministic for seed 0), so every window here
-    // is found too.
+    // The full run detects 19 of the 20 pushes with this model (README, Table 1.1 section;
+    // the missed one comes later); the first 16 s are the same simulation (deterministic
+    // for seed 0), and every window in them is found.
     assert_eq!(fn_, 0, "{e}");
-    // The model explains the free motion: measured 58.6 % over these 16 s (61 % over the
+    // The model explains the free motion: measured 63.2 % over these 16 s (68 % over the
     // whole run, README), against −177 % with ε_exp = 0; 30 % leaves room for retraining.
     assert!(e["fit_nrmse_percent"].as_f64().unwrap() > 30.0, "{e}");
 }
