@@ -7,8 +7,8 @@ fn tact() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tact"))
 }
 
-/// Runs tact from the repository root, asserts success and parses its JSON output.
-fn json_from_repo(args: &[&str]) -> serde_json::Value {
+/// Runs tact from the repository root and asserts success, naming `what` if it fails.
+fn ok_from_repo<S: AsRef<std::ffi::OsStr>>(args: &[S], what: &str) -> std::process::Output {
     let out = tact()
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -16,9 +16,15 @@ fn json_from_repo(args: &[&str]) -> serde_json::Value {
         .unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "{what}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
+    out
+}
+
+/// Runs tact from the repository root, asserts success and parses its JSON output.
+fn json_from_repo(args: &[&str]) -> serde_json::Value {
+    let out = ok_from_repo(args, &args.join(" "));
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -283,17 +289,13 @@ fn every_contact_observer_example_manifest_checks() {
     manifests.sort();
     assert!(manifests.len() >= 9, "{manifests:?}");
     for m in &manifests {
-        let out = tact()
-            .args(["manifest", "check"])
-            .arg(m)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}: {}",
-            m.display(),
-            String::from_utf8_lossy(&out.stderr)
+        ok_from_repo(
+            &[
+                std::ffi::OsStr::new("manifest"),
+                "check".as_ref(),
+                m.as_os_str(),
+            ],
+            &m.display().to_string(),
         );
     }
 }

@@ -611,6 +611,7 @@ tact_framework::register_state!(RandomJointMotion::TYPE_NAME, |spec| Ok(Box::new
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
     use std::sync::Arc;
     use tact_framework::{Model, RootJoint};
 
@@ -655,6 +656,15 @@ mod tests {
         )
         .unwrap();
         ctl
+    }
+
+    /// One QP step, then the posture target the step used.
+    fn step_and_target(ctl: &mut Controller) -> DVector<f64> {
+        ctl.step().unwrap();
+        ctl.task_mut::<PostureTask>("arm_posture")
+            .unwrap()
+            .target()
+            .clone()
     }
 
     fn state(config: &str) -> RandomJointMotion {
@@ -840,13 +850,7 @@ mod tests {
         let mut steps = 0;
         let mut seen = Vec::new();
         loop {
-            ctl.step().unwrap();
-            let t = ctl
-                .task_mut::<PostureTask>("arm_posture")
-                .unwrap()
-                .target()
-                .clone();
-            seen.push(t);
+            seen.push(step_and_target(&mut ctl));
             steps += 1;
             if s.run(&mut ctl).unwrap().is_some() {
                 break;
@@ -898,12 +902,7 @@ mod tests {
             .collect();
         let (mut j0, mut j1) = (vec![start], Vec::new());
         loop {
-            ctl.step().unwrap();
-            let t = ctl
-                .task_mut::<PostureTask>("arm_posture")
-                .unwrap()
-                .target()
-                .clone();
+            let t = step_and_target(&mut ctl);
             j0.push(t[0]);
             j1.push(t[1]);
             if s.run(&mut ctl).unwrap().is_some() {

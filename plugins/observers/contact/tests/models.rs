@@ -19,6 +19,15 @@ fn smooth_target(x: &[f64]) -> f64 {
     (2.0 * x[0]).sin() + 0.5 * x[1] * x[2] + 0.3 * x[3] * x[3] - 0.2 * x[4]
 }
 
+/// A boosted model of 2 trees (default parameters otherwise), for format tests.
+fn two_tree_model(data: &Dataset) -> BoostedTrees {
+    let params = BoostParams {
+        n_trees: 2,
+        ..BoostParams::default()
+    };
+    BoostedTrees::fit(data, &params).unwrap()
+}
+
 fn smooth_dataset(n: usize, seed: u64) -> Dataset {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let features: Vec<Vec<f64>> = (0..n)
@@ -321,14 +330,7 @@ fn linear_base_survives_the_json_round_trip_and_is_checked() {
     let value: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(value["linear"].as_array().unwrap().len(), 6);
     // A constant-base model writes no `linear` field.
-    let plain = BoostedTrees::fit(
-        &data,
-        &BoostParams {
-            n_trees: 2,
-            ..BoostParams::default()
-        },
-    )
-    .unwrap();
+    let plain = two_tree_model(&data);
     assert!(serde_json::from_str::<serde_json::Value>(&plain.to_json())
         .unwrap()
         .get("linear")
@@ -570,14 +572,7 @@ fn tree_json_round_trip_is_bit_identical() {
         SavedModel::Tree(_)
     ));
     // A boosted file is not silently read as a single tree.
-    let boosted = BoostedTrees::fit(
-        &data,
-        &BoostParams {
-            n_trees: 2,
-            ..BoostParams::default()
-        },
-    )
-    .unwrap();
+    let boosted = two_tree_model(&data);
     assert!(RegressionTree::from_json(&boosted.to_json()).is_err());
 }
 
