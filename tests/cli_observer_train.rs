@@ -69,6 +69,13 @@ fn held_out_manifest(dir: &Path, models: &Path) -> PathBuf {
     path
 }
 
+/// Runs the training fixture with its log in `dir/name`; returns the log's directory.
+fn fixture_log(dir: &Path, name: &str) -> PathBuf {
+    let log = dir.join(name);
+    ok(&tact(&["run", FIXTURE, "--log", p(&log), "--quiet"]));
+    log
+}
+
 /// One `--dump-rows` CSV: header and rows (log, joint, row, target, features…).
 struct Dump {
     names: Vec<String>,
@@ -99,8 +106,7 @@ fn read_dump(path: &Path) -> Dump {
 #[test]
 fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     let tmp = tempfile::tempdir().unwrap();
-    let train_log = tmp.path().join("train");
-    ok(&tact(&["run", FIXTURE, "--log", p(&train_log), "--quiet"]));
+    let train_log = fixture_log(tmp.path(), "train");
 
     // Train the boosted models (thesis Ch. 2 settings) on the left arm.
     let set = tmp.path().join("models/boosted.json");
@@ -115,10 +121,10 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "boosted",
         "--joints",
         &ARM.join(","),
-        // With the memory, lagged-load and measured-gravity features among the candidates,
-        // so that the online/offline comparison below covers them too.
+        // With the memory, lagged-load, measured-gravity and friction-state features among
+        // the candidates, so that the online/offline comparison below covers them too.
         "--features",
-        "gravity",
+        "friction",
         "--quiet",
     ]));
     // Four folds per motor type, each with RMSE and max error.
@@ -152,7 +158,7 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     // measured: `self.tau_d_ema` and `self.qdot_d_ema` in both types, `self.qdot_d_dir`
     // for yaw_pitch, `self.tau_g_meas` first for roll), so the online check below
     // exercises their recursions and the gravity at the measured configuration.
-    let mut gravity_used = false;
+    let (mut gravity_used, mut friction_used) = (false, false);
     for joint in ["LShoulderPitch", "LShoulderRoll"] {
         let (_, m) = loaded.iter().find(|(j, _)| j == joint).unwrap();
         let names = m.spec.names();
@@ -164,8 +170,10 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
             "{joint}: {names:?}"
         );
         gravity_used |= names.iter().any(|n| n.ends_with("tau_g_meas"));
+        friction_used |= names.iter().any(|n| n.ends_with("friction_play"));
     }
     assert!(gravity_used, "no model selected a measured-gravity feature");
+    assert!(friction_used, "no model selected the friction state");
     let report: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(tmp.path().join("models/boosted.report.json")).unwrap(),
     )
@@ -205,7 +213,30 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     ]));
     let log = LogReader::open(&test_log).unwrap();
 
-    // The tool's rows of the held-out log (all 20 candidate features, dumped).
+    // The tool's rows of the held-out log: every candidate feature, both friction states
+    // included (22, dumped).
+    let mut every: Vec<String> = Vec::new();
+    for j in ["self", "parent", "child"] {
+        for q in [
+            "qdot_d",
+            "qddot_d",
+            "tau_d",
+            "qddot_d_ema",
+            "tau_d_ema",
+            "tau_g_meas",
+        ] {
+            every.push(format!("{j}.{q}"));
+        }
+    }
+    for q in [
+        "qdot_d_ema",
+        "qdot_d_dir",
+        "friction_play",
+        "friction_play_d",
+    ] {
+        every.push(format!("self.{q}"));
+    }
+    let every = every.join(",");
     let dump_dir = tmp.path().join("rows");
     ok(&tact(&[
         "observer",
@@ -217,14 +248,16 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "--model",
         "tree",
         "--features",
-        "gravity-all",
+        &every,
         "--joints",
         "LShoulderPitch,LElbowRoll,RElbowRoll",
         "--dump-rows",
         p(&dump_dir),
         "--quiet",
     ]));
-    // The tree, blocked cross-validation and the test figures on the held-out log.
+    // The tree, blocked cross-validation and the test figures on the held-out log; its
+    // candidates hold the friction state over the desired load, so that the online check
+    // below covers that recursion as well.
     let tree = tmp.path().join("tree/tree.json");
     let out = ok(&tact(&[
         "observer",
@@ -241,6 +274,8 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
         "blocked",
         "--joints",
         &ARM.join(","),
+        "--features",
+        "friction-desired",
         "--quiet",
     ]));
     assert!(out.contains("test NRMSE fit over all motor types"), "{out}");
@@ -255,15 +290,46 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
     // other data can know; measured 62.3 % here, so 30 % fails for a model that learned
     // little while leaving room for numerical changes in the simulator.
     assert!(fit > 30.0, "held-out NRMSE fit {fit} %");
-    assert!(load_model_set(&tree).is_ok());
+    let tree_loaded = load_model_set(&tree).expect("tree set loads");
+    assert!(
+        tree_loaded
+            .iter()
+            .any(|(_, m)| m.spec.names().iter().any(|n| n == "self.friction_play_d")),
+        "no tree selected the desired-load friction state"
+    );
+    // The same held-out motion observed online with the tree.
+    let tree_manifest = tmp.path().join("tree_held_out.toml");
+    std::fs::write(
+        &tree_manifest,
+        std::fs::read_to_string(&manifest)
+            .unwrap()
+            .replace(p(&set), p(&tree)),
+    )
+    .unwrap();
+    let tree_log = tmp.path().join("tree_test");
+    ok(&tact(&[
+        "run",
+        p(&tree_manifest),
+        "--log",
+        p(&tree_log),
+        "--quiet",
+    ]));
+    let tree_log = LogReader::open(&tree_log).unwrap();
 
     // RElbowRoll's rows are dumped in the mirror frame of its left twin (target and
     // features signed, see train.rs): the observer's values are their negation.
-    for (joint, motor_type, sign) in [
-        ("LShoulderPitch", "yaw_pitch", 1.0),
-        ("LElbowRoll", "roll", 1.0),
-        ("RElbowRoll", "roll", -1.0),
-    ] {
+    let runs = [
+        ("boosted", &loaded, &log),
+        ("tree", &tree_loaded, &tree_log),
+    ];
+    for ((kind, loaded, log), (joint, motor_type, sign)) in runs.into_iter().flat_map(|r| {
+        [
+            ("LShoulderPitch", "yaw_pitch", 1.0),
+            ("LElbowRoll", "roll", 1.0),
+            ("RElbowRoll", "roll", -1.0),
+        ]
+        .map(|j| (r, j))
+    }) {
         let dump = read_dump(&dump_dir.join(format!("{motor_type}.csv")));
         let (_, model) = loaded.iter().find(|(j, _)| j == joint).unwrap();
         let columns: Vec<usize> = model
@@ -291,14 +357,14 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
             // both to rounding (the log stores shortest round-trip decimals, so exactly).
             assert!(
                 (sign * target - error[*k]).abs() < 1e-12,
-                "{joint} row {k}: offline target {target} vs online ε {}",
+                "{kind} {joint} row {k}: offline target {target} vs online ε {}",
                 error[*k]
             );
             let xs: Vec<f64> = columns.iter().map(|&c| x[c]).collect();
             let pred = model.model.predict(&xs);
             assert!(
                 (sign * pred - expected[*k]).abs() < 1e-12,
-                "{joint} row {k}: offline prediction {pred} vs online ε_exp {}",
+                "{kind} {joint} row {k}: offline prediction {pred} vs online ε_exp {}",
                 expected[*k]
             );
             sse_model += (target - pred).powi(2);
@@ -306,8 +372,8 @@ fn trained_models_load_match_the_online_observer_and_beat_predicting_zero() {
             n += 1;
         }
         assert_eq!(n, log.len() - 1, "one row per log row after the first");
-        if sign < 0.0 {
-            // The quality bound below is for the training side.
+        if sign < 0.0 || kind == "tree" {
+            // The quality bound below is for the boosted models on the training side.
             continue;
         }
         let (rmse_model, rmse_zero) = ((sse_model / n as f64).sqrt(), (sse_zero / n as f64).sqrt());
@@ -469,4 +535,80 @@ fn measured_gravity_features_refuse_a_free_flying_robot_by_name() {
     );
     assert!(!tmp.path().join("gravity/m.json").exists());
     ok(&train("auto"));
+}
+
+#[test]
+fn type_features_override_the_candidates_of_one_motor_type() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = fixture_log(tmp.path(), "log");
+    let set = tmp.path().join("models/tree.json");
+    let train = |extra: &[&str]| {
+        let mut args = vec![
+            "observer",
+            "train-contact",
+            "--data",
+            p(&log),
+            "--out",
+            p(&set),
+            "--model",
+            "tree",
+            "--joints",
+            "LShoulderPitch,LShoulderRoll,LElbowYaw,LElbowRoll",
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        tact(&args)
+    };
+    // The roll type reads exactly the two listed features (a list is kept as given); the
+    // yaw_pitch type still selects its 6 from `--features auto`.
+    ok(&train(&[
+        "--type-features",
+        "roll=self.qdot_d,self.tau_g_meas",
+    ]));
+    let loaded = load_model_set(&set).expect("model set loads");
+    let names = |joint: &str| {
+        let (_, m) = loaded.iter().find(|(j, _)| j == joint).unwrap();
+        m.spec.names()
+    };
+    assert_eq!(names("LShoulderRoll"), ["self.qdot_d", "self.tau_g_meas"]);
+    assert_eq!(names("LElbowRoll"), names("LShoulderRoll"));
+    let pitch = names("LShoulderPitch");
+    assert_eq!(pitch.len(), 6, "{pitch:?}");
+    let auto = ["qdot_d", "qddot_d", "tau_d"];
+    assert!(pitch
+        .iter()
+        .all(|n| auto.iter().any(|q| n.ends_with(&format!(".{q}")))));
+
+    // A type that no training joint has, a missing `=`, or a type given twice: refused,
+    // naming the option, and no file written.
+    std::fs::remove_dir_all(tmp.path().join("models")).unwrap();
+    for (bad, says) in [
+        (
+            vec!["--type-features", "rol=gravity"],
+            "no motor type 'rol'",
+        ),
+        (vec!["--type-features", "roll"], "expected TYPE=FEATURES"),
+        (
+            vec![
+                "--type-features",
+                "roll=gravity",
+                "--type-features",
+                "roll=auto",
+            ],
+            "given twice",
+        ),
+        (
+            vec!["--type-features", "roll=self.speed"],
+            "unknown quantity `speed`",
+        ),
+    ] {
+        let out = train(&bad);
+        assert!(!out.status.success(), "{bad:?} accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("--type-features") && err.contains(says),
+            "{bad:?}: {err}"
+        );
+        assert!(!set.exists(), "{bad:?}: a model set was written");
+    }
 }

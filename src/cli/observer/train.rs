@@ -19,7 +19,12 @@
 //! [`tact_contact_observer::features::Quantity::advance`] over the log's `qdot_d` column,
 //! from 0 at log row 0: after log row `k − 1` it holds what the observer holds in cycle
 //! `k` (the observer takes in the initial, zero, desired velocity in cycle 0, which leaves
-//! the state at 0).
+//! the state at 0). The friction states run
+//! [`tact_contact_observer::features::friction_play_column`] over the `qdot_d` column and
+//! the load: for `friction_play` the gravity at the measured configuration of row `k`
+//! (taken in by the observer in cycle `k`), starting from that of row 0 (cycle 0); for
+//! `friction_play_d` the `tau_d` column, starting from 0 (the desired torque before the
+//! first QP step).
 //!
 //! # Mirroring
 //!
@@ -42,7 +47,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use tact_contact_observer::features::{
-    actuated_children, actuated_parent, Feature, FeatureSpec, JointRef,
+    actuated_children, actuated_parent, friction_play_column, Feature, FeatureSpec, JointRef,
+    Quantity,
 };
 use tact_contact_observer::model::{
     count_over, metrics, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel,
@@ -111,10 +117,19 @@ pub struct TrainArgs {
     /// with the joint's memory features `self.qdot_d_ema`, `self.qdot_d_dir` among the
     /// candidates (11); `lagged`: the 9 and the lagged loads `qddot_d_ema`, `tau_d_ema` of
     /// the joint, its parent and its child (15); `lagged-memory`: those and the joint's
-    /// memory features (17); `lagged-all`, `lagged-memory-all`: all of them, no selection;
-    /// or a comma-separated list such as `self.qdot_d,parent.tau_d`.
+    /// memory features (17); `gravity`: those and the measured-configuration gravity torques
+    /// `tau_g_meas` of the joint, its parent and its child (20); `friction`: those and the
+    /// joint's friction state over the measured load `self.friction_play` (21);
+    /// `friction-desired`: the 20 and the friction state over the desired load
+    /// `self.friction_play_d` (21); `lagged-all`, `lagged-memory-all`, `gravity-all`,
+    /// `friction-all`, `friction-desired-all`: all of them, no selection; or a
+    /// comma-separated list such as `self.qdot_d,parent.tau_d`.
     #[arg(long, default_value = "auto")]
     pub features: String,
+    /// The candidate features of one motor type, in place of `--features` for it, written
+    /// `TYPE=FEATURES` (e.g. `roll=gravity`); repeatable.
+    #[arg(long = "type-features", value_name = "TYPE=FEATURES")]
+    pub type_features: Vec<String>,
     /// Number of features kept by `--features auto`.
     #[arg(long, default_value_t = 6)]
     pub top: usize,
@@ -361,8 +376,43 @@ fn build_rows(
                         if f.quantity.is_measured() {
                             let g = gravity.get_or_insert_with(|| measured_gravity(run, robot));
                             let g = g.as_ref().map_err(|e| anyhow!("{e:#}"))?;
-                            let v = robot.model.joints[robot.body(&n).expect("a joint")].v_index;
-                            return Ok(Some(g.iter().map(|row| sign_of(&n) * row[v]).collect()));
+                            let nj = &robot.model.joints[robot.body(&n).expect("a joint")];
+                            let s = sign_of(&n);
+                            // Row k − 1 of a feature holds what the observer holds in cycle
+                            // k: the gravity at the configuration measured in cycle k.
+                            let at = |k: usize| s * g[k.min(g.len() - 1)][nj.v_index];
+                            let load: Vec<f64> = (1..=g.len()).map(at).collect();
+                            if f.quantity != Quantity::FrictionPlay {
+                                return Ok(Some(load));
+                            }
+                            friction_effort(f, &n, robot, nj.effort_limit)?;
+                            let v = column(run, &format!("{r}.qdot_d.{n}"))?;
+                            let v: Vec<f64> = v.iter().map(|x| s * x).collect();
+                            // The observer takes in the load of cycle 0 before the first row.
+                            return Ok(Some(friction_play_column(
+                                &v,
+                                &load,
+                                at(0),
+                                nj.effort_limit,
+                            )));
+                        }
+                        if f.quantity == Quantity::FrictionPlayD {
+                            let nj = &robot.model.joints[robot.body(&n).expect("a joint")];
+                            let effort = friction_effort(f, &n, robot, nj.effort_limit)?;
+                            let s = sign_of(&n);
+                            let signed = |q: &str| -> Result<Vec<f64>> {
+                                Ok(column(run, &format!("{r}.{q}.{n}"))?
+                                    .iter()
+                                    .map(|x| s * x)
+                                    .collect())
+                            };
+                            // The observer starts from a desired torque of 0 (cycle 0).
+                            return Ok(Some(friction_play_column(
+                                &signed("qdot_d")?,
+                                &signed("tau_d")?,
+                                0.0,
+                                effort,
+                            )));
                         }
                         let c = column(run, &format!("{r}.{}.{n}", f.quantity.source().suffix()))?;
                         Ok(Some(feature_column(f, c, sign_of(&n))))
@@ -397,10 +447,23 @@ fn build_rows(
     })
 }
 
-/// The gravity torques (one per velocity coordinate) the observer computes in the cycle of
-/// each log row's successor: row `k` holds `g(q_measured[k + 1])`, so that features read
-/// at row `k − 1` (the desired-motion convention, see the module docs) see the measurement
-/// of cycle `k`, as online. The last row repeats its predecessor (it is never read).
+/// `effort`, the effort limit of joint `n` that sizes feature `f`'s friction band, if it
+/// is positive and finite.
+fn friction_effort(f: &Feature, n: &str, robot: &LoggedRobot, effort: f64) -> Result<f64> {
+    if !(effort.is_finite() && effort > 0.0) {
+        bail!(
+            "feature `{f}`: joint '{n}' of robot '{}' has no positive, finite effort limit \
+             ({effort}), which sizes its friction band",
+            robot.name
+        );
+    }
+    Ok(effort)
+}
+
+/// The gravity torques (one per velocity coordinate) at each log row's measured
+/// configuration, `g(q_measured[k])` in row `k`. The observer computes row `k`'s in cycle
+/// `k`, so a feature read at row `k − 1` (the desired-motion convention, see the module
+/// docs) takes row `k`'s.
 ///
 /// The root joint stays at its neutral pose: gravity is the same for every pose of a fixed
 /// or planar base (a turn about the vertical and a shift in the floor plane); a free-flying
@@ -434,7 +497,7 @@ fn measured_gravity(run: &RunLog, robot: &LoggedRobot) -> Result<Vec<Vec<f64>>> 
     let mut q = model.neutral();
     let n = run.log.len();
     let mut rows = Vec::with_capacity(n);
-    for k in 1..n {
+    for k in 0..n {
         for (i, c) in &cols {
             q[*i] = c[k];
         }
@@ -443,9 +506,6 @@ fn measured_gravity(run: &RunLog, robot: &LoggedRobot) -> Result<Vec<Vec<f64>>> 
                 .as_slice()
                 .to_vec(),
         );
-    }
-    if let Some(last) = rows.last().cloned() {
-        rows.push(last);
     }
     Ok(rows)
 }
@@ -679,7 +739,47 @@ fn lagged_memory() -> FeatureSpec {
     FeatureSpec::neighbourhood().with_lagged().with_memory()
 }
 
+/// The `gravity` candidates and the joint's friction state over the measured load.
+fn friction() -> FeatureSpec {
+    lagged_memory().with_measured_gravity().with_friction()
+}
+
+/// The `gravity` candidates and the joint's friction state over the desired load.
+fn desired_friction() -> FeatureSpec {
+    lagged_memory()
+        .with_measured_gravity()
+        .with_desired_friction()
+}
+
 /// The candidate features and whether to keep only the most important ones.
+/// The `--type-features` overrides (`TYPE=FEATURES`), by motor type; each type must be one
+/// of `by_type`'s and appear once.
+fn type_candidates(
+    given: &[String],
+    by_type: &BTreeMap<String, Vec<String>>,
+) -> Result<BTreeMap<String, (FeatureSpec, bool)>> {
+    let mut out = BTreeMap::new();
+    for g in given {
+        let Some((mtype, features)) = g.split_once('=') else {
+            bail!("--type-features `{g}`: expected TYPE=FEATURES, e.g. roll=gravity");
+        };
+        let mtype = mtype.trim();
+        if !by_type.contains_key(mtype) {
+            bail!(
+                "--type-features `{g}`: no motor type '{mtype}' among the training joints' \
+                 (types: {})",
+                by_type.keys().cloned().collect::<Vec<_>>().join(", ")
+            );
+        }
+        let c = candidate_features(features.trim())
+            .with_context(|| format!("--type-features `{g}`"))?;
+        if out.insert(mtype.to_string(), c).is_some() {
+            bail!("--type-features: motor type '{mtype}' is given twice");
+        }
+    }
+    Ok(out)
+}
+
 fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
     match text {
         "auto" => Ok((FeatureSpec::neighbourhood(), true)),
@@ -692,6 +792,10 @@ fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
         "lagged-memory-all" => Ok((lagged_memory(), false)),
         "gravity" => Ok((lagged_memory().with_measured_gravity(), true)),
         "gravity-all" => Ok((lagged_memory().with_measured_gravity(), false)),
+        "friction" => Ok((friction(), true)),
+        "friction-all" => Ok((friction(), false)),
+        "friction-desired" => Ok((desired_friction(), true)),
+        "friction-desired-all" => Ok((desired_friction(), false)),
         list => {
             let names: Vec<&str> = list.split(',').map(str::trim).collect();
             let spec = FeatureSpec::parse(&names)
@@ -729,7 +833,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     if args.model == ModelChoice::Tree && args.base == BaseChoice::Linear {
         bail!("--base linear is for --model boosted (a \"tree\" model has no base)");
     }
-    let (candidates, select) = candidate_features(&args.features)?;
+    let default_candidates = candidate_features(&args.features)?;
     let mirror = mirror_signs(&robot.model);
     let actuated: Vec<String> = robot
         .model
@@ -788,11 +892,19 @@ pub fn run(args: TrainArgs) -> Result<()> {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create '{}'", d.display()))?;
     }
 
-    let steps_per_type = args.folds as u64 + 1 + u64::from(select);
+    let overrides = type_candidates(&args.type_features, &by_type)?;
+    // Per type: the folds, the final fit and, with selection, the first fit.
+    let total_fits: u64 = by_type
+        .keys()
+        .map(|t| {
+            let select = overrides.get(t).unwrap_or(&default_candidates).1;
+            args.folds as u64 + 1 + u64::from(select)
+        })
+        .sum();
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
-        let bar = ProgressBar::new(by_type.len() as u64 * steps_per_type);
+        let bar = ProgressBar::new(total_fits);
         bar.set_style(
             ProgressStyle::with_template(
                 "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} fits {msg}",
@@ -820,6 +932,8 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let delta = args.delta.to_radians();
     for (mtype, joints) in &by_type {
         bar.set_message(mtype.clone());
+        let (candidates, select) = overrides.get(mtype).unwrap_or(&default_candidates);
+        let select = *select;
         let served: Vec<String> = actuated
             .iter()
             .filter(|j| motor_type(&robot.module, j) == *mtype)
@@ -844,7 +958,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
             data: full,
             origin,
             skipped,
-        } = build_rows(&runs, &robot, joints, &candidates, &mirror, &mirrored)
+        } = build_rows(&runs, &robot, joints, candidates, &mirror, &mirrored)
             .with_context(|| format!("motor type '{mtype}'"))?;
         if args.folds > full.n_rows() {
             bail!(
@@ -1265,6 +1379,19 @@ mod tests {
         let (all, select) = candidate_features("lagged-memory-all").unwrap();
         assert!(!select);
         assert_eq!(all.len(), 17);
+        // 17 + the measured gravity of self, parent, child + one friction state.
+        for (set, state) in [
+            ("friction", "self.friction_play"),
+            ("friction-desired", "self.friction_play_d"),
+        ] {
+            let (spec, select) = candidate_features(set).unwrap();
+            assert!(select);
+            assert_eq!(spec.len(), 21, "{set}");
+            assert_eq!(spec.names().last().unwrap(), state);
+            let (all, select) = candidate_features(&format!("{set}-all")).unwrap();
+            assert!(!select);
+            assert_eq!(all, spec);
+        }
     }
 
     #[test]

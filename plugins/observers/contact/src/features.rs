@@ -56,6 +56,29 @@
 //! of a chain's last joint) reads as 0: a constant feature that a tree never splits on, and
 //! the value the training pipeline must use for the same joints.
 //!
+//! # Friction state
+//!
+//! `friction_play` (N·m) estimates the static-friction torque a joint holds, the memory
+//! that makes a resting joint's error depend on its path (stick–slip: the joint stays where
+//! it stopped until the servo's pull and the load differ by more than the breakaway
+//! torque). It is a play operator (rate-independent hysteresis) over the two things that
+//! load the friction: the servo's drive `K q̇_d Δt` and the change of the measured gravity
+//! load `Δτ_g`,
+//! `u ← clamp(u + K q̇_d Δt − Δτ_g, −F, F)`, with `K` = [`PLAY_STIFFNESS_PER_EFFORT`] and
+//! `F` = [`PLAY_BREAKAWAY_PER_EFFORT`] times the joint's effort limit, and `Δt` =
+//! [`PLAY_PERIOD`]. While the joint moves `u` sits at ±F (sliding friction against the
+//! motion); once it rests, load changes move `u` inside the band without moving the joint.
+//! It reads the measured gravity like `tau_g_meas` ([`JointFeatures::take_measured_gravity`]
+//! stores the load, [`JointFeatures::advance`] steps the operator; [`friction_play_column`]
+//! is the same recursion over a log). Odd in its sources.
+//!
+//! `friction_play_d` (N·m) is the same operator over the desired torque τ_d instead of the
+//! measured gravity load (taken in by [`JointFeatures::advance`] alone, from τ_d = 0 before
+//! the first cycle). It misses the loads of neighbours that lag their commands, but a
+//! contact that deflects the joint does not move it: the measured load follows the
+//! deflection, and a play operator over it would hold part of the contact's residual as
+//! friction.
+//!
 //! Where the values come from: [`Robot::v`], [`Robot::a`] and [`Robot::tau`] of the
 //! controller, and for `tau_g_meas` [`Robot::q_measured`]. Read by an observer (before the QP step of this cycle), they describe the
 //! desired motion of the previous step, i.e. the motion that produced the command the
@@ -83,6 +106,16 @@ pub enum FeatureError {
     /// A feature or the observed joint names a joint the robot lacks.
     #[error("robot '{robot}' has no joint '{joint}'")]
     UnknownJoint {
+        /// Robot instance name.
+        robot: String,
+        /// The joint.
+        joint: String,
+    },
+    /// A `friction_play` feature reads a joint without a positive, finite effort limit.
+    #[error("feature `{feature}`: joint '{joint}' of robot '{robot}' has no positive, finite effort limit, which sizes its friction band")]
+    NoEffort {
+        /// The feature.
+        feature: String,
         /// Robot instance name.
         robot: String,
         /// The joint.
@@ -117,6 +150,11 @@ pub enum Quantity {
     TauDEma,
     /// Gravity torque at the measured configuration (N·m), `tau_g_meas`.
     TauGMeas,
+    /// Static-friction torque held, a play operator over drive and load (N·m), `friction_play`.
+    FrictionPlay,
+    /// The same play operator over the drive and the desired load τ_d (N·m),
+    /// `friction_play_d`.
+    FrictionPlayD,
 }
 
 /// Rate β of the `qdot_d_ema` recursion, per sample.
@@ -128,6 +166,58 @@ pub const LOAD_EMA_RATE: f64 = 0.08;
 /// Smallest |q̇_d| (rad/s) that sets `qdot_d_dir`; below it the joint counts as resting.
 pub const DIRECTION_THRESHOLD: f64 = 0.02;
 
+/// Static stiffness of a joint's servo and gear per N·m of effort limit (1/rad), the `K`
+/// of `friction_play`.
+///
+/// Sized for Pepper's servos: the servo's link stiffness is 1.5 × effort over its 0.25 rad
+/// saturating error (6 × effort), in series with the gear's effort over 0.03 rad
+/// (33 × effort), 5.1 × effort together. Measured on the simulated roll joints (single
+/// tree, test rows over δ): 5.1 × effort 3.63 %, 1.9 × 3.86 %, 9.4 × 4.05 %, 22.5 × 4.37 %.
+pub const PLAY_STIFFNESS_PER_EFFORT: f64 = 5.1;
+
+/// Breakaway friction torque per N·m of effort limit, the half-width `F` of `friction_play`.
+///
+/// Pepper's servos: 1.5 × 4 % of the effort in the gearbox and 1.3 × 1 % in the rotor.
+/// Measured on the simulated roll joints (as above): 0.073 × effort 3.63 %, half of it
+/// 3.73 %, double 4.36 %.
+pub const PLAY_BREAKAWAY_PER_EFFORT: f64 = 0.073;
+
+/// Control period (s) over which `friction_play` integrates q̇_d, once per sample.
+pub const PLAY_PERIOD: f64 = 0.012;
+
+/// One step of the `friction_play` operator from `u`: desired velocity `qdot_d`, change of
+/// the gravity load `d_load`, servo stiffness `k` and breakaway torque `f`.
+pub fn play_step(u: f64, qdot_d: f64, d_load: f64, k: f64, f: f64) -> f64 {
+    (u + k * PLAY_PERIOD * qdot_d - d_load).clamp(-f, f)
+}
+
+/// The `friction_play` values after each sample of a log, from the desired velocities
+/// `qdot_d` and the measured gravity loads `load` of one joint with effort limit `effort`,
+/// `load_before` being the load before the first sample (the recursion [`JointFeatures`]
+/// runs online, from `u = 0`).
+pub fn friction_play_column(
+    qdot_d: &[f64],
+    load: &[f64],
+    load_before: f64,
+    effort: f64,
+) -> Vec<f64> {
+    let (k, f) = (
+        PLAY_STIFFNESS_PER_EFFORT * effort,
+        PLAY_BREAKAWAY_PER_EFFORT * effort,
+    );
+    let mut u = 0.0;
+    let mut prev = load_before;
+    qdot_d
+        .iter()
+        .zip(load)
+        .map(|(&v, &g)| {
+            u = play_step(u, v, g - prev, k, f);
+            prev = g;
+            u
+        })
+        .collect()
+}
+
 impl Quantity {
     /// The three instantaneous quantities in the order of [`FeatureSpec::neighbourhood`].
     pub const ALL: [Quantity; 3] = [Quantity::QdotD, Quantity::QddotD, Quantity::TauD];
@@ -137,6 +227,20 @@ impl Quantity {
 
     /// The lagged-load quantities (recursions over past samples of q̈_d and τ_d).
     pub const LAGGED: [Quantity; 2] = [Quantity::QddotDEma, Quantity::TauDEma];
+
+    /// Every quantity, in the order their names are listed.
+    pub const EVERY: [Quantity; 10] = [
+        Quantity::QdotD,
+        Quantity::QddotD,
+        Quantity::TauD,
+        Quantity::QdotDEma,
+        Quantity::QdotDDir,
+        Quantity::QddotDEma,
+        Quantity::TauDEma,
+        Quantity::TauGMeas,
+        Quantity::FrictionPlay,
+        Quantity::FrictionPlayD,
+    ];
 
     /// The suffix naming this quantity (`qdot_d`, `qddot_d`, `tau_d`, `qdot_d_ema`,
     /// `qdot_d_dir`).
@@ -150,23 +254,23 @@ impl Quantity {
             Quantity::QddotDEma => "qddot_d_ema",
             Quantity::TauDEma => "tau_d_ema",
             Quantity::TauGMeas => "tau_g_meas",
+            Quantity::FrictionPlay => "friction_play",
+            Quantity::FrictionPlayD => "friction_play_d",
         }
     }
 
     /// The quantity named by `suffix`, if any.
     pub fn from_suffix(suffix: &str) -> Option<Quantity> {
-        Quantity::ALL
-            .into_iter()
-            .chain(Quantity::MEMORY)
-            .chain(Quantity::LAGGED)
-            .chain([Quantity::TauGMeas])
-            .find(|q| q.suffix() == suffix)
+        Quantity::EVERY.into_iter().find(|q| q.suffix() == suffix)
     }
 
     /// The logged quantity an offline computation reads (the smoothed one for a memory one).
     pub fn source(self) -> Quantity {
         match self {
-            Quantity::QdotDEma | Quantity::QdotDDir => Quantity::QdotD,
+            Quantity::QdotDEma
+            | Quantity::QdotDDir
+            | Quantity::FrictionPlay
+            | Quantity::FrictionPlayD => Quantity::QdotD,
             Quantity::QddotDEma => Quantity::QddotD,
             Quantity::TauDEma => Quantity::TauD,
             q => q,
@@ -181,7 +285,7 @@ impl Quantity {
     /// Whether the value comes from the measured configuration, not the desired motion
     /// (then see [`JointFeatures::take_measured_gravity`]).
     pub fn is_measured(self) -> bool {
-        self == Quantity::TauGMeas
+        matches!(self, Quantity::TauGMeas | Quantity::FrictionPlay)
     }
 
     /// The next state of a memory quantity after the sample `x` of its source, from
@@ -259,9 +363,10 @@ impl FromStr for Feature {
             .rsplit_once('.')
             .ok_or_else(|| err("expected `<joint>.<quantity>`".into()))?;
         let quantity = Quantity::from_suffix(suffix).ok_or_else(|| {
+            let known: Vec<&str> = Quantity::EVERY.iter().map(|q| q.suffix()).collect();
             err(format!(
-                "unknown quantity `{suffix}`; expected one of qdot_d, qddot_d, tau_d, \
-                 qdot_d_ema, qdot_d_dir, qddot_d_ema, tau_d_ema, tau_g_meas"
+                "unknown quantity `{suffix}`; expected one of {}",
+                known.join(", ")
             ))
         })?;
         let joint = match joint {
@@ -368,6 +473,17 @@ impl FeatureSpec {
         )
     }
 
+    /// These features, then the friction state (`friction_play`) of `self`.
+    pub fn with_friction(self) -> Self {
+        self.with(&[JointRef::This], &[Quantity::FrictionPlay])
+    }
+
+    /// These features, then the friction state over the desired load (`friction_play_d`)
+    /// of `self`.
+    pub fn with_desired_friction(self) -> Self {
+        self.with(&[JointRef::This], &[Quantity::FrictionPlayD])
+    }
+
     /// The number of features.
     pub fn len(&self) -> usize {
         self.features.len()
@@ -430,6 +546,23 @@ struct Slot {
     quantity: Quantity,
     sign: f64,
     state: f64,
+    /// `friction_play`: servo stiffness and breakaway torque of the joint read.
+    play: (f64, f64),
+    /// `friction_play`: the gravity load taken in this cycle and the one before (NaN: none yet).
+    load: (f64, f64),
+}
+
+impl Slot {
+    /// A friction state's load of this cycle, `now`; `initial` stands for the one before
+    /// the first.
+    fn take_load(&mut self, now: f64, initial: f64) {
+        let before = if self.load.0.is_finite() {
+            self.load.0
+        } else {
+            initial
+        };
+        self.load = (now, before);
+    }
 }
 
 /// A [`FeatureSpec`] resolved for one joint of a robot: fills the feature vector each step.
@@ -479,11 +612,29 @@ impl JointFeatures {
                         Some(b)
                     }
                 };
+                let mut play = (0.0, 0.0);
+                if let (Some(b), Quantity::FrictionPlay | Quantity::FrictionPlayD) = (b, f.quantity)
+                {
+                    let effort = model.joints[b].effort_limit;
+                    if !(effort.is_finite() && effort > 0.0) {
+                        return Err(FeatureError::NoEffort {
+                            feature: f.to_string(),
+                            robot: robot.name.clone(),
+                            joint: model.joints[b].name.clone(),
+                        });
+                    }
+                    play = (
+                        PLAY_STIFFNESS_PER_EFFORT * effort,
+                        PLAY_BREAKAWAY_PER_EFFORT * effort,
+                    );
+                }
                 Ok(Slot {
                     v_index: b.map(|b| model.joints[b].v_index),
                     quantity: f.quantity,
                     sign: b.map_or(1.0, |b| sign(&model.joints[b].name)),
                     state: 0.0,
+                    play,
+                    load: (f64::NAN, f64::NAN),
                 })
             })
             .collect::<Result<_, _>>()?;
@@ -518,7 +669,25 @@ impl JointFeatures {
                     Quantity::TauD => robot.tau[i],
                     _ => robot.v[i],
                 };
-                slot.state = slot.quantity.advance(slot.state, slot.sign * x);
+                match slot.quantity {
+                    Quantity::FrictionPlay | Quantity::FrictionPlayD => {
+                        if slot.quantity == Quantity::FrictionPlayD {
+                            // Before the first cycle the desired torque is 0 (nothing
+                            // solved yet).
+                            slot.take_load(slot.sign * robot.tau[i], 0.0);
+                        }
+                        // No load taken in yet: no change of load.
+                        let (now, before) = slot.load;
+                        let d_load = if (now - before).is_finite() {
+                            now - before
+                        } else {
+                            0.0
+                        };
+                        let (k, f) = slot.play;
+                        slot.state = play_step(slot.state, slot.sign * x, d_load, k, f);
+                    }
+                    q => slot.state = q.advance(slot.state, slot.sign * x),
+                }
             }
         }
     }
@@ -534,8 +703,14 @@ impl JointFeatures {
     /// [`JointFeatures::needs_measured_gravity`].
     pub fn take_measured_gravity(&mut self, g: &[f64]) {
         for slot in &mut self.slots {
-            if let (Some(i), true) = (slot.v_index, slot.quantity.is_measured()) {
-                slot.state = slot.sign * g[i];
+            match (slot.v_index, slot.quantity) {
+                (Some(i), Quantity::TauGMeas) => slot.state = slot.sign * g[i],
+                (Some(i), Quantity::FrictionPlay) => {
+                    // The first load counts as the one before too: no jump at the start.
+                    let now = slot.sign * g[i];
+                    slot.take_load(now, now);
+                }
+                _ => {}
             }
         }
     }
@@ -544,6 +719,7 @@ impl JointFeatures {
     pub fn clear(&mut self) {
         for slot in &mut self.slots {
             slot.state = 0.0;
+            slot.load = (f64::NAN, f64::NAN);
         }
     }
 
@@ -563,7 +739,9 @@ impl JointFeatures {
                     | Quantity::QdotDDir
                     | Quantity::QddotDEma
                     | Quantity::TauDEma
-                    | Quantity::TauGMeas => slot.state,
+                    | Quantity::TauGMeas
+                    | Quantity::FrictionPlay
+                    | Quantity::FrictionPlayD => slot.state,
                 },
             };
         }

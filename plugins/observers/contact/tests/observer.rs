@@ -13,8 +13,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tact_contact_observer::compliance::{compliant_target, Compliance, ComplianceGains, TABLE_2_1};
 use tact_contact_observer::features::{
-    actuated_children, actuated_depth, actuated_parent, Feature, FeatureSpec, JointFeatures,
-    JointRef, Quantity,
+    actuated_children, actuated_depth, actuated_parent, friction_play_column, Feature,
+    FeatureError, FeatureSpec, JointFeatures, JointRef, Quantity, PLAY_BREAKAWAY_PER_EFFORT,
+    PLAY_PERIOD, PLAY_STIFFNESS_PER_EFFORT,
 };
 use tact_contact_observer::filter::MedianFilter;
 use tact_contact_observer::model::ErrorModel;
@@ -223,8 +224,160 @@ fn feature_names_parse_print_and_serialise() {
     assert_eq!(serde_json::from_str::<FeatureSpec>(&json).unwrap(), parsed);
     let e = FeatureSpec::parse(&["LShoulderPitch.speed"]).unwrap_err();
     assert!(e.to_string().contains("unknown quantity `speed`"), "{e}");
+    // The error lists every quantity, and every listed name parses back to its quantity.
+    for q in Quantity::EVERY {
+        assert!(e.to_string().contains(q.suffix()), "{e}");
+        assert_eq!(Quantity::from_suffix(q.suffix()), Some(q));
+    }
     assert!(FeatureSpec::parse(&["qdot_d"]).is_err());
     assert!(serde_json::from_str::<FeatureSpec>(r#"{"features":["x.tau"]}"#).is_err());
+}
+
+/// `friction_play` on a joint of effort 10 N·m: the servo stiffness is
+/// `K = 5.1 × 10 = 51` N·m/rad and the breakaway `F = 0.073 × 10 = 0.73` N·m.
+#[test]
+fn friction_play_holds_the_breakaway_while_sliding_and_takes_load_changes_at_rest() {
+    let (k, f) = (
+        PLAY_STIFFNESS_PER_EFFORT * 10.0,
+        PLAY_BREAKAWAY_PER_EFFORT * 10.0,
+    );
+    // 20 samples moving at +0.1 rad/s under a constant load, then 10 at rest while the
+    // load rises by 0.5 N·m in one step, then a further 1.0 N·m.
+    let mut v = vec![0.1; 20];
+    v.extend([0.0; 20]);
+    let mut load = vec![1.0; 20];
+    load.extend([1.5; 10]);
+    load.extend([2.5; 10]);
+    let u = friction_play_column(&v, &load, 1.0, 10.0);
+    // Moving: the drive adds K Δt v = 0.0612 N·m per sample until the band's edge (the
+    // 12th sample), then friction slides at +F.
+    for (n, u) in u[..20].iter().enumerate() {
+        let expected = (k * PLAY_PERIOD * 0.1 * (n + 1) as f64).min(f);
+        assert!(
+            (u - expected).abs() < 1e-12,
+            "sample {n}: {u} vs {expected}"
+        );
+    }
+    // At rest the joint sticks: friction takes the 0.5 N·m load change (0.73 − 0.5).
+    for u in &u[20..30] {
+        assert!((u - (f - 0.5)).abs() < 1e-12, "{u}");
+    }
+    // A change beyond the band breaks it loose: the friction slides at −F.
+    for u in &u[30..] {
+        assert!((u + f).abs() < 1e-12, "{u}");
+    }
+    // Odd in its sources, like every feature (mirroring flips it).
+    let neg = |x: &[f64]| x.iter().map(|x| -x).collect::<Vec<_>>();
+    assert_eq!(
+        friction_play_column(&neg(&v), &neg(&load), -1.0, 10.0),
+        neg(&u)
+    );
+}
+
+/// Online (`take_measured_gravity` then `advance`, the observer's order) the friction state
+/// is the offline recursion over the same samples, read with the joint's sign, within the
+/// band; `clear` forgets it.
+#[test]
+fn friction_play_online_follows_the_offline_recursion() {
+    let mut r = robot();
+    let sr = r.joint("LShoulderRoll").unwrap();
+    let ey = r.joint("LElbowYaw").unwrap();
+    let spec = FeatureSpec::parse(&["self.friction_play", "child.friction_play"]).unwrap();
+    // The child read mirrored (sign −1), the joint itself as it is.
+    let sign = |n: &str| if n == "LElbowYaw" { -1.0 } else { 1.0 };
+    let mut f = JointFeatures::resolve_signed(&spec, &r, sr, &sign).unwrap();
+    assert!(f.has_memory() && f.needs_measured_gravity());
+    let (vs, ve) = (r.model.joints[sr].v_index, r.model.joints[ey].v_index);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut g = vec![0.0; r.model.nv];
+    let (mut hist_v, mut hist_g) = ([vec![], vec![]], [vec![], vec![]]);
+    let mut online = [vec![], vec![]];
+    for _ in 0..300 {
+        // Spells of motion and of rest, and loads that drift and jump.
+        for i in [vs, ve] {
+            r.v[i] = if rng.random_bool(0.4) {
+                0.0
+            } else {
+                rng.random_range(-2.0..2.0)
+            };
+            g[i] += rng.random_range(-0.3..0.3);
+        }
+        f.take_measured_gravity(&g);
+        f.advance(&r);
+        let mut out = [f64::NAN; 2];
+        f.fill(&r, &mut out);
+        for (s, (i, sg)) in [(vs, 1.0), (ve, -1.0)].into_iter().enumerate() {
+            hist_v[s].push(sg * r.v[i]);
+            hist_g[s].push(sg * g[i]);
+            online[s].push(out[s]);
+        }
+    }
+    let band = PLAY_BREAKAWAY_PER_EFFORT * 10.0;
+    for s in 0..2 {
+        // The first load taken in counts as the one before it (no change at the start).
+        let offline = friction_play_column(&hist_v[s], &hist_g[s], hist_g[s][0], 10.0);
+        assert_eq!(online[s], offline, "slot {s}");
+        assert!(offline.iter().all(|u| u.abs() <= band));
+        // Both edges and the inside of the band are visited.
+        assert!(offline.contains(&band) && offline.contains(&-band));
+        assert!(offline.iter().any(|u| u.abs() < 0.9 * band));
+    }
+    f.clear();
+    let mut out = [f64::NAN; 2];
+    f.fill(&r, &mut out);
+    assert_eq!(out, [0.0, 0.0]);
+}
+
+/// `friction_play_d` runs the same operator over the desired torque τ_d, taken in by
+/// `advance` alone, from a desired torque of 0 before the first cycle.
+#[test]
+fn desired_load_friction_play_online_follows_the_offline_recursion() {
+    let mut r = robot();
+    let sr = r.joint("LShoulderRoll").unwrap();
+    let spec = FeatureSpec::parse(&["self.friction_play_d"]).unwrap();
+    let mut f = JointFeatures::resolve(&spec, &r, sr).unwrap();
+    assert!(f.has_memory() && !f.needs_measured_gravity());
+    let i = r.model.joints[sr].v_index;
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let (mut v, mut tau, mut online) = (vec![], vec![], vec![]);
+    r.tau[i] = 1.0;
+    for n in 0..300 {
+        // The first cycle at rest under 1 N·m; then random drive and drifting load.
+        if n > 0 {
+            r.v[i] = if rng.random_bool(0.4) {
+                0.0
+            } else {
+                rng.random_range(-2.0..2.0)
+            };
+            r.tau[i] += rng.random_range(-0.3..0.3);
+        }
+        f.advance(&r);
+        let mut out = [f64::NAN];
+        f.fill(&r, &mut out);
+        v.push(r.v[i]);
+        tau.push(r.tau[i]);
+        online.push(out[0]);
+    }
+    assert_eq!(online, friction_play_column(&v, &tau, 0.0, 10.0));
+    // The first load, 1 N·m from 0 at rest, is beyond the 0.73 N·m band: the friction
+    // slides against it.
+    assert_eq!(online[0], -PLAY_BREAKAWAY_PER_EFFORT * 10.0);
+}
+
+/// The friction band is sized by the effort limit; a joint without one is refused by name.
+#[test]
+fn friction_play_refuses_a_joint_without_an_effort_limit() {
+    let urdf = urdf().replacen("effort=\"10\"", "effort=\"0\"", 2);
+    let model = Model::from_urdf_str(&urdf, RootJoint::Fixed, "arm.urdf").unwrap();
+    let r = Robot::from_model("pepper", Arc::new(model));
+    let sr = r.joint("LShoulderRoll").unwrap();
+    let spec = FeatureSpec::parse(&["self.friction_play"]).unwrap();
+    let e = JointFeatures::resolve(&spec, &r, sr).unwrap_err();
+    assert!(matches!(e, FeatureError::NoEffort { ref joint, .. } if joint == "LShoulderRoll"));
+    assert!(e.to_string().contains("self.friction_play"), "{e}");
+    // The other features of the joint still resolve.
+    let spec = FeatureSpec::parse(&["self.tau_g_meas"]).unwrap();
+    assert!(JointFeatures::resolve(&spec, &r, sr).is_ok());
 }
 
 /// Neighbours follow the tree; values come from `v` (q̇_d), `a` (q̈_d) and `tau` (τ_d),
