@@ -47,8 +47,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use tact_contact_observer::features::{
-    actuated_children, actuated_parent, friction_play_column, Feature, FeatureSpec, JointRef,
-    Quantity,
+    actuated_children, actuated_parent, friction_play_column, Feature, FeatureError, FeatureSpec,
+    JointRef, Quantity,
 };
 use tact_contact_observer::model::{
     count_over, metrics, select_top_features, BoostParams, BoostedTrees, Dataset, ErrorModel,
@@ -373,49 +373,42 @@ fn build_rows(
                 .iter()
                 .map(|f| {
                     robot.feature_joint(b, f)?.map_or(Ok(None), |n| {
-                        if f.quantity.is_measured() {
+                        let nj = &robot.model.joints[robot.body(&n).expect("a joint")];
+                        let s = sign_of(&n);
+                        // Row k − 1 of a feature holds what the observer holds in cycle k:
+                        // the gravity at the configuration measured in cycle k.
+                        let mut gravity_load = || -> Result<(Vec<f64>, f64)> {
                             let g = gravity.get_or_insert_with(|| measured_gravity(run, robot));
                             let g = g.as_ref().map_err(|e| anyhow!("{e:#}"))?;
-                            let nj = &robot.model.joints[robot.body(&n).expect("a joint")];
-                            let s = sign_of(&n);
-                            // Row k − 1 of a feature holds what the observer holds in cycle
-                            // k: the gravity at the configuration measured in cycle k.
                             let at = |k: usize| s * g[k.min(g.len() - 1)][nj.v_index];
-                            let load: Vec<f64> = (1..=g.len()).map(at).collect();
-                            if f.quantity != Quantity::FrictionPlay {
-                                return Ok(Some(load));
-                            }
-                            friction_effort(f, &n, robot, nj.effort_limit)?;
-                            let v = column(run, &format!("{r}.qdot_d.{n}"))?;
-                            let v: Vec<f64> = v.iter().map(|x| s * x).collect();
-                            // The observer takes in the load of cycle 0 before the first row.
-                            return Ok(Some(friction_play_column(
-                                &v,
-                                &load,
-                                at(0),
-                                nj.effort_limit,
-                            )));
+                            Ok(((1..=g.len()).map(at).collect(), at(0)))
+                        };
+                        if f.quantity == Quantity::TauGMeas {
+                            return Ok(Some(gravity_load()?.0));
                         }
-                        if f.quantity == Quantity::FrictionPlayD {
-                            let nj = &robot.model.joints[robot.body(&n).expect("a joint")];
-                            let effort = friction_effort(f, &n, robot, nj.effort_limit)?;
-                            let s = sign_of(&n);
-                            let signed = |q: &str| -> Result<Vec<f64>> {
-                                Ok(column(run, &format!("{r}.{q}.{n}"))?
-                                    .iter()
-                                    .map(|x| s * x)
-                                    .collect())
+                        if f.quantity.is_friction() {
+                            // The load of cycle 0, taken in before the first row: the measured
+                            // one, or a desired torque of 0 (nothing solved yet).
+                            let (load, before) = if f.quantity == Quantity::FrictionPlay {
+                                gravity_load()?
+                            } else {
+                                let c = column(run, &format!("{r}.tau_d.{n}"))?;
+                                (c.iter().map(|x| s * x).collect(), 0.0)
                             };
-                            // The observer starts from a desired torque of 0 (cycle 0).
-                            return Ok(Some(friction_play_column(
-                                &signed("qdot_d")?,
-                                &signed("tau_d")?,
-                                0.0,
-                                effort,
-                            )));
+                            let c = column(run, &format!("{r}.qdot_d.{n}"))?;
+                            let v: Vec<f64> = c.iter().map(|x| s * x).collect();
+                            return friction_play_column(&v, &load, before, nj.effort_limit)
+                                .map(Some)
+                                .ok_or_else(|| {
+                                    anyhow!(FeatureError::NoEffort {
+                                        feature: f.to_string(),
+                                        robot: robot.name.clone(),
+                                        joint: n.clone(),
+                                    })
+                                });
                         }
                         let c = column(run, &format!("{r}.{}.{n}", f.quantity.source().suffix()))?;
-                        Ok(Some(feature_column(f, c, sign_of(&n))))
+                        Ok(Some(feature_column(f, c, s)))
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
@@ -445,19 +438,6 @@ fn build_rows(
         origin,
         skipped,
     })
-}
-
-/// `effort`, the effort limit of joint `n` that sizes feature `f`'s friction band, if it
-/// is positive and finite.
-fn friction_effort(f: &Feature, n: &str, robot: &LoggedRobot, effort: f64) -> Result<f64> {
-    if !(effort.is_finite() && effort > 0.0) {
-        bail!(
-            "feature `{f}`: joint '{n}' of robot '{}' has no positive, finite effort limit \
-             ({effort}), which sizes its friction band",
-            robot.name
-        );
-    }
-    Ok(effort)
 }
 
 /// The gravity torques (one per velocity coordinate) at each log row's measured
@@ -751,7 +731,6 @@ fn desired_friction() -> FeatureSpec {
         .with_desired_friction()
 }
 
-/// The candidate features and whether to keep only the most important ones.
 /// The `--type-features` overrides (`TYPE=FEATURES`), by motor type; each type must be one
 /// of `by_type`'s and appear once.
 fn type_candidates(
@@ -780,6 +759,7 @@ fn type_candidates(
     Ok(out)
 }
 
+/// The candidate features and whether to keep only the most important ones.
 fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
     match text {
         "auto" => Ok((FeatureSpec::neighbourhood(), true)),

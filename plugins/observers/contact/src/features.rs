@@ -191,31 +191,39 @@ pub fn play_step(u: f64, qdot_d: f64, d_load: f64, k: f64, f: f64) -> f64 {
     (u + k * PLAY_PERIOD * qdot_d - d_load).clamp(-f, f)
 }
 
+/// The servo stiffness `K` and breakaway torque `F` of the friction state of a joint with
+/// effort limit `effort`; none without a positive, finite effort limit.
+pub fn play_band(effort: f64) -> Option<(f64, f64)> {
+    (effort.is_finite() && effort > 0.0).then_some((
+        PLAY_STIFFNESS_PER_EFFORT * effort,
+        PLAY_BREAKAWAY_PER_EFFORT * effort,
+    ))
+}
+
 /// The `friction_play` values after each sample of a log, from the desired velocities
-/// `qdot_d` and the measured gravity loads `load` of one joint with effort limit `effort`,
-/// `load_before` being the load before the first sample (the recursion [`JointFeatures`]
-/// runs online, from `u = 0`).
+/// `qdot_d` and the loads `load` of one joint with effort limit `effort`, `load_before`
+/// being the load before the first sample (the recursion [`JointFeatures`] runs online,
+/// from `u = 0`); none without a positive, finite effort limit (see [`play_band`]).
 pub fn friction_play_column(
     qdot_d: &[f64],
     load: &[f64],
     load_before: f64,
     effort: f64,
-) -> Vec<f64> {
-    let (k, f) = (
-        PLAY_STIFFNESS_PER_EFFORT * effort,
-        PLAY_BREAKAWAY_PER_EFFORT * effort,
-    );
+) -> Option<Vec<f64>> {
+    let (k, f) = play_band(effort)?;
     let mut u = 0.0;
     let mut prev = load_before;
-    qdot_d
-        .iter()
-        .zip(load)
-        .map(|(&v, &g)| {
-            u = play_step(u, v, g - prev, k, f);
-            prev = g;
-            u
-        })
-        .collect()
+    Some(
+        qdot_d
+            .iter()
+            .zip(load)
+            .map(|(&v, &g)| {
+                u = play_step(u, v, g - prev, k, f);
+                prev = g;
+                u
+            })
+            .collect(),
+    )
 }
 
 impl Quantity {
@@ -280,6 +288,11 @@ impl Quantity {
     /// Whether the value depends on past samples (then see [`Quantity::advance`]).
     pub fn has_memory(self) -> bool {
         self.source() != self
+    }
+
+    /// Whether the value is a friction state (`friction_play`, `friction_play_d`).
+    pub fn is_friction(self) -> bool {
+        matches!(self, Quantity::FrictionPlay | Quantity::FrictionPlayD)
     }
 
     /// Whether the value comes from the measured configuration, not the desired motion
@@ -613,20 +626,14 @@ impl JointFeatures {
                     }
                 };
                 let mut play = (0.0, 0.0);
-                if let (Some(b), Quantity::FrictionPlay | Quantity::FrictionPlayD) = (b, f.quantity)
-                {
-                    let effort = model.joints[b].effort_limit;
-                    if !(effort.is_finite() && effort > 0.0) {
-                        return Err(FeatureError::NoEffort {
+                if let (Some(b), true) = (b, f.quantity.is_friction()) {
+                    play = play_band(model.joints[b].effort_limit).ok_or_else(|| {
+                        FeatureError::NoEffort {
                             feature: f.to_string(),
                             robot: robot.name.clone(),
                             joint: model.joints[b].name.clone(),
-                        });
-                    }
-                    play = (
-                        PLAY_STIFFNESS_PER_EFFORT * effort,
-                        PLAY_BREAKAWAY_PER_EFFORT * effort,
-                    );
+                        }
+                    })?;
                 }
                 Ok(Slot {
                     v_index: b.map(|b| model.joints[b].v_index),
@@ -670,8 +677,8 @@ impl JointFeatures {
                     _ => robot.v[i],
                 };
                 match slot.quantity {
-                    Quantity::FrictionPlay | Quantity::FrictionPlayD => {
-                        if slot.quantity == Quantity::FrictionPlayD {
+                    q if q.is_friction() => {
+                        if q == Quantity::FrictionPlayD {
                             // Before the first cycle the desired torque is 0 (nothing
                             // solved yet).
                             slot.take_load(slot.sign * robot.tau[i], 0.0);

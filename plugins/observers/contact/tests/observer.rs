@@ -248,7 +248,7 @@ fn friction_play_holds_the_breakaway_while_sliding_and_takes_load_changes_at_res
     let mut load = vec![1.0; 20];
     load.extend([1.5; 10]);
     load.extend([2.5; 10]);
-    let u = friction_play_column(&v, &load, 1.0, 10.0);
+    let u = friction_play_column(&v, &load, 1.0, 10.0).unwrap();
     // Moving: the drive adds K Δt v = 0.0612 N·m per sample until the band's edge (the
     // 12th sample), then friction slides at +F.
     for (n, u) in u[..20].iter().enumerate() {
@@ -269,7 +269,7 @@ fn friction_play_holds_the_breakaway_while_sliding_and_takes_load_changes_at_res
     // Odd in its sources, like every feature (mirroring flips it).
     let neg = |x: &[f64]| x.iter().map(|x| -x).collect::<Vec<_>>();
     assert_eq!(
-        friction_play_column(&neg(&v), &neg(&load), -1.0, 10.0),
+        friction_play_column(&neg(&v), &neg(&load), -1.0, 10.0).unwrap(),
         neg(&u)
     );
 }
@@ -315,7 +315,7 @@ fn friction_play_online_follows_the_offline_recursion() {
     let band = PLAY_BREAKAWAY_PER_EFFORT * 10.0;
     for s in 0..2 {
         // The first load taken in counts as the one before it (no change at the start).
-        let offline = friction_play_column(&hist_v[s], &hist_g[s], hist_g[s][0], 10.0);
+        let offline = friction_play_column(&hist_v[s], &hist_g[s], hist_g[s][0], 10.0).unwrap();
         assert_eq!(online[s], offline, "slot {s}");
         assert!(offline.iter().all(|u| u.abs() <= band));
         // Both edges and the inside of the band are visited.
@@ -358,7 +358,7 @@ fn desired_load_friction_play_online_follows_the_offline_recursion() {
         tau.push(r.tau[i]);
         online.push(out[0]);
     }
-    assert_eq!(online, friction_play_column(&v, &tau, 0.0, 10.0));
+    assert_eq!(online, friction_play_column(&v, &tau, 0.0, 10.0).unwrap());
     // The first load, 1 N·m from 0 at rest, is beyond the 0.73 N·m band: the friction
     // slides against it.
     assert_eq!(online[0], -PLAY_BREAKAWAY_PER_EFFORT * 10.0);
