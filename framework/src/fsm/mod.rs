@@ -71,6 +71,13 @@ pub trait State<C>: Send {
     /// not touch the context.
     fn configure(&mut self, config: &Table) -> Result<(), StateError>;
 
+    /// Checks the configured state against the context before anything runs (robots,
+    /// joints, frames and targets it names); `tact manifest check` and `tact run` call it
+    /// for every state of the manifest. Must not change the context.
+    fn validate(&self, _ctx: &C) -> Result<(), StateError> {
+        Ok(())
+    }
+
     /// Called once, before the first `run`: creates the state's tasks and so on.
     fn start(&mut self, ctx: &mut C) -> Result<(), StateError>;
 
