@@ -94,7 +94,7 @@ fn deepest_frame(robot: &Robot) -> String {
     let m = &robot.model;
     m.frames
         .iter()
-        .max_by_key(|f| m.supports[f.body].len())
+        .max_by_key(|f| m.depth[f.body])
         .unwrap()
         .name
         .clone()

@@ -65,7 +65,7 @@ fn column_parents(model: &Model) -> Option<Vec<usize>> {
         if j.nv == 0 && j.mimic.is_none() {
             continue;
         }
-        for &a in &model.supports[b] {
+        for a in model.supports(b) {
             let ja = &model.joints[a];
             if a == b || (ja.nv == 0 && ja.mimic.is_none()) {
                 continue;

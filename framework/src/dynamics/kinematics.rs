@@ -89,7 +89,7 @@ pub fn frame_jacobian(model: &Model, data: &Data, frame: usize, jac: &mut DMatri
     jac.fill(0.0);
     let f = &model.frames[frame];
     let p = data.o_mi[f.body].transform_point(&f.placement.translation);
-    for &b in &model.supports[f.body] {
+    for b in model.supports(f.body) {
         let j = &model.joints[b];
         let m = j.multiplier();
         let start = data.dof_start[b];

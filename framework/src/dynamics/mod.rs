@@ -119,7 +119,7 @@ impl Data {
                     .and_then(|m| model.joint_index(&m.master))?;
                 let above = model.parents[master];
                 // The master must run after the mimic body, which goes leaves first.
-                if master > i || above == usize::MAX || !model.supports[i].contains(&above) {
+                if master > i || above == usize::MAX || !model.is_ancestor(above, i) {
                     return None;
                 }
                 let shared = tree_dofs_on_path(model, above);
@@ -166,9 +166,9 @@ pub(crate) fn tree_dofs(kind: &JointKind) -> usize {
 
 /// Number of tree DoFs on the path from the root to `body`, inclusive.
 fn tree_dofs_on_path(model: &Model, body: usize) -> usize {
-    model.supports[body]
-        .iter()
-        .map(|&b| tree_dofs(&model.joints[b].kind))
+    model
+        .supports(body)
+        .map(|b| tree_dofs(&model.joints[b].kind))
         .sum()
 }
 

@@ -2,23 +2,56 @@
 
 use thiserror::Error;
 
-/// A model could not be built; `source` names the file (or module) at fault.
-#[derive(Debug, Error, Clone, PartialEq)]
-#[error("{file}: {kind}")]
+/// A model could not be built; `file` names the file (or module) at fault and, when the
+/// error has a place in it, `line` and `column` point at the element or attribute.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ModelError {
     /// The URDF file or robot module the error comes from.
     pub file: String,
+    /// 1-based line of the element or attribute at fault; 0 when there is none.
+    pub line: u32,
+    /// 1-based column of the element or attribute at fault; 0 when there is none.
+    pub column: u32,
     /// What went wrong, naming the element at fault.
     pub kind: ModelErrorKind,
 }
 
 impl ModelError {
-    /// An error in `source`.
+    /// An error in `source` with no place in the file.
     pub fn new(source: &str, kind: ModelErrorKind) -> Self {
+        Self::at(source, 0, 0, kind)
+    }
+
+    /// An error at `line`:`column` of `source` (both 1-based; 0 for none).
+    pub fn at(source: &str, line: u32, column: u32, kind: ModelErrorKind) -> Self {
         Self {
             file: source.to_string(),
+            line,
+            column,
             kind,
         }
+    }
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // `file:line:column: message`, the form compilers use, so editors can jump to it.
+        if self.line > 0 {
+            write!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.kind)
+        } else {
+            write!(f, "{}: {}", self.file, self.kind)
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+/// ` <tag>` after an element's owner, or nothing when the error is about the owner itself.
+fn tag(element: &str) -> String {
+    if element.is_empty() {
+        String::new()
+    } else {
+        format!(" <{element}>")
     }
 }
 
@@ -28,19 +61,20 @@ pub enum ModelErrorKind {
     /// The file could not be read.
     #[error("cannot read: {0}")]
     Io(String),
-    /// The text is not well-formed XML.
-    #[error("malformed XML at line {line}, column {column}: {message}")]
-    Xml {
-        /// 1-based line.
-        line: u32,
-        /// 1-based column.
-        column: u32,
-        /// The parser's message.
-        message: String,
-    },
+    /// The text is not well-formed XML (the place is in the [`ModelError`]).
+    #[error("malformed XML: {0}")]
+    Xml(String),
     /// The XML is well formed but not a valid URDF.
     #[error("invalid URDF: {0}")]
     Urdf(String),
+    /// An element breaks the URDF schema: a missing or malformed attribute or element.
+    #[error("{element}: {reason}")]
+    Schema {
+        /// The element at fault, with its owner, e.g. `link 'x' <inertia>`.
+        element: String,
+        /// What is wrong, e.g. `missing attribute 'ixy'`.
+        reason: String,
+    },
     /// Two links share a name.
     #[error("duplicate link name '{0}'")]
     DuplicateLink(String),
@@ -100,19 +134,23 @@ pub enum ModelErrorKind {
         /// Why.
         reason: String,
     },
-    /// A link's inertial block is not physically valid.
-    #[error("link '{link}': {reason}")]
+    /// A link's inertial block is not physically possible.
+    #[error("link '{link}'{}: {reason}", tag(.element))]
     InvalidInertia {
         /// The link.
         link: String,
+        /// The element at fault (`mass` or `inertia`).
+        element: &'static str,
         /// Why.
         reason: String,
     },
-    /// A joint's axis or limits are not valid.
-    #[error("joint '{joint}': {reason}")]
+    /// A joint's type, axis or limits are not valid.
+    #[error("joint '{joint}'{}: {reason}", tag(.element))]
     InvalidJoint {
         /// The joint.
         joint: String,
+        /// The element at fault (`axis`, `limit`, ...), empty for the `<joint>` itself.
+        element: &'static str,
         /// Why.
         reason: String,
     },

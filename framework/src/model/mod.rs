@@ -168,10 +168,11 @@ pub struct Model {
     pub frames: Vec<Frame>,
     /// Gravity acceleration in the world frame (m/s²).
     pub gravity: Vector3<f64>,
-    /// For each body, the bodies on the path from the root to it (inclusive), root first.
-    pub supports: Vec<Vec<usize>>,
-    /// For each body, the bodies of its subtree (inclusive), in increasing order.
-    pub subtrees: Vec<Vec<usize>>,
+    /// For each body, one past the last body of its subtree: bodies are numbered depth
+    /// first, so the subtree of `b` (`b` included) is `b..subtree_end[b]`.
+    pub subtree_end: Vec<usize>,
+    /// For each body, the number of bodies between it and the root (0 for the root).
+    pub depth: Vec<usize>,
     /// True if any joint is a mimic joint.
     pub has_mimic: bool,
 }
@@ -237,4 +238,67 @@ impl Model {
     pub fn root_nv(&self) -> usize {
         self.joints[0].nv
     }
+
+    /// The bodies of the subtree of `body` (`body` included), in increasing order.
+    #[inline]
+    pub fn subtree(&self, body: usize) -> std::ops::Range<usize> {
+        body..self.subtree_end[body]
+    }
+
+    /// True if `ancestor` is on the path from the root to `body` (`body` itself included).
+    #[inline]
+    pub fn is_ancestor(&self, ancestor: usize, body: usize) -> bool {
+        ancestor <= body && body < self.subtree_end[ancestor]
+    }
+
+    /// The bodies on the path from the root to `body` (both included), root first.
+    #[inline]
+    pub fn supports(&self, body: usize) -> Supports<'_> {
+        Supports {
+            model: self,
+            body,
+            next: 0,
+            left: self.depth[body] + 1,
+        }
+    }
 }
+
+/// Iterator over the bodies from the root to a body, root first ([`Model::supports`]).
+///
+/// Walks down from the root and skips every subtree that does not hold the body, so it
+/// needs no stored path (a path per body is quadratic memory for a long chain): the cost is
+/// the depth plus the earlier siblings met on the way.
+#[derive(Clone, Debug)]
+pub struct Supports<'m> {
+    model: &'m Model,
+    body: usize,
+    next: usize,
+    left: usize,
+}
+
+impl Iterator for Supports<'_> {
+    type Item = usize;
+
+    #[inline]
+    fn next(&mut self) -> Option<usize> {
+        if self.left == 0 {
+            return None;
+        }
+        let mut a = self.next;
+        // `a` is always a child of the last body yielded (or the root): step over the
+        // siblings whose subtree ends before `body`.
+        while self.model.subtree_end[a] <= self.body {
+            a = self.model.subtree_end[a];
+        }
+        self.left -= 1;
+        self.next = a + 1;
+        Some(a)
+    }
+
+    #[inline]
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.left, Some(self.left))
+    }
+}
+
+impl ExactSizeIterator for Supports<'_> {}

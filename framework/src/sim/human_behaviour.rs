@@ -345,9 +345,10 @@ impl Behaviour {
                 let mut joints = Vec::new();
                 for n in &joint_names {
                     let c = chain_of(&l, "joints", n)?;
-                    if !model.supports[model.frames[head_frame].body]
-                        .contains(&model.joint_index(n).unwrap_or(usize::MAX))
-                    {
+                    let moves_head = model.joint_index(n).is_some_and(|j| {
+                        model.is_ancestor(j, model.frames[head_frame].body)
+                    });
+                    if !moves_head {
                         return Err(l.error(
                             "joints",
                             format!("joint '{n}' does not move the head frame '{head_name}'"),
@@ -419,10 +420,10 @@ impl Behaviour {
             let hand_frame = frame_of(&o, key, robot, hand_name)?;
             // The arm: the joints that move the hand but not the head (the trunk moves both).
             let hand_body = model.frames[hand_frame].body;
-            let head_support = &model.supports[model.frames[head.clone()?].body];
+            let head_body = model.frames[head.clone()?].body;
             let mut joints = Vec::new();
-            for &b in &model.supports[hand_body] {
-                if head_support.contains(&b) {
+            for b in model.supports(hand_body) {
+                if model.is_ancestor(b, head_body) {
                     continue;
                 }
                 let name = &model.joints[b].name;
@@ -442,7 +443,7 @@ impl Behaviour {
             };
             let first = model.joint_index(&names[joints[0].drive]).unwrap_or(0);
             offers.push(HandOffer {
-                arm_bodies: model.subtrees[first].clone(),
+                arm_bodies: model.subtree(first).collect(),
                 press_force: settings::at_least_or_unbounded(&o, "press_force", 3.0, 0.0)?,
                 standoff: o.f64_at_least("standoff", 0.1, 0.0)?,
                 approach: match o.opt_vector3("approach")? {

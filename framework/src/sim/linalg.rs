@@ -74,7 +74,7 @@ pub(crate) fn add_point_force(
     f: &Vector3<f64>,
     tau: &mut DVector<f64>,
 ) {
-    for &b in &model.supports[body] {
+    for b in model.supports(body) {
         let j = &model.joints[b];
         let m = j.multiplier();
         let start = data.dof_start[b];

@@ -9,8 +9,14 @@ use tact_framework::robot::{DeviceKind, RobotModule, ShapeGeometry};
 use tact_framework::spatial::Transform;
 use tact_framework::{Model, RootJoint};
 
+/// How tact's centre of mass treats a fixed root, printed by `info` (JSON and --help).
+const COM_CONVENTION: &str = "Centre of mass: tact's centre of mass and total mass count \
+every link. With a fixed root that includes the root link and the links welded to it, which \
+Pinocchio's centerOfMass and computeTotalMass leave out (they sit on its universe joint).";
+
 /// Arguments of `tact model info`.
 #[derive(Debug, Args)]
+#[command(after_help = COM_CONVENTION)]
 pub struct InfoArgs {
     /// A registered robot module name (e.g. pepper) or a path to a URDF file.
     #[arg(value_name = "ROBOT_OR_URDF")]
@@ -46,6 +52,11 @@ struct Report {
     nv: usize,
     nbodies: usize,
     total_mass: f64,
+    /// With a fixed root: the mass of the links welded to the world (counted in
+    /// `total_mass` and the centre of mass, left out by Pinocchio).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    welded_mass: Option<f64>,
+    com_convention: &'static str,
     bodies: Vec<BodyInfo>,
     joints: Vec<JointInfo>,
     links: Vec<LinkInfo>,
@@ -225,6 +236,8 @@ impl Report {
             nv: m.nv,
             nbodies: m.nbodies(),
             total_mass: m.total_mass(),
+            welded_mass: (m.root() == RootJoint::Fixed).then(|| m.inertias[0].mass),
+            com_convention: COM_CONVENTION,
             bodies: bodies(m),
             joints: (0..m.nbodies()).map(|b| joint_info(m, b)).collect(),
             links: m
@@ -259,6 +272,13 @@ impl Report {
         writeln!(s, "nq / nv      {} / {}", self.nq, self.nv)?;
         writeln!(s, "bodies       {}", self.nbodies)?;
         writeln!(s, "total mass   {:.6} kg", self.total_mass)?;
+        if let Some(w) = self.welded_mass {
+            writeln!(
+                s,
+                "             of which {w:.6} kg welded to the world by the fixed root: tact's \
+                 centre of mass counts it, Pinocchio's leaves it out"
+            )?;
+        }
 
         writeln!(
             s,
@@ -408,7 +428,7 @@ fn bodies(m: &Model) -> Vec<BodyInfo> {
                 index: b,
                 name: m.body_names[b].clone(),
                 parent: (parent != usize::MAX).then(|| m.body_names[parent].clone()),
-                depth: m.supports[b].len().saturating_sub(1),
+                depth: m.depth[b],
                 joint: j.name.clone(),
                 joint_type: joint_type(j),
                 axis: joint_axis(j),

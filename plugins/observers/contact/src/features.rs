@@ -533,10 +533,9 @@ pub fn actuated_parent(model: &Model, b: usize) -> Option<usize> {
 
 /// The actuated bodies whose nearest actuated ancestor is `b`, in tree order.
 pub fn actuated_children(model: &Model, b: usize) -> Vec<usize> {
-    // `subtrees[b]` is in increasing (tree) order and starts with `b` itself.
-    model.subtrees[b]
-        .iter()
-        .copied()
+    // `subtree(b)` is in increasing (tree) order and starts with `b` itself.
+    model
+        .subtree(b)
         .filter(|&c| c != b && is_actuated(model, c) && actuated_parent(model, c) == Some(b))
         .collect()
 }
@@ -544,9 +543,9 @@ pub fn actuated_children(model: &Model, b: usize) -> Vec<usize> {
 /// The number of actuated joints from the root to body `b`, `b` included (its depth in
 /// the chain of actuated joints).
 pub fn actuated_depth(model: &Model, b: usize) -> usize {
-    model.supports[b]
-        .iter()
-        .filter(|&&s| is_actuated(model, s))
+    model
+        .supports(b)
+        .filter(|&s| is_actuated(model, s))
         .count()
 }
 

@@ -367,7 +367,14 @@ fn desired_load_friction_play_online_follows_the_offline_recursion() {
 /// The friction band is sized by the effort limit; a joint without one is refused by name.
 #[test]
 fn friction_play_refuses_a_joint_without_an_effort_limit() {
-    let urdf = urdf().replacen("effort=\"10\"", "effort=\"0\"", 2);
+    // Only a continuous joint may go without <limit> (the loader refuses a zero effort).
+    let urdf = urdf()
+        .replacen("type=\"revolute\"", "type=\"continuous\"", 2)
+        .replacen(
+            "<limit lower=\"-2\" upper=\"2\" effort=\"10\" velocity=\"5\"/>",
+            "",
+            2,
+        );
     let model = Model::from_urdf_str(&urdf, RootJoint::Fixed, "arm.urdf").unwrap();
     let r = Robot::from_model("pepper", Arc::new(model));
     let sr = r.joint("LShoulderRoll").unwrap();
