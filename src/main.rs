@@ -15,5 +15,18 @@ use tact_phri as _;
 mod cli;
 
 fn main() -> std::process::ExitCode {
+    restore_sigpipe();
     cli::main()
+}
+
+/// Lets a write to a closed pipe (`tact model info nao | head -1`) end the process quietly,
+/// as it does any Unix filter: Rust ignores SIGPIPE, which turns the write into an error
+/// and `println!` into a panic.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; resetting a signal
+    // to its default disposition installs no handler code.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
 }

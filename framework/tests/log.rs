@@ -375,3 +375,136 @@ fn reads_foreign_and_truncated_csv() {
     );
     assert!(LogReader::open(dir.path().join("missing")).is_err());
 }
+
+// ---- The run log (`RunLogger` through `Session`): nothing lost, one writer. ----
+
+mod common;
+
+use tact_framework::runner::{Session, SessionError, SessionOptions};
+
+/// A two-joint pendulum with joint limits and a posture task on kinematic feedback, no FSM.
+const PENDULUM: &str = r#"
+[controller]
+dt = 0.012
+interface = "kinematic"
+
+[[robots]]
+name = "arm"
+urdf = "pendulum.urdf"
+
+[[constraints]]
+name = "limits"
+type = "joint_limits"
+robot = "arm"
+
+[[tasks]]
+name = "arm_posture"
+type = "posture"
+robot = "arm"
+stiffness = 5.0
+"#;
+
+/// The pendulum manifest in `dir`, opened to run 3 s logging into `log`.
+fn stand(dir: &Path, log: &Path, force: bool) -> Result<Session, SessionError> {
+    let urdf = common::pendulum_urdf(&[1.0, 0.5], &[0.5, 0.4], &[0.25, 0.2], &[0.01, 0.005]);
+    fs::write(dir.join("pendulum.urdf"), urdf).expect("write the URDF");
+    let m = dir.join("stand.toml");
+    fs::write(&m, PENDULUM).expect("write the manifest");
+    let options = SessionOptions {
+        duration: Some(3.0),
+        log: Some(log.to_path_buf()),
+        force,
+        ..SessionOptions::default()
+    };
+    Session::open(&m, &options)
+}
+
+/// The times of the complete rows of `log.csv` as on disk now, and whether the file ends
+/// with a line end (no partial row).
+fn times_on_disk(log: &Path) -> (Vec<f64>, bool) {
+    let text = fs::read_to_string(log.join(CSV_FILE)).expect("log.csv");
+    let whole = text.ends_with('\n');
+    let times = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().expect("a time"))
+        .collect();
+    (times, whole)
+}
+
+#[test]
+fn at_most_half_a_second_of_rows_is_only_in_memory() {
+    // A SIGKILL loses what is not on disk: at every moment of the run, the file must hold
+    // every row up to 0.5 s before the time reached, and end with a whole row. Before,
+    // a 256 KiB buffer held ~1.5 s of rows and was written out wherever it filled.
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log");
+    let mut s = stand(dir.path(), &log, false).unwrap();
+    while s.runner.cycle().unwrap() {
+        let reached = s.runner.controller.time;
+        let (times, whole) = times_on_disk(&log);
+        assert!(whole, "t = {reached}: log.csv ends inside a row");
+        let on_disk = times.last().copied().unwrap_or(0.0);
+        assert!(
+            reached - on_disk <= 0.5,
+            "t = {reached}: the file stops at {on_disk}"
+        );
+    }
+}
+
+#[test]
+fn a_log_directory_has_one_writer_and_is_not_overwritten_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log");
+    let first = stand(dir.path(), &log, false).unwrap();
+    // While the first run holds the directory, a second is refused, even with force,
+    // and before it touches any file.
+    let before = fs::read(log.join(CSV_FILE)).unwrap();
+    for force in [false, true] {
+        match stand(dir.path(), &log, force) {
+            Err(SessionError::Log(e @ LogError::Locked { .. })) => {
+                let msg = e.to_string();
+                assert!(msg.contains("in use by another run"), "{msg}");
+                assert!(
+                    msg.contains(&format!("(process {})", std::process::id())),
+                    "{msg}"
+                );
+            }
+            Err(e) => panic!("force = {force}: not refused as locked: {e}"),
+            Ok(_) => panic!("force = {force}: a second writer was let in"),
+        }
+    }
+    assert_eq!(fs::read(log.join(CSV_FILE)).unwrap(), before);
+    drop(first);
+    // Once it has ended, the log is kept unless overwriting is asked for.
+    match stand(dir.path(), &log, false) {
+        Err(SessionError::Log(e @ LogError::Exists { .. })) => {
+            let msg = e.to_string();
+            assert!(msg.contains("already holds a log (log.csv)"), "{msg}");
+            assert!(msg.contains("--force"), "{msg}");
+        }
+        Err(e) => panic!("not refused as existing: {e}"),
+        Ok(_) => panic!("an existing log was overwritten"),
+    }
+    // A stale failure dump goes with the overwritten log.
+    fs::write(log.join("qp_failure.json"), "{}").unwrap();
+    let mut s = stand(dir.path(), &log, true).expect("force overwrites");
+    assert!(!log.join("qp_failure.json").exists());
+    s.runner.cycle().unwrap();
+    s.runner.finish_log().unwrap();
+    assert_eq!(LogReader::open(&log).unwrap().len(), 1);
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_is_an_error_naming_the_file() {
+    // /dev/full fails every write with ENOSPC, as a full disk does.
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::os::unix::fs::symlink("/dev/full", dir.path().join(CSV_FILE)).unwrap();
+    let mut schema = LogSchema::new();
+    schema.number("x", "m").unwrap();
+    let err = Logger::create(dir.path(), schema, json!({}))
+        .expect_err("writing the header row fails")
+        .to_string();
+    assert!(err.contains("log.csv") && err.contains("No space left on device"), "{err}");
+}

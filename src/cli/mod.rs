@@ -53,7 +53,7 @@ pub enum Command {
 }
 
 /// Parses the command line, runs the subcommand and turns an error into a message and a
-/// non-zero exit status (never a panic).
+/// non-zero exit status (never a panic): 1 for an error, 130 for an interrupted run.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -68,6 +68,8 @@ pub fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The summary already says so.
+        Err(err) if err.is::<run::Interrupted>() => ExitCode::from(130),
         Err(err) => {
             // `{:#}` prints the whole context chain on one line: "what we did: why it failed".
             eprintln!("error: {err:#}");

@@ -22,6 +22,9 @@ pub struct RunArgs {
     /// Write the log (log.csv + header.json) into this directory.
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// Overwrite a log already in the --log directory.
+    #[arg(long)]
+    pub force: bool,
     /// Seed of the simulator's noise and dropouts.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -43,13 +46,16 @@ pub fn run(args: RunArgs) -> Result<()> {
         log: args.log.clone(),
         seed: args.seed,
         kinematic: args.kinematic,
+        force: args.force,
     };
     let mut session = Session::open(&args.manifest, &options)?;
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C while stopping is ignored: the loop ends at the next cycle.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+        // SIGINT, SIGTERM and SIGHUP (ctrlc's `termination` feature) all stop the loop at
+        // the next cycle; a second signal while stopping is ignored.
+        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
+            .context("installing the SIGINT/SIGTERM handler")?;
     }
     let duration = session.runner.duration;
     let bar = if args.quiet {
@@ -99,9 +105,23 @@ pub fn run(args: RunArgs) -> Result<()> {
     match &summary.ending {
         Ending::SafeStop(m) => bail!("safe stop after a QP failure: {m}"),
         Ending::StateFailed(m) => bail!("a state failed: {m}"),
+        Ending::Interrupted => Err(Interrupted.into()),
         _ => Ok(()),
     }
 }
+
+/// The run was stopped by SIGINT, SIGTERM or SIGHUP; `tact` exits with status 130 (the
+/// shell's 128 + SIGINT) after the summary.
+#[derive(Debug)]
+pub struct Interrupted;
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("interrupted")
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 fn ending_text(e: &Ending) -> String {
     match e {

@@ -3,12 +3,20 @@
 //! One step (`Controller::step`): update every robot's kinematics from its control state →
 //! update tasks and constraints → assemble the QP over all robots → solve → integrate q̈ on
 //! the configuration manifold into the next control state (q, q̇) → desired torques by
-//! inverse dynamics. A failed or infeasible solve changes nothing but the velocities, which
-//! are zeroed (the robot holds its last safe configuration), and returns an error; the
-//! problem is kept for a dump (`Controller::last_problem`).
+//! inverse dynamics. Nothing moves before the solution is checked (module [`guard`]'s
+//! list: finite, feasible for the problem, and a command inside every joint's position and
+//! velocity limits). A failed, infeasible or refused solve changes nothing but the
+//! velocities, which are zeroed (the robot holds its last safe configuration), and returns
+//! an error, also kept in [`Controller::step_failure`] for the FSM's states; the problem is
+//! kept for a dump (`Controller::last_problem`).
 
+pub mod guard;
 mod step;
 
+pub use guard::{
+    FEASIBILITY_TOLERANCE, INACCURATE_FEASIBILITY_TOLERANCE, POSITION_TOLERANCE,
+    VELOCITY_TOLERANCE,
+};
 pub use step::{StepError, StepReport, StepTimings};
 
 use crate::contact::{Contact, ContactState};
@@ -73,7 +81,7 @@ pub struct Controller {
     solver: Box<dyn QpSolver + Send>,
     /// Control period (s).
     pub dt: f64,
-    /// Controller time (s).
+    /// Controller time (s): `iteration × dt` after each step.
     pub time: f64,
     /// Steps run so far.
     pub iteration: u64,
@@ -85,6 +93,7 @@ pub struct Controller {
     last_problem: Option<QpProblem>,
     timings: StepTimings,
     last_active: Vec<String>,
+    failure: Option<StepError>,
     /// Typed values shared by states and observers.
     pub datastore: DataStore,
 }
@@ -156,6 +165,7 @@ impl Controller {
             last_problem: None,
             timings: StepTimings::default(),
             last_active: Vec::new(),
+            failure: None,
             datastore: DataStore::default(),
         }
     }
@@ -351,6 +361,14 @@ impl Controller {
     /// The last QP assembled (for dumps and `tact qp replay`).
     pub fn last_problem(&self) -> Option<&QpProblem> {
         self.last_problem.as_ref()
+    }
+
+    /// Why the last step was refused, if it was: set by a failed step (the robots then
+    /// hold), cleared by the next successful one. A state's `stop`, called when the run
+    /// safe-stops after a failed step, reads it here to tell a safe stop from a user's
+    /// interruption.
+    pub fn step_failure(&self) -> Option<&StepError> {
+        self.failure.as_ref()
     }
 
     /// Timings of the last step.

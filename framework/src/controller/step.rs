@@ -1,6 +1,6 @@
 //! `Controller::step`: update, assemble, solve, integrate.
 
-use super::Controller;
+use super::{guard, Controller};
 use crate::contact::{force_count, update_states, ContactError};
 use crate::dynamics;
 use crate::qp::layout::VariableLayout;
@@ -51,26 +51,77 @@ pub enum StepError {
         /// Iterations used.
         iterations: usize,
     },
-    /// The solution or the integrated state is not finite.
-    #[error("robot '{robot}': non-finite {what} after the solve")]
+    /// The solution, the integrated state or the desired torques hold a NaN or ±∞.
+    #[error("non-finite {what} of {at} after the solve (got {value})")]
     NonFinite {
+        /// `acceleration or force`, `configuration`, `velocity` or `desired torque`.
+        what: &'static str,
+        /// The robot and joint (or contact) it belongs to.
+        at: String,
+        /// The value found.
+        value: f64,
+    },
+    /// The solver's point misses a row or bound of the problem it was given.
+    #[error(
+        "the QP solution breaks {constraint}: {row} is {value:e}, {relation} {bound:e} \
+         (missed by {violation:.3e}, tolerance {tolerance:.1e})"
+    )]
+    Infeasible {
+        /// The constraint that owns the row (`constraint 'limits'`), or `no constraint`.
+        constraint: String,
+        /// What the row is (`bound on robot 'pepper' joint 'HeadYaw' acceleration` …).
+        row: String,
+        /// The row's value at the solution.
+        value: f64,
+        /// `≥`, `≤` or `=`: what the row must be to the bound.
+        relation: &'static str,
+        /// The bound.
+        bound: f64,
+        /// How far the bound is missed.
+        violation: f64,
+        /// The tolerance (see [`crate::controller::FEASIBILITY_TOLERANCE`]).
+        tolerance: f64,
+    },
+    /// The integrated command would take a joint out of its position or velocity limits.
+    #[error(
+        "robot '{robot}' joint '{joint}': the commanded {quantity} {value} {unit} is outside \
+         the limits [{lower}, {upper}] {unit}"
+    )]
+    JointLimit {
         /// Robot name.
         robot: String,
-        /// `acceleration`, `velocity` or `configuration`.
-        what: &'static str,
+        /// Joint name.
+        joint: String,
+        /// `position` or `velocity`.
+        quantity: &'static str,
+        /// The commanded value.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+        /// `rad`, `m`, `rad/s` or `m/s`.
+        unit: &'static str,
     },
 }
 
 impl Controller {
     /// Runs one control step on the control state; on error the robots hold their
-    /// configuration with zero velocity, and the problem stays in `last_problem`.
+    /// configuration with zero velocity, the problem stays in `last_problem` and the error
+    /// in [`Controller::step_failure`]. Time is `iteration × dt` (never accumulated).
     pub fn step(&mut self) -> Result<StepReport, StepError> {
         let t0 = Instant::now();
         let result = self.step_inner(t0);
-        self.time += self.dt;
         self.iteration += 1;
-        if result.is_err() {
-            self.hold();
+        // A sum of dt's drifts (75.09600000000239 after 6258 steps of 12 ms); a product
+        // is the nearest double to the true time.
+        self.time = self.iteration as f64 * self.dt;
+        match &result {
+            Ok(_) => self.failure = None,
+            Err(e) => {
+                self.failure = Some(e.clone());
+                self.hold();
+            }
         }
         let total = t0.elapsed().as_secs_f64() * 1e6;
         self.timings.total_us = total;
@@ -96,7 +147,15 @@ impl Controller {
     }
 
     fn step_inner(&mut self, t0: Instant) -> Result<StepReport, StepError> {
-        let (problem, layout) = self.build_problem()?;
+        let (problem, layout) = match self.build_problem() {
+            Ok(built) => built,
+            Err(e) => {
+                // No problem was assembled this step: a dump of the previous one would
+                // blame the wrong QP.
+                self.last_problem = None;
+                return Err(e);
+            }
+        };
         let t_build = t0.elapsed().as_secs_f64() * 1e6;
         self.solve_and_integrate(problem, layout, t_build)
     }
@@ -163,8 +222,19 @@ impl Controller {
         let solve_us = t1.elapsed().as_secs_f64() * 1e6;
         self.timings.build_us = t_build;
         self.timings.solve_us = solve_us;
-        self.last_problem = Some(problem);
         self.layout = layout;
+        let result = self.accept(&problem, solution);
+        self.last_problem = Some(problem);
+        result
+    }
+
+    /// Checks the solution (see [`super::guard`]) and, only if every check passes, moves
+    /// the robots to the integrated state with the desired torques.
+    fn accept(
+        &mut self,
+        problem: &crate::qp::QpProblem,
+        solution: Result<crate::qp::QpSolution, QpError>,
+    ) -> Result<StepReport, StepError> {
         let solution = solution?;
         if !solution.status.is_solved() {
             return Err(StepError::NotSolved {
@@ -172,39 +242,42 @@ impl Controller {
                 iterations: solution.iterations,
             });
         }
-        self.record_active(&solution.active_set);
         let x = &solution.x;
+        guard::non_finite_solution(x, &self.robots, &self.layout, &self.contact_states)?;
+        if let Some(v) = guard::worst_violation(problem, x, solution.status) {
+            return Err(self.infeasible(v));
+        }
+        // The contact forces of this solution, for the desired torques; forgotten again
+        // if the command is refused, so no rejected force is reported.
+        crate::contact::record_solution(&mut self.contact_states, x);
         // Check everything before changing any robot, so a failure leaves no half-step.
         let mut next = Vec::with_capacity(self.robots.len());
-        for (ri, r) in self.robots.iter().enumerate() {
+        for ri in 0..self.robots.len() {
+            let r = &mut self.robots[ri];
             let a = x.rows(self.layout.robot(ri).start, r.model.nv).into_owned();
-            if a.iter().any(|v| !v.is_finite()) {
-                return Err(StepError::NonFinite {
-                    robot: r.name.clone(),
-                    what: "acceleration",
-                });
-            }
             // q ← q ⊕ (v dt + ½ a dt²), v ← v + a dt (mc_rtc's integration).
             let dq = &r.v * self.dt + &a * (0.5 * self.dt * self.dt);
             let q = r.model.integrate(&r.q, &dq, 1.0);
             let v = &r.v + &a * self.dt;
-            if q.iter().any(|v| !v.is_finite()) || v.iter().any(|x| !x.is_finite()) {
-                return Err(StepError::NonFinite {
-                    robot: r.name.clone(),
-                    what: "configuration",
-                });
-            }
-            next.push((q, v, a));
-        }
-        crate::contact::record_solution(&mut self.contact_states, x);
-        for (ri, (r, (q, v, a))) in self.robots.iter_mut().zip(next).enumerate() {
             // Desired torques: inverse dynamics of the chosen motion at the current state,
             // minus what the contact forces provide: τ = M a + c − Σ Jᵀ f (the `dynamics`
             // constraint's equation; the contacts' Jacobians are of this same state).
             let tau = dynamics::rnea(&r.model, &mut r.data, &r.q, &r.v, &a).clone();
             let contact =
                 crate::contact::generalized_contact_forces(&self.contact_states, ri, r.model.nv);
-            r.tau.copy_from(&(tau - contact));
+            let tau = tau - contact;
+            if let Err(e) = guard::check_command(r, &q, &v, &tau) {
+                for s in &mut self.contact_states {
+                    s.lambda.clear();
+                    s.forces.clear();
+                }
+                return Err(e);
+            }
+            next.push((q, v, a, tau));
+        }
+        self.record_active(&solution.active_set);
+        for (r, (q, v, a, tau)) in self.robots.iter_mut().zip(next) {
+            r.tau.copy_from(&tau);
             r.q = q;
             r.v = v;
             r.a = a;
@@ -215,6 +288,56 @@ impl Controller {
             objective: solution.objective,
             timings: self.timings,
         })
+    }
+
+    /// The error for a violated row or bound, naming its constraint and variable.
+    fn infeasible(&self, v: guard::Violation) -> StepError {
+        use guard::RowKind;
+        let name = |owner: Option<crate::qp::constraint::RowOwner>| match owner
+            .and_then(|o| self.constraints.get(o.0))
+        {
+            Some(c) => format!("constraint '{}'", c.name()),
+            None => "no constraint".to_string(),
+        };
+        let variable = |i: usize| {
+            guard::describe_variable(i, &self.robots, &self.layout, &self.contact_states)
+        };
+        let (constraint, row, relation) = match v.kind {
+            RowKind::Equality(i) => (
+                name(self.rows.eq_owner.get(i).copied()),
+                format!("equality row {i}"),
+                "=",
+            ),
+            RowKind::RowLower(i) => (
+                name(self.rows.ineq_owner.get(i).copied()),
+                format!("inequality row {i}"),
+                "≥",
+            ),
+            RowKind::RowUpper(i) => (
+                name(self.rows.ineq_owner.get(i).copied()),
+                format!("inequality row {i}"),
+                "≤",
+            ),
+            RowKind::BoundLower(i) => (
+                name(self.rows.bound_owner.get(i).copied().flatten()),
+                format!("the {}", variable(i)),
+                "≥",
+            ),
+            RowKind::BoundUpper(i) => (
+                name(self.rows.bound_owner.get(i).copied().flatten()),
+                format!("the {}", variable(i)),
+                "≤",
+            ),
+        };
+        StepError::Infeasible {
+            constraint,
+            row,
+            value: v.value,
+            relation,
+            bound: v.bound,
+            violation: v.violation,
+            tolerance: v.tolerance,
+        }
     }
 
     fn record_active(&mut self, active: &[crate::qp::ActiveConstraint]) {

@@ -63,16 +63,24 @@
 //! versions). The header is written when the log is created (`complete: false`, `rows`
 //! and `t_end` null) and again by [`Logger::finish`] or on drop.
 //!
+//! Rows reach `log.csv` whole (see [`Logger`]): a writer killed at any moment leaves a
+//! file that ends with a complete row, and a header still saying `complete: false`. A run
+//! (`tact run --log DIR`) also keeps `DIR/.lock` (see [`DirLock`]; one writer per
+//! directory), its wall-clock timings in `DIR/timings/` (a log of the same format) and,
+//! after a failed QP step, `DIR/qp_failure.json`.
+//!
 //! Why CSV: every tool a roboticist plots with (pandas, MATLAB, Excel/LibreOffice,
 //! gnuplot, PlotJuggler) opens it with named columns and no plugin; a 12 ms step with a
 //! few hundred columns stays well within what text can carry.
 
 mod csv;
+mod lock;
 mod reader;
 mod schema;
 mod select;
 mod writer;
 
+pub use lock::{DirLock, LOCK_FILE};
 pub use reader::{ColumnData, LogReader};
 pub use schema::{LogSchema, NumId, NumRange, TextId};
 pub use select::{close_matches, glob_match};
@@ -182,6 +190,30 @@ pub enum LogError {
         path: PathBuf,
         /// What is wrong, with a line number where one applies.
         message: String,
+    },
+    /// Another writer holds the log directory's lock ([`DirLock`]).
+    #[error(
+        "{} is in use by another run{}: wait for it to end, or choose another directory",
+        dir.display(),
+        owner.map(|p| format!(" (process {p})")).unwrap_or_default()
+    )]
+    Locked {
+        /// The log directory.
+        dir: PathBuf,
+        /// The holder's process id, as written in the lock file.
+        owner: Option<u32>,
+    },
+    /// The directory already holds a log and overwriting it was not asked for.
+    #[error(
+        "{} already holds a log ({file}): choose another directory, or overwrite it \
+         (`tact run --force`)",
+        dir.display()
+    )]
+    Exists {
+        /// The log directory.
+        dir: PathBuf,
+        /// The file found (`log.csv` or `header.json`).
+        file: &'static str,
     },
     /// No column matches a name or pattern; `close` lists the nearest names.
     #[error("no signal matches {pattern:?}{}", list_close(close))]

@@ -8,12 +8,12 @@ use super::{
 };
 use serde_json::{json, Value};
 use std::fs::{self, File};
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-/// Buffer size of the CSV writer: a few hundred rows of a typical log, so the control
-/// loop makes a system call only every second or so.
+/// Size at which buffered rows are written out: a few hundred rows of a typical log, so
+/// the control loop makes a system call only every second or so unless it flushes sooner.
 const BUFFER_BYTES: usize = 256 * 1024;
 
 /// Writes one log directory (`log.csv` + `header.json`, see the [module docs](super)).
@@ -25,11 +25,21 @@ const BUFFER_BYTES: usize = 256 * 1024;
 /// [`finish`](Self::finish) flushes and completes the header; dropping the logger does
 /// the same, ignoring errors, so a run stopped early (Ctrl-C handled upstream, an error)
 /// still leaves a readable log.
+///
+/// Rows are buffered whole and written out whole (when the buffer is full, on
+/// [`flush`](Self::flush) and at the end), so a process killed at any moment leaves a
+/// `log.csv` that ends with a complete row. After a failed write (a full disk) every later
+/// call fails too, and the header is not marked complete.
 #[derive(Debug)]
 pub struct Logger {
     dir: PathBuf,
     csv_path: PathBuf,
-    out: Option<BufWriter<File>>,
+    /// `None` once finished or after a failed write.
+    out: Option<File>,
+    /// Whole rows not yet written to `out`.
+    buffer: Vec<u8>,
+    /// Set by a failed write: later writes would leave a hole in the file.
+    failed: bool,
     columns: Vec<ColumnInfo>,
     slots: Vec<Slot>,
     numbers: Vec<f64>,
@@ -45,8 +55,8 @@ pub struct Logger {
 impl Logger {
     /// Creates the directory `dir` if needed, (over)writes `header.json` with `metadata`
     /// (any JSON; by convention an object with `manifest`, `robots`, `joint_order`,
-    /// `seed`, `versions`) and (over)writes `log.csv` with its header row. Numeric values
-    /// start as `NaN`, strings empty.
+    /// `seed`, `versions`) and (over)writes `log.csv` with its header row, written at once.
+    /// Numeric values start as `NaN`, strings empty.
     pub fn create(
         dir: impl AsRef<Path>,
         schema: LogSchema,
@@ -65,7 +75,9 @@ impl Logger {
         let mut logger = Self {
             dir,
             csv_path,
-            out: Some(BufWriter::with_capacity(BUFFER_BYTES, file)),
+            out: Some(file),
+            buffer: Vec::with_capacity(BUFFER_BYTES),
+            failed: false,
             numbers: vec![f64::NAN; schema.numbers],
             texts: vec![String::new(); schema.texts],
             is_event,
@@ -78,6 +90,7 @@ impl Logger {
         };
         logger.write_header_json(false)?;
         logger.write_header_row()?;
+        logger.write_buffer()?;
         Ok(logger)
     }
 
@@ -151,26 +164,27 @@ impl Logger {
         if self.last_t.is_some_and(|last| t < last) {
             return Err(self.bad_time(t, "before the previous record"));
         }
-        let Some(out) = self.out.as_mut() else {
-            return Err(LogError::io(
-                &self.csv_path,
-                std::io::Error::other("the logger is finished"),
-            ));
-        };
-        let result = (|| {
-            write!(out, "{t:?}")?;
-            for slot in &self.slots {
-                out.write_all(b",")?;
-                match *slot {
-                    // `{:?}` is the shortest string that parses back to the same bits,
-                    // and it formats without allocating.
-                    Slot::Num(i) => write!(out, "{:?}", self.numbers[i])?,
-                    Slot::Text(i) => write_field(out, &self.texts[i])?,
-                }
-            }
-            out.write_all(b"\n")
-        })();
-        result.map_err(|e| LogError::io(&self.csv_path, e))?;
+        if self.out.is_none() {
+            let why = if self.failed {
+                "an earlier write to the log failed"
+            } else {
+                "the logger is finished"
+            };
+            return Err(LogError::io(&self.csv_path, std::io::Error::other(why)));
+        }
+        let out = &mut self.buffer;
+        // Writing into a `Vec` cannot fail.
+        let _ = write!(out, "{t:?}");
+        for slot in &self.slots {
+            out.push(b',');
+            let _ = match *slot {
+                // `{:?}` is the shortest string that parses back to the same bits,
+                // and it formats without allocating.
+                Slot::Num(i) => write!(out, "{:?}", self.numbers[i]),
+                Slot::Text(i) => write_field(out, &self.texts[i]),
+            };
+        }
+        out.push(b'\n');
         for (text, &event) in self.texts.iter_mut().zip(&self.is_event) {
             if event {
                 text.clear();
@@ -178,15 +192,40 @@ impl Logger {
         }
         self.rows += 1;
         self.last_t = Some(t);
+        if self.buffer.len() >= BUFFER_BYTES {
+            self.write_buffer()?;
+        }
         Ok(())
     }
 
-    /// Pushes buffered rows to the file (e.g. periodically, so a crash loses little).
-    pub fn flush(&mut self) -> Result<(), LogError> {
-        if let Some(out) = self.out.as_mut() {
-            out.flush().map_err(|e| LogError::io(&self.csv_path, e))?;
+    /// Writes the buffered rows (whole rows only) to the file, with one `write_all`.
+    fn write_buffer(&mut self) -> Result<(), LogError> {
+        let Some(out) = self.out.as_mut() else {
+            return Ok(());
+        };
+        if self.buffer.is_empty() {
+            return Ok(());
+        }
+        let result = out.write_all(&self.buffer);
+        self.buffer.clear();
+        if let Err(e) = result {
+            self.out = None;
+            self.failed = true;
+            return Err(LogError::io(&self.csv_path, e));
         }
         Ok(())
+    }
+
+    /// Writes buffered rows to the file (periodically, so a crash loses little), and
+    /// fails if an earlier write did.
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        if self.failed {
+            return Err(LogError::io(
+                &self.csv_path,
+                std::io::Error::other("an earlier write to the log failed"),
+            ));
+        }
+        self.write_buffer()
     }
 
     /// Flushes the CSV and rewrites `header.json` with the row count, the last time and
@@ -196,11 +235,12 @@ impl Logger {
     }
 
     fn finish_inner(&mut self) -> Result<(), LogError> {
-        let Some(mut out) = self.out.take() else {
-            return Ok(());
-        };
-        out.flush().map_err(|e| LogError::io(&self.csv_path, e))?;
-        drop(out);
+        if self.out.is_none() {
+            // Finished already, or a write failed: then the header stays incomplete.
+            return self.flush();
+        }
+        self.write_buffer()?;
+        self.out = None;
         self.write_header_json(true)
     }
 
@@ -213,18 +253,15 @@ impl Logger {
     }
 
     fn write_header_row(&mut self) -> Result<(), LogError> {
-        let Some(out) = self.out.as_mut() else {
-            return Ok(());
-        };
-        let result = (|| {
-            out.write_all(TIME_COLUMN.as_bytes())?;
-            for column in &self.columns {
-                out.write_all(b",")?;
-                write_field(out, &column.name)?;
-            }
-            out.write_all(b"\n")
-        })();
-        result.map_err(|e| LogError::io(&self.csv_path, e))
+        let out = &mut self.buffer;
+        out.extend_from_slice(TIME_COLUMN.as_bytes());
+        for column in &self.columns {
+            out.push(b',');
+            // Writing into a `Vec` cannot fail.
+            let _ = write_field(out, &column.name);
+        }
+        out.push(b'\n');
+        Ok(())
     }
 
     fn write_header_json(&self, complete: bool) -> Result<(), LogError> {

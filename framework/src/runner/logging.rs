@@ -19,15 +19,32 @@
 //! `f64`/`bool` entry whose key starts with a prefix, as present at the first logged step
 //! (sorted by key); with prefixes the CSV is therefore created at the first step. Entries
 //! that appear later under a prefix are not logged: list them in `datastore`.
+//!
+//! # Safety of the files
+//!
+//! The run holds the directory's lock ([`DirLock`]) from creation to the end: a second run
+//! into it fails at once. A directory that already holds a log (`log.csv` or
+//! `header.json`) is refused unless overwriting is asked for (`tact run --force`); then a
+//! stale `qp_failure.json` is removed too. Rows reach the file at least every
+//! [`FLUSH_PERIOD`] of controller time, whole, so a killed run loses at most that much and
+//! its `log.csv` still ends with a complete row.
 
 use crate::controller::Controller;
 use crate::datastore::DataStore;
 use crate::fsm::Fsm;
-use crate::log::{LogError, LogSchema, Logger, NumId, NumRange, TextId};
+use crate::log::{
+    DirLock, LogError, LogSchema, Logger, NumId, NumRange, TextId, CSV_FILE, HEADER_FILE,
+};
 use crate::manifest::LogSpec;
 use crate::model::RootJoint;
 use crate::qp::QpProblem;
 use std::path::{Path, PathBuf};
+
+/// The longest stretch of controller time (s) whose rows may be in memory only.
+pub const FLUSH_PERIOD: f64 = 0.5;
+
+/// File name of the failed problem's dump inside a log directory.
+pub const QP_FAILURE_FILE: &str = "qp_failure.json";
 
 struct RobotColumns {
     q_d: NumRange,
@@ -94,6 +111,10 @@ pub struct RunLogger {
     scratch: Vec<f64>,
     last_active: String,
     dump_written: bool,
+    /// Time of the last row written out to the files.
+    flushed_at: f64,
+    /// Held to the end; declared last so that it is released after the logs are closed.
+    _lock: DirLock,
 }
 
 fn base_pose(q: &nalgebra::DVector<f64>, root: RootJoint) -> [f64; 3] {
@@ -112,25 +133,43 @@ fn base_pose(q: &nalgebra::DVector<f64>, root: RootJoint) -> [f64; 3] {
 impl RunLogger {
     /// A logger in `dir` for the controller as it is now; `extra_tasks` are task names that
     /// states will add later (so their columns exist from the start); `metadata` goes into
-    /// the header (manifest text, seed, versions …).
+    /// the header (manifest text, seed, versions …). Refuses a directory that holds a log.
     pub fn create(
         dir: impl AsRef<Path>,
         ctl: &Controller,
         extra_tasks: &[String],
         metadata: serde_json::Value,
     ) -> Result<RunLogger, LogError> {
-        Self::with_spec(dir, ctl, extra_tasks, &LogSpec::default(), metadata)
+        Self::with_spec(dir, ctl, extra_tasks, &LogSpec::default(), metadata, false)
     }
 
     /// Like [`RunLogger::create`], with the datastore columns of a manifest's `[log]`
-    /// section.
+    /// section; `overwrite` allows a directory that already holds a log.
     pub fn with_spec(
         dir: impl AsRef<Path>,
         ctl: &Controller,
         extra_tasks: &[String],
         spec: &LogSpec,
         metadata: serde_json::Value,
+        overwrite: bool,
     ) -> Result<RunLogger, LogError> {
+        let lock = DirLock::acquire(&dir)?;
+        let d = dir.as_ref();
+        if overwrite {
+            // A dump left by an earlier run would be taken for this run's.
+            let stale = d.join(QP_FAILURE_FILE);
+            if stale.exists() {
+                std::fs::remove_file(&stale).map_err(|e| LogError::io(&stale, e))?;
+            }
+        } else if let Some(file) = [CSV_FILE, HEADER_FILE]
+            .into_iter()
+            .find(|f| d.join(f).exists())
+        {
+            return Err(LogError::Exists {
+                dir: d.to_path_buf(),
+                file,
+            });
+        }
         let mut s = LogSchema::new();
         let mut robots = Vec::new();
         for r in &ctl.robots {
@@ -230,6 +269,8 @@ impl RunLogger {
             scratch: Vec::new(),
             last_active: String::new(),
             dump_written: false,
+            flushed_at: 0.0,
+            _lock: lock,
         })
     }
 
@@ -345,21 +386,37 @@ impl RunLogger {
             timing.set(self.total, t.total_us);
             timing.record(now)?;
         }
-        log.record(now)
+        log.record(now)?;
+        // Flush when the next row would leave more than FLUSH_PERIOD unwritten.
+        if now + ctl.dt - self.flushed_at > FLUSH_PERIOD {
+            self.flush()?;
+            self.flushed_at = now;
+        }
+        Ok(())
     }
 
-    /// Writes the failed QP to `qp_failure.json` beside the log (once) and marks the event.
-    pub fn dump_problem(&mut self, p: &QpProblem) {
-        if let Some(log) = self.log.as_mut() {
-            log.set_text(self.qp_failure, "QP failed: see qp_failure.json");
-        }
-        if self.dump_written {
-            return;
-        }
-        if let Ok(json) = p.to_json_string() {
-            let _ = std::fs::write(self.dir.join("qp_failure.json"), json);
-            self.dump_written = true;
-        }
+    /// Marks `event.qp_failure` with `message` for the next row (call it before
+    /// [`RunLogger::record`] of the failure's cycle) and writes the step's problem, if one
+    /// was assembled, to `qp_failure.json` beside the log (the first failure's only). A
+    /// problem with NaN or ±∞ entries, which the JSON format cannot carry, is written with
+    /// those entries as the strings `"NaN"`, `"inf"`, `"-inf"` and the reason under
+    /// `"invalid"`.
+    pub fn record_failure(&mut self, ctl: &Controller, message: &str) -> Result<(), LogError> {
+        let dump = match ctl.last_problem() {
+            Some(p) if !self.dump_written => {
+                let path = self.dir.join(QP_FAILURE_FILE);
+                let json = p.to_json_string().unwrap_or_else(|e| lossy_json(p, &e.to_string()));
+                std::fs::write(&path, json).map_err(|e| LogError::io(&path, e))?;
+                self.dump_written = true;
+                "; the problem is in qp_failure.json"
+            }
+            Some(_) => "; the first failed problem is in qp_failure.json",
+            None => "",
+        };
+        let id = self.qp_failure;
+        self.logger(Some(&ctl.datastore))?
+            .set_text(id, &format!("QP failed: {message}{dump}"));
+        Ok(())
     }
 
     /// Flushes buffered rows.
@@ -385,6 +442,51 @@ impl RunLogger {
             None => Ok(()),
         }
     }
+}
+
+/// `p` in the dump format, with non-finite entries as strings and `why` under `invalid`.
+fn lossy_json(p: &QpProblem, why: &str) -> String {
+    use serde_json::Value;
+    let num = |x: f64| {
+        if x.is_finite() {
+            serde_json::json!(x)
+        } else if x.is_nan() {
+            Value::from("NaN")
+        } else if x > 0.0 {
+            Value::from("inf")
+        } else {
+            Value::from("-inf")
+        }
+    };
+    let vector = |v: &nalgebra::DVector<f64>| Value::Array(v.iter().map(|&x| num(x)).collect());
+    // A bound on its own side of infinity is `null`, as in the format.
+    let side = |v: &nalgebra::DVector<f64>, absent: f64| {
+        Value::Array(
+            v.iter()
+                .map(|&x| if x == absent { Value::Null } else { num(x) })
+                .collect(),
+        )
+    };
+    let matrix = |m: &nalgebra::DMatrix<f64>| {
+        Value::Array(
+            (0..m.nrows())
+                .map(|i| Value::Array(m.row(i).iter().map(|&x| num(x)).collect()))
+                .collect(),
+        )
+    };
+    serde_json::json!({
+        "invalid": why,
+        "H": matrix(&p.h),
+        "g": vector(&p.g),
+        "A_eq": matrix(&p.a_eq),
+        "b_eq": vector(&p.b_eq),
+        "C": matrix(&p.c),
+        "l": side(&p.l, f64::NEG_INFINITY),
+        "u": side(&p.u, f64::INFINITY),
+        "lb": side(&p.lb, f64::NEG_INFINITY),
+        "ub": side(&p.ub, f64::INFINITY),
+    })
+    .to_string()
 }
 
 impl Drop for RunLogger {

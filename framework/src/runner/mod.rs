@@ -2,9 +2,15 @@
 //!
 //! Each cycle: the interface writes sensor readings into the robots → the FSM runs the
 //! active state(s) → the QP step → the interface sends the commands and advances the
-//! plant → the logger records the step. A failed QP step holds the robots (zero velocity,
-//! last configuration) and ends the run as a safe stop; the problem is dumped to
-//! `qp_failure.json` in the log directory (replay it with `tact qp replay`).
+//! plant → the logger records the step. A failed QP step (no solution, or one the
+//! controller refuses: see [`crate::controller::guard`]) holds the robots (zero velocity,
+//! last configuration) and ends the run as a safe stop: the failure row of the log carries
+//! `event.qp_failure`, the problem is dumped to `qp_failure.json` in the log directory
+//! (replay it with `tact qp replay`), and the FSM is interrupted (its active state gets
+//! `stop`, with the error in [`Controller::step_failure`]).
+//!
+//! A cycle in which no step runs (the FSM finished or a state failed) logs a row only if
+//! it sent device commands: nothing moved, and the row would repeat the previous one.
 
 mod logging;
 mod session;
@@ -199,7 +205,8 @@ impl Runner {
             }
         }
         let mut step_error: Option<StepError> = None;
-        if self.ending.is_none() {
+        let stepped = self.ending.is_none();
+        if stepped {
             match self.controller.step() {
                 Ok(report) => self.step_times.push(report.timings.total_us),
                 Err(e) => step_error = Some(e),
@@ -221,11 +228,20 @@ impl Runner {
         // The interface always gets the (possibly held) command: never a stale one.
         self.interface.write(&mut self.controller)?;
         if let Some(log) = &mut self.logger {
-            log.record(&self.controller, self.fsm.as_ref(), &events)?;
-            if step_error.is_some() {
-                if let Some(p) = self.controller.last_problem() {
-                    log.dump_problem(p);
-                }
+            if let Some(e) = &step_error {
+                // Before the row, so that the failure row carries the event.
+                log.record_failure(&self.controller, &e.to_string())?;
+            }
+            if stepped || !events.is_empty() {
+                log.record(&self.controller, self.fsm.as_ref(), &events)?;
+            }
+        }
+        if step_error.is_some() {
+            if let Some(fsm) = &mut self.fsm {
+                // The run ends here: the active state is stopped (not torn down), and can
+                // read the reason in `Controller::step_failure`. A state that fails in its
+                // `stop` cannot change the ending, which is already the safe stop.
+                let _ = fsm.interrupt(&mut self.controller);
             }
         }
         if self.ending.is_none() {

@@ -23,6 +23,8 @@ pub struct SessionOptions {
     pub seed: u64,
     /// Force kinematic feedback.
     pub kinematic: bool,
+    /// Overwrite a log already in `log` (otherwise such a directory is refused).
+    pub force: bool,
 }
 
 /// A manifest could not be opened.
@@ -134,6 +136,7 @@ impl Session {
                     &declared_tasks(&manifest),
                     &loaded.log,
                     meta,
+                    options.force,
                 );
                 match created {
                     Ok(logger) => Some(logger),
