@@ -277,25 +277,40 @@ fn say_and_show_reach_the_devices_and_the_log() {
 }
 
 #[test]
-fn every_contact_observer_example_manifest_checks() {
-    // Data collection, Table 1.1 and compliance manifests: each builds (controller, FSM
-    // and simulator) from the repository root, where their model paths are rooted.
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/contact_observer");
-    let mut manifests: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
+fn every_example_manifest_checks_from_any_directory() {
+    // Paths in a manifest (model sets, URDFs, plugins) are relative to the manifest, so an
+    // absolute manifest path works from any current directory (here an empty one). Before,
+    // the observers' `models` were looked up from the current directory and every manifest
+    // with a ContactObserver failed outside the repository root. third_party_state.toml is
+    // left out: its plugin is built by tests/cli_plugins.rs.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut manifests = Vec::new();
+    for dir in [root.clone(), root.join("contact_observer")] {
+        manifests.extend(
+            std::fs::read_dir(&dir)
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                .filter(|p| !p.ends_with("third_party_state.toml")),
+        );
+    }
     manifests.sort();
-    assert!(manifests.len() >= 9, "{manifests:?}");
+    // 4 in examples/ besides third_party_state, 9 data-collection, Table 1.1 and
+    // compliance manifests in examples/contact_observer/.
+    assert!(manifests.len() >= 13, "{manifests:?}");
+    let elsewhere = tempfile::tempdir().unwrap();
     for m in &manifests {
-        ok_from_repo(
-            &[
-                std::ffi::OsStr::new("manifest"),
-                "check".as_ref(),
-                m.as_os_str(),
-            ],
-            &m.display().to_string(),
+        let out = tact()
+            .args(["manifest", "check"])
+            .arg(m)
+            .current_dir(elsewhere.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            m.display(),
+            String::from_utf8_lossy(&out.stderr)
         );
     }
 }

@@ -337,6 +337,30 @@ impl<C> Fsm<C> {
         })
     }
 
+    /// Builds every state this FSM can enter (its `init`, both ends of every transition,
+    /// every `configs` entry and every definition of its own factory scope) exactly as it
+    /// would on entry, and calls [`State::validate`] on each against `ctx`.
+    ///
+    /// This is the load-time check: a state that cannot be configured must fail before the
+    /// first step, not when it is entered (possibly after a physical contact). The first
+    /// failure is returned, naming the state.
+    pub fn validate(&self, ctx: &C) -> Result<(), StateError> {
+        let mut names: Vec<&str> = vec![self.init.as_str()];
+        for t in self.transitions.rows() {
+            names.push(&t.from);
+            names.push(&t.to);
+        }
+        names.extend(self.configs.keys().map(String::as_str));
+        names.extend(self.factory.definition_names());
+        let mut seen = std::collections::HashSet::new();
+        for name in names {
+            if seen.insert(name) {
+                validate_state(&self.factory, name, self.configs.get(name), ctx)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Parses `table` with [`FsmConfig::from_table`] and builds the FSM.
     pub fn from_table(factory: Arc<StateFactory<C>>, table: &Table) -> Result<Self, FsmError> {
         Self::new(factory, FsmConfig::from_table(table)?)
@@ -608,4 +632,47 @@ impl<C> Fsm<C> {
             }
         }
     }
+}
+
+/// How deep states may nest (Meta in Meta, Parallel in Parallel) before validation calls
+/// it a loop: a state that contains itself would otherwise recurse until the stack
+/// overflows, at load time here and at its start during a run.
+pub const MAX_STATE_NESTING: usize = 32;
+
+thread_local! {
+    // The nesting depth of the `validate_state` calls on this thread.
+    static VALIDATE_DEPTH: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Builds state `name` from `factory` as an FSM would on entry (create, then configure
+/// with its merged config and `extra`) and calls [`State::validate`] on it; a panic is
+/// reported as an error of the state. Meta and Parallel call it for their nested states.
+pub fn validate_state<C>(
+    factory: &Arc<StateFactory<C>>,
+    name: &str,
+    extra: Option<&Table>,
+    ctx: &C,
+) -> Result<(), StateError> {
+    struct Depth;
+    impl Drop for Depth {
+        fn drop(&mut self) {
+            VALIDATE_DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
+        }
+    }
+    let depth = VALIDATE_DEPTH.with(|d| {
+        d.set(d.get() + 1);
+        d.get()
+    });
+    let _depth = Depth;
+    if depth > MAX_STATE_NESTING {
+        return Err(StateError::failed(
+            name,
+            format!(
+                "states nest more than {MAX_STATE_NESTING} deep: does a Meta or Parallel \
+                 contain itself?"
+            ),
+        ));
+    }
+    let state = guarded(name, || factory.create(name, extra)).and_then(|r| r)?;
+    guarded(name, || state.validate(ctx)).and_then(|r| r)
 }

@@ -264,6 +264,20 @@ impl<C> StateFactory<C> {
         Ok(Arc::new(child))
     }
 
+    /// The names defined in this scope (not its ancestors'), sorted.
+    pub fn definition_names(&self) -> impl Iterator<Item = &str> {
+        self.definitions.keys().map(String::as_str)
+    }
+
+    /// The config of definition `name` as written (without `base`), and its base, when
+    /// `name` is defined in this scope or an enclosing one.
+    pub fn definition(&self, name: &str) -> Option<(&str, &Table)> {
+        match self.lookup(name)? {
+            Entry::Definition(d) => Some((d.base.as_str(), &d.config)),
+            Entry::Type(_) => None,
+        }
+    }
+
     /// Whether `name` is a type or a definition in this scope or an enclosing one.
     pub fn contains(&self, name: &str) -> bool {
         self.lookup(name).is_some()

@@ -40,8 +40,8 @@ mod factory;
 pub use builtin::{pause_steps, Meta, Parallel, Pause, Until};
 pub use config::{merge_config, StateConfig};
 pub use executor::{
-    Fsm, FsmConfig, FsmError, FsmStatus, HistoryEntry, Outcome, Transition, Transitions,
-    DEFAULT_OUTPUT,
+    validate_state, Fsm, FsmConfig, FsmError, FsmStatus, HistoryEntry, Outcome, Transition,
+    Transitions, DEFAULT_OUTPUT, MAX_STATE_NESTING,
 };
 pub use factory::{FactoryError, ResolvedState, StateConstructor, StateFactory, StateSpec};
 

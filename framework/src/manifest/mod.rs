@@ -52,6 +52,24 @@
 //!
 //! Every error names the file, line and column, the key path and what was expected; an
 //! unknown name lists the registered names with the closest match.
+//!
+//! # Paths
+//!
+//! Every path a manifest holds (`controller.plugins`, a robot's `urdf`, an observer's
+//! `models`, …) is resolved by [`resolve_path`]: an absolute path is used as it is, a
+//! relative one is taken from the manifest's own directory, whatever the current
+//! directory is, so `tact run /abs/path/m.toml` works from anywhere.
+//!
+//! # Load-time validation
+//!
+//! [`Manifest::build`] and [`crate::runner::Session::open`] check everything that can be
+//! checked before the first step: every section and key, every name (robots, joints,
+//! frames, surfaces, tasks, states, observers), every state of `[states]` and of the FSM
+//! built and configured as the FSM would build it on entry and checked against the
+//! controller ([`crate::fsm::State::validate`]), every observer resolved against the
+//! controller, every model file and plugin loaded. A state's error is located at the
+//! definition that holds the key: its `[fsm.configs]` entry, its own table, or the base
+//! definition it inherits the key from.
 
 mod locate;
 
@@ -60,12 +78,15 @@ pub use locate::{line_column, locate, parse_path, Segment};
 use crate::config::{Config, ConfigError};
 use crate::contact::{Contact, ContactKind, ContactSide};
 use crate::controller::Controller;
-use crate::fsm::{closest_name, Fsm, FsmConfig, StateFactory};
+use crate::fsm::{closest_name, Fsm, FsmConfig, StateError, StateErrorKind, StateFactory};
+use crate::observers::ObserverError;
 use crate::model::RootJoint;
 use crate::qp::{ActiveSetSolver, ClarabelSolver};
 use crate::robot::{robot_module_names, Robot};
 use crate::tasks::{constraint_from_config, task_from_config};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
+use std::cell::RefCell;
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use thiserror::Error;
@@ -150,6 +171,50 @@ pub struct LogSpec {
     pub datastore_prefixes: Vec<String>,
 }
 
+thread_local! {
+    // The directory of the manifest being opened on this thread (see `resolve_path`).
+    static BASE_DIR: RefCell<Option<PathBuf>> = const { RefCell::new(None) };
+}
+
+/// Resolves a path written in a manifest: an absolute path as it is, a relative one
+/// against the directory of the manifest being opened on this thread (inside
+/// [`Manifest::enter_dir`], which [`crate::runner::Session::open`] holds while it builds
+/// observers, states and the simulator), else against the current directory.
+///
+/// Factories that read a file named in their table (an observer's `models`, …) call this,
+/// so that every path of a manifest follows the same rule.
+pub fn resolve_path(path: impl AsRef<Path>) -> PathBuf {
+    let path = path.as_ref();
+    if path.is_absolute() {
+        return path.to_path_buf();
+    }
+    BASE_DIR.with(|b| match &*b.borrow() {
+        Some(dir) => dir.join(path),
+        None => path.to_path_buf(),
+    })
+}
+
+/// While alive, [`resolve_path`] resolves against a manifest's directory on this thread.
+#[must_use = "the directory applies only while the scope is alive"]
+pub struct DirScope {
+    previous: Option<PathBuf>,
+}
+
+impl Drop for DirScope {
+    fn drop(&mut self) {
+        let previous = self.previous.take();
+        BASE_DIR.with(|b| *b.borrow_mut() = previous);
+    }
+}
+
+/// Valid control periods (s): from 0.1 ms (10 kHz, beyond any humanoid's servo loop) to
+/// 1 s (slower than that no feedback controller of a moving robot is meaningful).
+pub const DT_RANGE: (f64, f64) = (1e-4, 1.0);
+
+/// The longest run (s), about 11.6 days: beyond it step counts and times lose precision
+/// nobody needs, and a typo (`duration = 1e300`) would run for ever.
+pub const MAX_DURATION: f64 = 1e6;
+
 const TOP_KEYS: &[&str] = &[
     "controller",
     "robots",
@@ -216,6 +281,54 @@ impl Manifest {
             }
         }
         Ok(m)
+    }
+
+    /// The directory relative paths of this manifest are resolved against.
+    pub fn dir(&self) -> &Path {
+        match self.path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        }
+    }
+
+    /// `path` as written in this manifest, resolved (see [`resolve_path`]).
+    pub fn resolve(&self, path: impl AsRef<Path>) -> PathBuf {
+        let path = path.as_ref();
+        if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            self.dir().join(path)
+        }
+    }
+
+    /// Makes [`resolve_path`] resolve against this manifest's directory on this thread
+    /// until the returned scope is dropped.
+    pub fn enter_dir(&self) -> DirScope {
+        let dir = self.dir().to_path_buf();
+        let previous = BASE_DIR.with(|b| b.borrow_mut().replace(dir));
+        DirScope { previous }
+    }
+
+    /// Whether key path `key` is present in the document.
+    pub fn has_key(&self, key: &str) -> bool {
+        let mut value: Option<&Value> = None;
+        let mut table = Some(&self.table);
+        for seg in parse_path(key) {
+            let next = match (seg, table, value) {
+                (Segment::Key(k), Some(t), _) => t.get(&k),
+                (Segment::Key(k), None, Some(Value::Table(t))) => t.get(&k),
+                (Segment::Index(i), None, Some(Value::Array(a))) => a.get(i),
+                _ => None,
+            };
+            match next {
+                Some(v) => {
+                    value = Some(v);
+                    table = None;
+                }
+                None => return false,
+            }
+        }
+        true
     }
 
     /// An error at key path `key`, located in the text.
@@ -289,20 +402,12 @@ impl Manifest {
         let Some(Value::Table(t)) = self.table.get("controller") else {
             return Ok(Vec::new());
         };
-        let base = self.path.parent().unwrap_or(Path::new("."));
         Ok(Config::new("[controller]", t)
             .opt_string_list("plugins")
             .map_err(|e| self.config_error("controller", e))?
             .unwrap_or_default()
             .into_iter()
-            .map(|p| {
-                let p = PathBuf::from(p);
-                if p.is_absolute() || p.exists() {
-                    p
-                } else {
-                    base.join(p)
-                }
-            })
+            .map(|p| self.resolve(p))
             .collect())
     }
 
@@ -344,11 +449,14 @@ impl Manifest {
             .opt_f64("dt")
             .map_err(|e| self.config_error("controller", e))?
         {
-            Some(dt) if dt > 0.0 && dt.is_finite() => dt,
+            Some(dt) if (DT_RANGE.0..=DT_RANGE.1).contains(&dt) => dt,
             Some(dt) => {
                 return Err(self.error(
                     "controller.dt",
-                    format!("must be a positive period in seconds, found {dt}"),
+                    format!(
+                        "the control period must be in [{:e}, {}] s, found {dt}",
+                        DT_RANGE.0, DT_RANGE.1
+                    ),
                 ))
             }
             None => module_dt.unwrap_or(0.005),
@@ -384,11 +492,11 @@ impl Manifest {
             .opt_f64("duration")
             .map_err(|e| self.config_error("controller", e))?
         {
-            Some(d) if d > 0.0 && d.is_finite() => Some(d),
+            Some(d) if d > 0.0 && d <= MAX_DURATION => Some(d),
             Some(d) => {
                 return Err(self.error(
                     "controller.duration",
-                    format!("must be positive (s), found {d}"),
+                    format!("must be in (0, {MAX_DURATION:e}] s, found {d}"),
                 ))
             }
             None => None,
@@ -514,9 +622,11 @@ impl Manifest {
                 .opt_string_list(key)
                 .map_err(|e| self.config_error("log", e))?
                 .unwrap_or_default();
+            // A set: the check stays linear for generated lists of many keys.
+            let mut seen: HashSet<&str> = HashSet::with_capacity(items.len());
             for (i, item) in items.iter().enumerate() {
                 let at = format!("log.{key}[{i}]");
-                if items[..i].contains(item) {
+                if !seen.insert(item.as_str()) {
                     return Err(self.error(&at, format!("\"{item}\" is listed twice")));
                 }
                 if key == "datastore" {
@@ -581,7 +691,7 @@ impl Manifest {
                 (robot, Some(dt))
             }
             (None, Some(u)) => {
-                let p = self.path.parent().unwrap_or(Path::new(".")).join(u);
+                let p = self.resolve(u);
                 let model = crate::Model::from_urdf_file(&p, root.unwrap_or(RootJoint::Fixed))
                     .map_err(|e| self.error(&format!("{path}.urdf"), e.to_string()))?;
                 (Robot::from_model(&name, Arc::new(model)), None)
@@ -597,6 +707,15 @@ impl Manifest {
         let rpy = c
             .opt_vector3("rpy")
             .map_err(|e| self.config_error(path, e))?;
+        for (key, v) in [("position", &position), ("rpy", &rpy)] {
+            if let Some(i) = v.iter().flat_map(|v| v.iter()).position(|x| !x.is_finite()) {
+                let x = v.map_or(f64::NAN, |v| v[i]);
+                return Err(self.error(
+                    &format!("{path}.{key}[{i}]"),
+                    format!("must be a finite number, found {x}"),
+                ));
+            }
+        }
         if robot.model.root() == RootJoint::Fixed && (position.is_some() || rpy.is_some()) {
             // A welded root is placed by its joint placement in the world.
             let p = position.unwrap_or_else(Vector3::zeros);
@@ -605,7 +724,7 @@ impl Manifest {
                 crate::spatial::Transform::from_xyz_rpy([p.x, p.y, p.z], [r.x, r.y, r.z]);
         }
         set_root_pose(&robot, &mut q, position, rpy)
-            .map_err(|m| self.error(&format!("{path}.position"), m))?;
+            .map_err(|(key, m)| self.error(&format!("{path}.{key}"), m))?;
         if let Some(p) = c
             .opt_table("posture")
             .map_err(|e| self.config_error(path, e))?
@@ -629,6 +748,12 @@ impl Manifest {
                     )
                 })?;
                 let j = &robot.model.joints[b];
+                if !value.is_finite() {
+                    return Err(self.error(
+                        &format!("{path}.posture.{joint}"),
+                        format!("must be a finite angle (rad), found {value}"),
+                    ));
+                }
                 if !robot.is_actuated(b) {
                     return Err(self.error(
                         &format!("{path}.posture.{joint}"),
@@ -767,26 +892,199 @@ impl Manifest {
         let t = fsm
             .as_table()
             .ok_or_else(|| self.error("fsm", "expected a table"))?;
-        let config = FsmConfig::from_table(t).map_err(|e| self.error("fsm", e.to_string()))?;
-        let fsm = Fsm::new(Arc::new(factory), config).map_err(|e| {
-            let msg = e.to_string();
-            // Point at the definition whose base is unknown, else at the FSM key.
-            let key = msg
-                .split("(base of `")
-                .nth(1)
-                .and_then(|rest| rest.split('`').next())
-                .map(|state| format!("states.{state}.base"))
-                .unwrap_or_else(|| {
-                    if msg.contains("transition") {
-                        "fsm.transitions".into()
-                    } else {
-                        "fsm.init".into()
-                    }
-                });
-            self.error(&key, msg)
-        })?;
+        // `FsmConfig` ignores keys it does not know (a Meta's table holds others): here a
+        // misspelled key (`intit`) would silently change which state starts.
+        Config::new("[fsm]", t)
+            .check_keys(&["init", "transitions", "configs", "step_by_step"])
+            .map_err(|e| self.config_error("fsm", e))?;
+        let located = |e: crate::fsm::FsmError| {
+            let key = match &e {
+                // The definition whose base is unknown.
+                crate::fsm::FsmError::State {
+                    error:
+                        crate::fsm::FactoryError::Unknown {
+                            referrer: Some(r), ..
+                        },
+                    ..
+                } => format!("states.{r}.base"),
+                other => match fsm_error_key(other) {
+                    Some(k) => format!("fsm.{k}"),
+                    None => "fsm".into(),
+                },
+            };
+            self.error(&key, e.to_string())
+        };
+        let config = FsmConfig::from_table(t).map_err(located)?;
+        let fsm = Fsm::new(Arc::new(factory), config).map_err(located)?;
         Ok(Some(fsm))
     }
+}
+
+impl Manifest {
+    /// Locates a state's error (from [`Fsm::validate`] or a run) in the manifest: the key
+    /// path of the definition that holds the faulty key (`fsm.configs.MoveAway.timout`,
+    /// `states.MoveAway.timout`, or the base definition it inherits the key from), else the
+    /// state's definition, else where the FSM names the state.
+    pub fn state_error(&self, e: &StateError, fsm: &Fsm<Controller>) -> ManifestError {
+        let path: Vec<&str> = e.state.split('/').collect();
+        // Where each level of the path may be configured, most specific first.
+        let mut scopes: Vec<String> = Vec::new();
+        for (depth, name) in path.iter().enumerate() {
+            let mut next = Vec::new();
+            if depth == 0 {
+                next.push(format!("fsm.configs.{name}"));
+            } else {
+                for s in &scopes {
+                    next.push(format!("{s}.configs.{name}"));
+                    next.push(format!("{s}.states.{name}"));
+                }
+            }
+            // The definition and its bases, in the manifest's `[states]`.
+            if let Ok(r) = fsm.factory().resolve(name) {
+                for link in &r.chain {
+                    if fsm.factory().definition(link).is_some() {
+                        next.push(format!("states.{link}"));
+                    }
+                }
+            } else if depth > 0 {
+                // A Meta's local definition: its bases are local too, or top-level.
+                for s in &scopes {
+                    if let Some(Value::String(base)) = self.value(&format!("{s}.states.{name}.base")) {
+                        next.push(format!("{s}.states.{base}"));
+                        next.push(format!("states.{base}"));
+                    }
+                }
+            }
+            scopes = next;
+        }
+        let scopes: Vec<String> = scopes.into_iter().filter(|s| self.has_key(s)).collect();
+        let (key, message) = match &e.kind {
+            StateErrorKind::Config { key, message } => (Some(key.clone()), message.clone()),
+            StateErrorKind::Fsm(f) => (fsm_error_key(f), f.to_string()),
+            other => (None, other.to_string()),
+        };
+        let message = format!("state `{}`: {message}", e.state);
+        if let Some(key) = &key {
+            if let Some(s) = scopes.iter().find(|s| self.has_key(&format!("{s}.{key}"))) {
+                return self.error(&format!("{s}.{key}"), message);
+            }
+        }
+        // No key, or a missing one: a value the message quotes points at its key.
+        for s in &scopes {
+            if let Some(Value::Table(t)) = self.value(s) {
+                if let Some(k) = quoted_value_key(t, &message) {
+                    return self.error(&format!("{s}.{k}"), message);
+                }
+            }
+        }
+        if let Some(s) = scopes.first() {
+            return self.error(s, message);
+        }
+        // A registered type used directly: where the FSM names it.
+        let top = path[0];
+        let key = if fsm.init() == top {
+            "fsm.init".to_string()
+        } else {
+            fsm.transitions()
+                .rows()
+                .iter()
+                .position(|t| t.from == top || t.to == top)
+                .map(|i| format!("fsm.transitions[{i}]"))
+                .unwrap_or_else(|| "fsm".into())
+        };
+        if self.has_key(&key) {
+            self.error(&key, message)
+        } else {
+            self.error("fsm", message)
+        }
+    }
+
+    /// An observer's error from its `reset` against the controller, located at the key
+    /// whose value the message quotes, else at the observer's entry.
+    pub fn observer_error(&self, spec: &ObserverSpec, e: &ObserverError) -> ManifestError {
+        let message = e.to_string();
+        match quoted_value_key(&spec.config, &message) {
+            Some(k) => self.error(&format!("{}.{k}", spec.key), message),
+            None => self.error(&spec.key, message),
+        }
+    }
+
+    /// The value at key path `key`, if present.
+    pub fn value(&self, key: &str) -> Option<&Value> {
+        let mut value: Option<&Value> = None;
+        for seg in parse_path(key) {
+            value = match (seg, value) {
+                (Segment::Key(k), None) => self.table.get(&k),
+                (Segment::Key(k), Some(Value::Table(t))) => t.get(&k),
+                (Segment::Index(i), Some(Value::Array(a))) => a.get(i),
+                _ => return None,
+            };
+            value?;
+        }
+        value
+    }
+}
+
+/// The key, within a Meta's table, that a nested FSM's error is about.
+fn fsm_error_key(e: &crate::fsm::FsmError) -> Option<String> {
+    use crate::fsm::{FactoryError, FsmError};
+    match e {
+        FsmError::BadTransition { index, .. } => Some(format!("transitions[{index}]")),
+        FsmError::NoInit => None,
+        FsmError::Config { key, .. } => Some(key.clone()),
+        // "transitions[2] (to)", "init", "configs.X"
+        FsmError::State { context, .. } => {
+            Some(context.split(' ').next().unwrap_or(context).to_string())
+        }
+        FsmError::Factory(f) => match f {
+            FactoryError::Unknown {
+                referrer: Some(r), ..
+            } => Some(format!("states.{r}.base")),
+            FactoryError::BadDefinition { name, .. } | FactoryError::Duplicate(name) => {
+                Some(format!("states.{name}"))
+            }
+            _ => Some("states".into()),
+        },
+    }
+}
+
+/// The key path (within `t`) of the longest string value that `message` quotes ('x', `x`
+/// or "x"): errors that name a wrong robot, joint or frame by value point at its key.
+fn quoted_value_key(t: &Table, message: &str) -> Option<String> {
+    fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, String)>) {
+        match v {
+            Value::String(s) if !s.is_empty() => out.push((prefix.to_string(), s.clone())),
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(&format!("{prefix}[{i}]"), x, out);
+                }
+            }
+            Value::Table(t) => {
+                for (k, x) in t {
+                    let p = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&p, x, out);
+                    // A table key can be the faulty name too (`posture = { Joint = … }`).
+                    out.push((p, k.clone()));
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut leaves = Vec::new();
+    walk("", &Value::Table(t.clone()), &mut leaves);
+    leaves
+        .into_iter()
+        .filter(|(_, s)| {
+            ['\'', '`', '"']
+                .iter()
+                .any(|q| message.contains(&format!("{q}{s}{q}")))
+        })
+        .max_by_key(|(_, s)| s.len())
+        .map(|(k, _)| k)
 }
 
 /// The table without its `name` key (factories get the name separately).
@@ -796,13 +1094,14 @@ fn without_name(t: &Table) -> Table {
     t
 }
 
-/// Writes an initial root pose into `q` for the robot's root type.
+/// Writes an initial root pose into `q` for the robot's root type; an error names the key
+/// at fault (`position[2]`, `rpy[0]`).
 fn set_root_pose(
     robot: &Robot,
     q: &mut DVector<f64>,
     position: Option<Vector3<f64>>,
     rpy: Option<Vector3<f64>>,
-) -> Result<(), String> {
+) -> Result<(), (String, String)> {
     if position.is_none() && rpy.is_none() {
         return Ok(());
     }
@@ -818,10 +1117,12 @@ fn set_root_pose(
             q[6] = quat.w;
         }
         RootJoint::Planar => {
-            if p.z != 0.0 || r.x != 0.0 || r.y != 0.0 {
-                return Err(
-                    "a planar root only takes x, y and yaw (z, roll, pitch must be 0)".into(),
-                );
+            let msg = "a planar root only takes x, y and yaw (z, roll, pitch must be 0)";
+            if p.z != 0.0 {
+                return Err(("position[2]".into(), msg.into()));
+            }
+            if let Some(i) = [r.x, r.y].iter().position(|&a| a != 0.0) {
+                return Err((format!("rpy[{i}]"), msg.into()));
             }
             q[0] = p.x;
             q[1] = p.y;

@@ -71,6 +71,9 @@ impl Session {
     /// Loads `path` and builds everything.
     pub fn open(path: impl AsRef<Path>, options: &SessionOptions) -> Result<Session, SessionError> {
         let manifest = Manifest::load(path)?;
+        // Relative paths in tables handed to factories (an observer's `models`, …) are the
+        // manifest's, not the current directory's.
+        let _dir = manifest.enter_dir();
         // Shared-library plugins register before anything is built from their names.
         for p in manifest.plugin_paths()? {
             crate::plugin::load_plugin(&p)
@@ -97,6 +100,21 @@ impl Session {
             observers
                 .push(o)
                 .map_err(|e| manifest.error(&format!("{}.name", spec.key), e.to_string()))?;
+        }
+        // Load-time validation of what is otherwise resolved only once running: each
+        // observer against the controller (its robot, joints, frames; the runner resets
+        // them again before the first step, so this leaves nothing behind that matters),
+        // then every state, built as the FSM builds it on entry.
+        if let Err(e) = observers.reset(&mut loaded.controller) {
+            return Err(match loaded.observers.iter().find(|s| s.name == e.observer) {
+                Some(spec) => manifest.observer_error(spec, &e),
+                None => manifest.error("observers", e.to_string()),
+            }
+            .into());
+        }
+        if let Some(fsm) = &loaded.fsm {
+            fsm.validate(&loaded.controller)
+                .map_err(|e| manifest.state_error(&e, fsm))?;
         }
         let interface: Box<dyn Interface> = match (loaded.interface, options.kinematic) {
             (_, true) | (InterfaceKind::Kinematic, _) => Box::new(KinematicInterface),

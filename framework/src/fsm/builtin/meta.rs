@@ -61,6 +61,13 @@ impl<C: 'static> State<C> for Meta<C> {
             .check_keys(&["transitions", "init", "states", "configs"])
     }
 
+    fn validate(&self, ctx: &C) -> Result<(), StateError> {
+        // Every nested state, as the nested FSM would build it.
+        self.build()?
+            .validate(ctx)
+            .map_err(|e| e.within(&self.name))
+    }
+
     fn start(&mut self, ctx: &mut C) -> Result<(), StateError> {
         let mut fsm = self.build()?;
         let started = fsm.start(ctx);

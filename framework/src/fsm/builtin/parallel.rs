@@ -128,6 +128,16 @@ impl<C: 'static> State<C> for Parallel<C> {
         Ok(())
     }
 
+    fn validate(&self, ctx: &C) -> Result<(), StateError> {
+        // Every sub-state, built with its `configs` entry as `start` would build it.
+        let plan = self.read()?;
+        for name in &plan.states {
+            crate::fsm::validate_state(&self.factory, name, plan.configs.get(name), ctx)
+                .map_err(|e| e.within(&self.name))?;
+        }
+        Ok(())
+    }
+
     fn start(&mut self, ctx: &mut C) -> Result<(), StateError> {
         let Plan {
             states,

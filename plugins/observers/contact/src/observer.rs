@@ -491,8 +491,11 @@ impl ContactObserver {
                      to run with ε_exp = 0, or build the observer with a model loader",
                 )
             })?;
-            let models = loader(Path::new(path))
-                .map_err(|e| c.error("models", format!("cannot load '{path}': {e}")))?;
+            // Relative to the manifest's directory, as every path of a manifest.
+            let file = tact_framework::manifest::resolve_path(path);
+            let models = loader(&file).map_err(|e| {
+                c.error("models", format!("cannot load '{}': {e}", file.display()))
+            })?;
             o.models = models;
         }
         Ok(o)

@@ -175,10 +175,7 @@ const THRESHOLD: f64 = 2.5 * std::f64::consts::PI / 180.0;
 
 /// Runs the stop-at-back manifest with `extra` edits; traces the four arm joints.
 fn stop_at_back(extra: &[(&str, &str)]) -> Trace {
-    let models = absolute_models();
-    let mut edits = vec![(models.0.as_str(), models.1.as_str())];
-    edits.extend_from_slice(extra);
-    run(&example("stop_at_back.toml"), &edits, &ARM)
+    run(&example("stop_at_back.toml"), extra, &ARM)
 }
 
 /// Index of LShoulderRoll in [`ARM`]: the joint that swings the arm into the back.
@@ -326,21 +323,8 @@ fn pushes(path: &Path) -> Vec<Push> {
         .collect()
 }
 
-/// The edits that make the guidance manifest's `models` path absolute (tests run in the
-/// crate's folder, the manifest's path is relative to the repository root).
-fn absolute_models() -> (String, String) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
-    (
-        "models = \"examples/".to_string(),
-        format!("models = \"{}/examples/", root.display()),
-    )
-}
-
 fn guidance(extra: &[(&str, &str)]) -> Trace {
-    let models = absolute_models();
-    let mut edits = vec![(models.0.as_str(), models.1.as_str())];
-    edits.extend_from_slice(extra);
-    run(&example("guidance.toml"), &edits, &ARM)
+    run(&example("guidance.toml"), extra, &ARM)
 }
 
 /// What one push did to the arm.
@@ -569,13 +553,9 @@ mode = \"stop\"
 
 [[observers]]
 name = \"contact\"";
-    let models = absolute_models();
     let mut session = open(
         &example("stop_at_back.toml"),
-        &[
-            (models.0.as_str(), models.1.as_str()),
-            ("[[observers]]\nname = \"contact\"", early),
-        ],
+        &[("[[observers]]\nname = \"contact\"", early)],
     );
     // The first cycle still sees the report published at reset (same time stamp); the
     // second one finds last cycle's.

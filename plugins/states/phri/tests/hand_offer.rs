@@ -8,13 +8,13 @@ mod common;
 use tact_framework::runner::{Session, SessionOptions};
 use tact_framework::sim::{ContactParty, SimContact, SIM_CONTACTS};
 
-/// The example, its model paths made absolute (the test runs from the crate's folder).
+/// The example, its model paths made absolute (the copy is opened from elsewhere).
 fn example() -> String {
     let root = common::repo_root();
     std::fs::read_to_string(root.join("examples/phri_init.toml"))
         .unwrap()
         .replace(
-            "\"examples/contact_observer/",
+            "\"contact_observer/",
             &format!("\"{}/examples/contact_observer/", root.display()),
         )
 }

@@ -89,9 +89,9 @@ fn manifest(distance: f64, heading: f64) -> String {
             PELVIS[0] - distance
         ),
     );
-    // Model files are named from the repository root; the test runs elsewhere.
+    // Model files are named from the manifest's directory; the copy is opened elsewhere.
     text.replace(
-        "\"examples/contact_observer/",
+        "\"contact_observer/",
         &format!("\"{}/examples/contact_observer/", root.display()),
     )
 }

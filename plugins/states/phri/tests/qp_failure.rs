@@ -52,7 +52,7 @@ fn an_infeasible_qp_during_navigation_is_a_safe_stop() {
     let text = std::fs::read_to_string(root.join("examples/phri_init.toml"))
         .unwrap()
         .replace(
-            "\"examples/contact_observer/",
+            "\"contact_observer/",
             &format!("\"{}/examples/contact_observer/", root.display()),
         );
     let text = format!(
