@@ -535,7 +535,7 @@ fn pause_rejects_bad_durations() {
     let err = state.start(&mut Toy::new(0.01)).unwrap_err();
     assert_eq!(
         err.to_string(),
-        "state `NoDuration`: config key `duration`: missing (a number is required)"
+        "state `NoDuration`: config key `duration`: missing (a finite number in [0, 1e6] s is required)"
     );
 }
 

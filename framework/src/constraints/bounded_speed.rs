@@ -152,8 +152,21 @@ fn from_config(
         _ => return Err(c.error("frame", "give exactly one of `frame` and `surface`")),
     };
     let arr = |key: &str| -> Result<Option<[f64; 6]>, crate::config::ConfigError> {
-        Ok(c.opt_f64_array(key, 6)?
-            .map(|v| std::array::from_fn(|i| v[i])))
+        // Speeds of a frame (m/s, rad/s), bounded like speed limits in either direction;
+        // ±inf leaves a component unbounded.
+        const SPEED: crate::config::Range =
+            crate::config::Range::closed(-1e3, 1e3, "m/s or rad/s (or ±inf: unbounded)");
+        let Some(v) = c.opt_f64_array(key, 6)? else {
+            return Ok(None);
+        };
+        for (i, &x) in v.iter().enumerate() {
+            if !x.is_infinite() {
+                SPEED
+                    .check(x)
+                    .map_err(|m| c.error(&format!("{key}[{i}]"), m))?;
+            }
+        }
+        Ok(Some(std::array::from_fn(|i| v[i])))
     };
     let (lower, upper) = match (arr("speed")?, arr("lower")?, arr("upper")?) {
         (Some(s), None, None) => (s, s),
@@ -176,7 +189,7 @@ fn from_config(
             return Err(c.error("lower", format!("component {i}: need lower ≤ upper")));
         }
     }
-    if let Some(dof) = c.opt_f64_array("dof", 6)? {
+    if let Some(dof) = c.opt_finite_array("dof", 6)? {
         for (i, d) in dof.iter().enumerate() {
             if *d == 0.0 {
                 k.lower[i] = f64::NEG_INFINITY;

@@ -43,7 +43,7 @@
 //! current speed is admissible), and kept until the pair leaves the zone.
 
 use crate::collision::{distance, Shape};
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError, Range};
 use crate::dynamics;
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::task::{QpContext, UpdateError};
@@ -609,11 +609,21 @@ fn pair_from_value(
     if a.len() == 5 {
         p.damping = num(4)?;
     }
-    if !(p.interaction > p.security && p.security >= 0.0) || p.damping < 0.0 {
-        return Err(c.error(
-            &key,
-            "need interaction > security ≥ 0 and damping ≥ 0 (0: automatic)",
-        ));
+    // Entries 2, 3, 4 are the interaction, security and damping (defaults were checked).
+    let check = |k: usize, what: &str, range: Range, v: f64| {
+        if k >= a.len() {
+            return Ok(());
+        }
+        range
+            .check(v)
+            .map(|_| ())
+            .map_err(|m| c.error(&format!("{key}[{k}]"), format!("{what} {m}")))
+    };
+    check(2, "interaction", DISTANCE, p.interaction)?;
+    check(3, "security", DISTANCE, p.security)?;
+    check(4, "damping", DAMPER_SPEED, p.damping)?;
+    if p.interaction <= p.security {
+        return Err(c.error(&key, "need interaction > security"));
     }
     Ok(p)
 }
@@ -632,20 +642,26 @@ fn environment_from_table(c: &Config) -> Result<EnvironmentShape, ConfigError> {
         "rpy",
     ])?;
     let name = c.str("name")?.to_string();
+    // Shape sizes (m): a sphere or capsule needs a radius > 0; a capsule's or cylinder's
+    // half length may be 0; every size ≤ 100 m (larger than any room).
+    let radius = || c.required_f64_in("radius", ranges::DISTANCE_THRESHOLD);
+    let half_length = || c.required_f64_in("half_length", ranges::LENGTH);
     let geometry = match c.str("type")? {
-        "sphere" => ShapeGeometry::Sphere {
-            radius: c.f64("radius")?,
-        },
+        "sphere" => ShapeGeometry::Sphere { radius: radius()? },
         "capsule" => ShapeGeometry::Capsule {
-            radius: c.f64("radius")?,
-            half_length: c.f64("half_length")?,
+            radius: radius()?,
+            half_length: half_length()?,
         },
         "cylinder" => ShapeGeometry::Cylinder {
-            radius: c.f64("radius")?,
-            half_length: c.f64("half_length")?,
+            radius: radius()?,
+            half_length: half_length()?,
         },
         "box" => {
-            let half = match (c.opt_vector3("size")?, c.opt_vector3("half_extents")?) {
+            let sizes = |key: &str| -> Result<Option<Vector3<f64>>, ConfigError> {
+                Ok(c.opt_f64_array_in(key, 3, ranges::LENGTH)?
+                    .map(|v| Vector3::new(v[0], v[1], v[2])))
+            };
+            let half = match (sizes("size")?, sizes("half_extents")?) {
                 (Some(s), None) => s / 2.0,
                 (None, Some(h)) => h,
                 _ => return Err(c.error("size", "give exactly one of `size` and `half_extents`")),
@@ -662,14 +678,21 @@ fn environment_from_table(c: &Config) -> Result<EnvironmentShape, ConfigError> {
         }
     };
     let shape = Shape::new(&name, &geometry).map_err(|e| c.error("type", e.to_string()))?;
-    let xyz = c.opt_vector3("xyz")?.unwrap_or_else(Vector3::zeros);
-    let rpy = c.opt_vector3("rpy")?.unwrap_or_else(Vector3::zeros);
+    let xyz = c.opt_finite_vector3("xyz")?.unwrap_or_else(Vector3::zeros);
+    let rpy = c.opt_finite_vector3("rpy")?.unwrap_or_else(Vector3::zeros);
     Ok(EnvironmentShape {
         name,
         shape,
         pose: Transform::from_xyz_rpy([xyz.x, xyz.y, xyz.z], [rpy.x, rpy.y, rpy.z]),
     })
 }
+
+/// Interaction and security distances (m): 0 is allowed for the security distance (the
+/// surfaces may touch), 10 m is beyond the reach of any bundled robot.
+const DISTANCE: Range = Range::closed(0.0, 10.0, "m");
+/// The damper's speed ξ and its offset (m/s): 0 means automatic (ξ) or none (offset);
+/// bounded like a speed limit.
+const DAMPER_SPEED: Range = Range::closed(0.0, 1e3, "m/s");
 
 /// Builds a collision constraint from TOML: `robot`, `other_robot`, `pairs`,
 /// `self_collisions` (false), `environment` (array of shape tables), `interaction` (0.05 m),
@@ -692,11 +715,11 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, C
     let mut k = CollisionConstraint::new(name, c.str("robot")?);
     k.other_robot = c.opt_str("other_robot")?.map(str::to_string);
     k.self_collisions = c.opt_bool("self_collisions")?.unwrap_or(false);
-    k.damping_offset = c.f64_at_least("damping_offset", 0.1, 0.0)?;
+    k.damping_offset = c.f64_in("damping_offset", 0.1, DAMPER_SPEED)?;
     let defaults = (
-        c.f64_at_least("interaction", 0.05, 0.0)?,
-        c.f64_at_least("security", 0.01, 0.0)?,
-        c.f64_at_least("damping", 0.0, 0.0)?,
+        c.f64_in("interaction", 0.05, DISTANCE)?,
+        c.f64_in("security", 0.01, DISTANCE)?,
+        c.f64_in("damping", 0.0, DAMPER_SPEED)?,
     );
     if defaults.1 >= defaults.0 {
         return Err(c.error("security", "must be smaller than `interaction`"));

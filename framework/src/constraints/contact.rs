@@ -302,12 +302,10 @@ fn from_config(
     c.check_keys(&["type", "contacts", "damping", "stiffness"])?;
     let mut k = ContactConstraint::new(name);
     k.only = c.opt_string_list("contacts")?;
-    if c.get("damping").is_some() {
-        k.damping = Some(c.f64_at_least("damping", 0.0, 0.0)?);
-    }
-    if c.get("stiffness").is_some() {
-        k.stiffness = Some(c.f64_at_least("stiffness", 0.0, 0.0)?);
-    }
+    // The same discrete-step stability bounds as a task's gains (see `ranges::STIFFNESS`):
+    // the contact's relative motion is driven to zero by the same kind of servo.
+    k.damping = c.opt_f64_in("damping", crate::config::ranges::DAMPING)?;
+    k.stiffness = c.opt_f64_in("stiffness", crate::config::ranges::STIFFNESS)?;
     Ok(Box::new(k))
 }
 

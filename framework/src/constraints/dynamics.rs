@@ -187,7 +187,10 @@ fn from_config(
         "root_actuated",
     ])?;
     let mut k = DynamicsConstraint::new(name, c.str("robot")?);
-    k.torque_scale = c.f64_at_least("torque_scale", 1.0, 0.0)?;
+    // A share of the URDF effort limits: above 1 would let the QP command more torque than
+    // the actuators have, and 0 would forbid holding against gravity.
+    const TORQUE_SCALE: crate::config::Range = crate::config::Range::above(0.0, 1.0, "");
+    k.torque_scale = c.f64_in("torque_scale", 1.0, TORQUE_SCALE)?;
     k.infinite_torque = c.opt_bool("infinite_torque")?.unwrap_or(false);
     k.root_actuated = match c.get("root_actuated") {
         None => None,

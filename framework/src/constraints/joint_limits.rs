@@ -6,6 +6,7 @@
 //! bound keeps the next integrated position (`q + v dt + ½ a dt²`) inside the limits, so a
 //! limit is never crossed whatever the tasks ask. Velocity limits bound the next velocity.
 
+use crate::config::Range;
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::task::{QpContext, UpdateError};
 
@@ -181,13 +182,22 @@ fn from_config(
         "velocity_fraction",
     ])?;
     let mut k = JointLimitsConstraint::new(name, c.str("robot")?);
-    k.damper.interaction = c.f64_at_least("interaction", 0.1, 0.0)?;
-    k.damper.security = c.f64_at_least("security", 0.01, 0.0)?;
+    // Interaction and security distances are shares of each joint's range; the zones at
+    // both ends of a joint meet at half the range, so a larger interaction share would
+    // damp every motion everywhere.
+    const ZONE: Range = Range::closed(0.0, 0.5, "of the joint range");
+    k.damper.interaction = c.f64_in("interaction", 0.1, ZONE)?;
+    k.damper.security = c.f64_in("security", 0.01, ZONE)?;
     if k.damper.security >= k.damper.interaction {
         return Err(c.error("security", "must be smaller than `interaction`"));
     }
-    k.damper.offset = c.f64_at_least("offset", 0.5, 0.0)?;
-    k.velocity_fraction = c.f64_at_least("velocity_fraction", 1.0, 0.0)?;
+    // An added damping speed, bounded like a speed limit.
+    const OFFSET: Range = Range::closed(0.0, 1e3, "rad/s");
+    k.damper.offset = c.f64_in("offset", 0.5, OFFSET)?;
+    // A share of the URDF velocity limits: above 1 would let the controller exceed them,
+    // and 0 would forbid any motion.
+    const VELOCITY_FRACTION: Range = Range::above(0.0, 1.0, "");
+    k.velocity_fraction = c.f64_in("velocity_fraction", 1.0, VELOCITY_FRACTION)?;
     Ok(Box::new(k))
 }
 

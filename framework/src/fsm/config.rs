@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use toml::{Table, Value};
 
 use super::{closest_name, StateError};
+use crate::config::Range;
 
 /// Deep-merges `src` into `dst`: tables merge recursively, every other value (arrays
 /// included) replaces the destination's, and on a type mismatch the source wins.
@@ -90,6 +91,25 @@ impl StateConfig {
     pub fn f64(&self, key: &str) -> Result<f64, StateError> {
         self.opt_f64(key)?
             .ok_or_else(|| self.error(key, "missing (a number is required)"))
+    }
+
+    /// A number at `key` checked against `range`, if present.
+    pub fn opt_f64_in(&self, key: &str, range: Range) -> Result<Option<f64>, StateError> {
+        match self.opt_f64(key)? {
+            None => Ok(None),
+            Some(v) => range.check(v).map(Some).map_err(|m| self.error(key, m)),
+        }
+    }
+
+    /// A number at `key` checked against `range`, `default` when absent.
+    pub fn f64_in(&self, key: &str, default: f64, range: Range) -> Result<f64, StateError> {
+        Ok(self.opt_f64_in(key, range)?.unwrap_or(default))
+    }
+
+    /// A required number at `key` checked against `range`.
+    pub fn required_f64_in(&self, key: &str, range: Range) -> Result<f64, StateError> {
+        self.opt_f64_in(key, range)?
+            .ok_or_else(|| self.error(key, format!("missing ({range} is required)")))
     }
 
     /// An integer at `key`, if present.

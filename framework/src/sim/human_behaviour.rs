@@ -45,7 +45,7 @@ use super::body::PlantBody;
 use super::contact::{ContactRecord, Owner};
 use super::human::HumanDrive;
 use super::settings;
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError, Range};
 use crate::controller::Controller;
 use crate::dynamics::{self, Data};
 use crate::model::Model;
@@ -242,14 +242,17 @@ fn table_or_list<'a>(cfg: &Config<'a>, key: &str) -> Result<Vec<Config<'a>>, Con
     }
 }
 
-/// A number > 0.
+/// A duration > 0 (a motion's length, a time constant, a period: each divides).
 fn positive(cfg: &Config<'_>, key: &str, default: f64) -> Result<f64, ConfigError> {
-    let v = cfg.f64_at_least(key, default, 0.0)?;
-    if v <= 0.0 {
-        return Err(cfg.error(key, format!("must be > 0, found {v}")));
-    }
-    Ok(v)
+    cfg.f64_in(key, default, ranges::PERIOD)
 }
+
+/// The force with which the simulated hand presses on the robot (N): ≥ 0; a value above
+/// what the arm's springs can push (tens of N) turns the regulation off, so the bound,
+/// 1e9 N, only refuses infinities and numbers the contact forces would vanish against.
+const PRESS_FORCE: Range = Range::closed(0.0, 1e9, "N");
+/// A sway amplitude (rad) or phase (rad): a whole turn at most either way.
+const SWAY_ANGLE: Range = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad");
 
 impl Behaviour {
     /// The behaviour from `[simulation.human]` (`h`), or `None` when it configures none.
@@ -355,7 +358,7 @@ impl Behaviour {
                     }
                     joints.push(c);
                 }
-                let delay = l.f64_at_least("delay", 3.0, 0.0)?;
+                let delay = l.f64_in("delay", 3.0, ranges::DURATION)?;
                 let start = (trigger == LookTrigger::Start).then_some(ctl.time + delay);
                 let duration = positive(&l, "duration", 3.0)?;
                 Some(LookAt {
@@ -436,29 +439,27 @@ impl Behaviour {
                     format!("no arm joint moves '{hand_name}' apart from the head"),
                 ));
             }
-            let stiffness = match o.opt_f64("stiffness")? {
-                None => None,
-                Some(_) => Some(o.f64_at_least("stiffness", 0.0, 0.0)?),
-            };
+            // The arm joints' stiffness while offering (N·m/rad), a human joint's.
+            let stiffness = o.opt_f64_in("stiffness", super::simulation::HUMAN_STIFFNESS)?;
             let first = model.joint_index(&names[joints[0].drive]).unwrap_or(0);
             offers.push(HandOffer {
                 arm_bodies: model.subtrees[first].clone(),
-                press_force: settings::at_least_or_unbounded(&o, "press_force", 3.0, 0.0)?,
-                standoff: o.f64_at_least("standoff", 0.1, 0.0)?,
-                approach: match o.opt_vector3("approach")? {
+                press_force: o.f64_in("press_force", 3.0, PRESS_FORCE)?,
+                standoff: o.f64_in("standoff", 0.1, ranges::LENGTH)?,
+                approach: match o.opt_finite_vector3("approach")? {
                     None => None,
                     Some(a) if a.norm() > 1e-9 => Some(a.normalize()),
                     Some(_) => return Err(o.error("approach", "must not be the zero vector")),
                 },
                 pressure: 0.0,
-                via: o.opt_vector3("via")?,
+                via: o.opt_finite_vector3("via")?,
                 base_frame: match o.get("via") {
                     Some(_) => frame_of(&o, "via", robot, "base_link")?,
                     None => 0,
                 },
                 mid: Vec::new(),
                 legs: Vec::new(),
-                approach_speed: positive(&o, "approach_speed", 0.05)?,
+                approach_speed: o.f64_in("approach_speed", 0.05, ranges::SPEED)?,
                 reach: 0.0,
                 path_length: 0.0,
                 from: Vec::new(),
@@ -468,10 +469,13 @@ impl Behaviour {
                 robot: ri,
                 frame,
                 hand_frame,
-                offset: o.opt_vector3("offset")?.unwrap_or_else(Vector3::zeros),
-                delay: o.f64_at_least("delay", 1.0, 0.0)?,
+                offset: o
+                    .opt_finite_vector3("offset")?
+                    .unwrap_or_else(Vector3::zeros),
+                delay: o.f64_in("delay", 1.0, ranges::DURATION)?,
                 duration: positive(&o, "duration", 2.0)?,
-                hold: settings::at_least_or_unbounded(&o, "hold", f64::INFINITY, 0.0)?,
+                // Unset: held until the robot lets go.
+                hold: o.f64_in("hold", f64::INFINITY, ranges::DURATION)?,
                 stiffness,
                 joints,
                 phase: OfferPhase::Waiting,
@@ -485,9 +489,9 @@ impl Behaviour {
             let c = chain_of(&s, "joint", s.str("joint")?)?;
             sways.push(Sway {
                 drive: c.drive,
-                amplitude: s.f64("amplitude")?,
+                amplitude: s.required_f64_in("amplitude", SWAY_ANGLE)?,
                 period: positive(&s, "period", 7.0)?,
-                phase: s.opt_f64("phase")?.unwrap_or(0.0),
+                phase: s.f64_in("phase", 0.0, SWAY_ANGLE)?,
             });
         }
 

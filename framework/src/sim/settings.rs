@@ -2,7 +2,7 @@
 
 use super::actuator::{EffectSwitches, ServoFeedback};
 use super::body::BaseLimits;
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError};
 use crate::robot::ShapeGeometry;
 use crate::spatial::Transform;
 use toml::Value;
@@ -78,13 +78,13 @@ pub(crate) fn base_limits(cfg: &Config<'_>) -> Result<BaseLimits, ConfigError> {
         "bumper_deceleration",
     ])?;
     Ok(BaseLimits {
-        max_speed: t.f64_at_least("max_speed", d.max_speed, 0.0)?,
-        max_angular_speed: t.f64_at_least("max_angular_speed", d.max_angular_speed, 0.0)?,
-        max_acceleration: t.f64_at_least("max_acceleration", d.max_acceleration, 0.0)?,
-        max_angular_acceleration: t.f64_at_least(
+        max_speed: t.f64_in("max_speed", d.max_speed, ranges::SPEED)?,
+        max_angular_speed: t.f64_in("max_angular_speed", d.max_angular_speed, ranges::SPEED)?,
+        max_acceleration: t.f64_in("max_acceleration", d.max_acceleration, ranges::ACCELERATION)?,
+        max_angular_acceleration: t.f64_in(
             "max_angular_acceleration",
             d.max_angular_acceleration,
-            0.0,
+            ranges::ACCELERATION,
         )?,
     })
 }
@@ -99,17 +99,17 @@ pub(crate) fn bumper_brake(cfg: &Config<'_>) -> Result<Option<f64>, ConfigError>
     if !t.opt_bool("bumper_stop")?.unwrap_or(true) {
         return Ok(None);
     }
-    let v = t.f64_at_least("bumper_deceleration", d, 0.0)?;
-    if v <= 0.0 {
-        return Err(t.error("bumper_deceleration", format!("must be > 0, found {v}")));
-    }
-    Ok(Some(v))
+    Ok(Some(t.f64_in(
+        "bumper_deceleration",
+        d,
+        ranges::ACCELERATION,
+    )?))
 }
 
 /// A pose from `position = [x, y, z]` (m) and `rpy = [roll, pitch, yaw]` (rad).
 pub(crate) fn pose(cfg: &Config<'_>) -> Result<Transform, ConfigError> {
-    let p = cfg.opt_f64_array("position", 3)?.unwrap_or(vec![0.0; 3]);
-    let r = cfg.opt_f64_array("rpy", 3)?.unwrap_or(vec![0.0; 3]);
+    let p = cfg.opt_finite_array("position", 3)?.unwrap_or(vec![0.0; 3]);
+    let r = cfg.opt_finite_array("rpy", 3)?.unwrap_or(vec![0.0; 3]);
     Ok(Transform::from_xyz_rpy(
         [p[0], p[1], p[2]],
         [r[0], r[1], r[2]],
@@ -120,17 +120,12 @@ pub(crate) fn pose(cfg: &Config<'_>) -> Result<Transform, ConfigError> {
 /// `half_extents = [3]` (box) or `radius` (+ `half_length` along z).
 pub(crate) fn geometry(cfg: &Config<'_>) -> Result<ShapeGeometry, ConfigError> {
     let shape = cfg.str("shape")?;
-    let positive = |key: &str| -> Result<f64, ConfigError> {
-        let v = cfg.f64(key)?;
-        if !(v.is_finite() && v > 0.0) {
-            return Err(cfg.error(key, format!("must be a finite number > 0, found {v}")));
-        }
-        Ok(v)
-    };
+    // Every size is > 0 (a flat obstacle has no volume to collide with) and ≤ 100 m.
+    let positive = |key: &str| cfg.required_f64_in(key, ranges::DISTANCE_THRESHOLD);
     Ok(match shape {
         "box" => {
             let h = cfg
-                .opt_f64_array("half_extents", 3)?
+                .opt_f64_array_in("half_extents", 3, ranges::DISTANCE_THRESHOLD)?
                 .ok_or_else(|| cfg.error("half_extents", "missing (expected 3 numbers)"))?;
             ShapeGeometry::Box {
                 half_extents: [h[0], h[1], h[2]],
@@ -154,18 +149,4 @@ pub(crate) fn geometry(cfg: &Config<'_>) -> Result<ShapeGeometry, ConfigError> {
             ))
         }
     })
-}
-
-/// A number ≥ `min` with a default; unlike [`Config::f64_at_least`] the default (not a
-/// manifest value) may be infinite, for "no limit".
-pub(crate) fn at_least_or_unbounded(
-    cfg: &Config<'_>,
-    key: &str,
-    default: f64,
-    min: f64,
-) -> Result<f64, ConfigError> {
-    match cfg.opt_f64(key)? {
-        None => Ok(default),
-        Some(_) => cfg.f64_at_least(key, default, min),
-    }
 }

@@ -85,7 +85,7 @@ use super::tracker::{
     TRACKER_VISIBLE,
 };
 use crate::collision::Shape;
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError, Range};
 use crate::controller::Controller;
 use crate::dynamics;
 use crate::interface::{joint_targets, Interface, InterfaceError};
@@ -141,6 +141,45 @@ impl std::fmt::Debug for Simulation {
     }
 }
 
+/// The physics step (s): ≥ 1e-6 s keeps a simulated second under a million substeps;
+/// ≤ 0.1 s, since a longer step resolves no contact of the default 3000 N/m spring
+/// (its period with a 1 kg link is 2π √(1/3000) ≈ 0.11 s).
+const PHYSICS_DT: Range = Range::closed(1e-6, 0.1, "s");
+/// Contact spring stiffness (N/m): 1e8 N/m is stiffer than a steel contact of the
+/// robots' sizes, so any larger value is a unit mistake.
+const CONTACT_STIFFNESS: Range = Range::closed(0.0, 1e8, "N/m");
+/// Contact damping (N·s/m): the critical damping 2√(k m) of the stiffest spring above
+/// on a 100 kg body is 2e5; 1e6 leaves margin.
+const CONTACT_DAMPING: Range = Range::closed(0.0, 1e6, "N·s/m");
+/// Coulomb friction coefficient: everyday materials stay below 1.5 (rubber on concrete
+/// ≈ 1); 10 only refuses mistakes.
+const FRICTION: Range = Range::closed(0.0, 10.0, "");
+/// Force at which a touch sensor counts as pressed (N): > 0, or every sensor is always
+/// pressed; ≤ 1e4 N (a tonne-force, far above any sensor's range).
+const FORCE_THRESHOLD: Range = Range::above(0.0, 1e4, "N");
+/// A scripted touch's force components (N): the same tonne-force bound.
+const TOUCH_FORCE: Range = Range::closed(-1e4, 1e4, "N");
+/// The simulated human's joint stiffness (N·m/rad): a person's joint stiffness is at most
+/// a few hundred N·m/rad (the ankle's), 1e4 refuses mistakes.
+pub(super) const HUMAN_STIFFNESS: Range = Range::closed(0.0, 1e4, "N·m/rad");
+/// The simulated human's joint damping (N·m·s/rad), a tenth of the stiffness bound.
+const HUMAN_DAMPING: Range = Range::closed(0.0, 1e3, "N·m·s/rad");
+/// Servo proportional gain (V/rad): the output saturates at the supply voltage, so above
+/// 1e6 V/rad it saturates at a microradian error and is a bang-bang servo.
+const SERVO_KP: Range = Range::closed(0.0, 1e6, "V/rad");
+/// Servo derivative gain (V·s/rad), bounded like `kp`.
+const SERVO_KD: Range = Range::closed(0.0, 1e6, "V·s/rad");
+/// Backlash gap (rad): Pepper's and NAO's gearboxes have gaps of hundredths of a radian;
+/// 0.5 rad (29°) is a gap no gearbox has.
+const BACKLASH: Range = Range::closed(0.0, 0.5, "rad");
+/// Tracker rate (Hz): ≥ 1e-3 (one capture every 17 min), ≤ 1e4 (faster than any control
+/// loop, so every step would capture anyway).
+const TRACKER_RATE: Range = Range::closed(1e-3, 1e4, "Hz");
+/// Tracker angle noise (rad, standard deviation): at most π, a uniformly random heading.
+const NOISE_ANGLE: Range = Range::closed(0.0, std::f64::consts::PI, "rad");
+/// Tracker field of view (degrees): a full turn at most.
+const FIELD_OF_VIEW_DEG: Range = Range::closed(0.0, 360.0, "deg");
+
 /// The motor parameters of one joint from the robot's motor table choice.
 fn motor_params(
     table: &str,
@@ -187,14 +226,14 @@ impl Simulation {
             "human",
             "tracker",
         ])?;
-        let physics_dt = cfg.f64_at_least("physics_dt", 0.001, 1e-6)?;
+        let physics_dt = cfg.f64_in("physics_dt", 0.001, PHYSICS_DT)?;
         let effects = settings::effects(&cfg, "effects", EffectSwitches::ALL)?;
         let law = ContactLaw {
-            stiffness: cfg.f64_at_least("contact_stiffness", 3000.0, 0.0)?,
-            damping: cfg.f64_at_least("contact_damping", 30.0, 0.0)?,
-            friction: cfg.f64_at_least("contact_friction", 0.5, 0.0)?,
+            stiffness: cfg.f64_in("contact_stiffness", 3000.0, CONTACT_STIFFNESS)?,
+            damping: cfg.f64_in("contact_damping", 30.0, CONTACT_DAMPING)?,
+            friction: cfg.f64_in("contact_friction", 0.5, FRICTION)?,
         };
-        let touch_threshold = cfg.f64_at_least("touch_threshold", 0.5, 0.0)?;
+        let touch_threshold = cfg.f64_in("touch_threshold", 0.5, FORCE_THRESHOLD)?;
 
         let robot_index = |c: &Config<'_>, key: &str, name: &str| {
             ctl.robot_index(name).ok_or_else(|| {
@@ -288,10 +327,10 @@ impl Simulation {
                     format!("unknown mode '{mode}' (expected hold or torque_profile)"),
                 ));
             }
-            let stiffness = h.f64_at_least("stiffness", 100.0, 0.0)?;
-            let damping = h.f64_at_least("damping", 10.0, 0.0)?;
+            let stiffness = h.f64_in("stiffness", 100.0, HUMAN_STIFFNESS)?;
+            let damping = h.f64_in("damping", 10.0, HUMAN_DAMPING)?;
             let gc = h.opt_bool("gravity_compensation")?.unwrap_or(true);
-            let profile_damping = h.f64_at_least("profile_damping", 0.5, 0.0)?;
+            let profile_damping = h.f64_in("profile_damping", 0.5, HUMAN_DAMPING)?;
             let robot = &ctl.robots[hi];
             let mut joints: Vec<(String, HumanJoint)> = robot
                 .model
@@ -325,10 +364,10 @@ impl Simulation {
                     )
                 })?;
                 let times = p
-                    .opt_f64_list("times")?
+                    .opt_finite_list("times")?
                     .ok_or_else(|| p.error("times", "missing (expected numbers)"))?;
                 let torques = p
-                    .opt_f64_list("torques")?
+                    .opt_finite_list("torques")?
                     .ok_or_else(|| p.error("torques", "missing (expected numbers)"))?;
                 let profile = checked_profile(times, torques).map_err(|m| p.error("times", m))?;
                 slot.1.profile = Some(profile);
@@ -356,17 +395,21 @@ impl Simulation {
             let robot = &ctl.robots[ri];
             let frame = frame_index(&t, "frame", robot, t.str("frame")?)?;
             let force = t
-                .opt_vector3("force")?
+                .opt_f64_array_in("force", 3, TOUCH_FORCE)?
+                .map(|f| Vector3::new(f[0], f[1], f[2]))
                 .ok_or_else(|| t.error("force", "missing (expected 3 numbers)"))?;
             touches.push(Touch {
                 robot: ri,
                 body: robot.model.frames[frame].body,
                 frame,
-                point: t.opt_vector3("point")?.unwrap_or_else(Vector3::zeros),
+                point: t
+                    .opt_finite_vector3("point")?
+                    .unwrap_or_else(Vector3::zeros),
                 force,
-                start: settings::at_least_or_unbounded(&t, "start", 0.0, f64::MIN)?,
-                duration: settings::at_least_or_unbounded(&t, "duration", f64::INFINITY, 0.0)?,
-                ramp: t.f64_at_least("ramp", 0.0, 0.0)?,
+                start: t.f64_in("start", 0.0, ranges::DURATION)?,
+                // Unset: the touch lasts for ever.
+                duration: t.f64_in("duration", f64::INFINITY, ranges::DURATION)?,
+                ramp: t.f64_in("ramp", 0.0, ranges::DURATION)?,
             });
         }
 
@@ -540,9 +583,9 @@ impl Simulation {
                 .transpose()?
             {
                 jt.check_keys(&["kp", "kd", "backlash"])?;
-                p.kp = jt.f64_at_least("kp", p.kp, 0.0)?;
-                p.kd = jt.f64_at_least("kd", p.kd, 0.0)?;
-                p.backlash = jt.f64_at_least("backlash", p.backlash, 0.0)?;
+                p.kp = jt.f64_in("kp", p.kp, SERVO_KP)?;
+                p.kd = jt.f64_in("kd", p.kd, SERVO_KD)?;
+                p.backlash = jt.f64_in("backlash", p.backlash, BACKLASH)?;
             }
             let q0 = robot.q[j.q_index];
             let actuator = Actuator::new(p, q0)
@@ -626,17 +669,11 @@ impl Simulation {
         let mut occlusions = Vec::new();
         for o in settings::table_list(t, "occlusions", "simulation `tracker`")? {
             o.check_keys(&["start", "duration"])?;
-            let start = o.f64("start")?;
-            let duration = o.f64_at_least("duration", 0.0, 0.0)?;
-            if o.get("duration").is_none() {
-                return Err(o.error("duration", "missing (expected a number of seconds)"));
-            }
+            let start = o.required_f64_in("start", ranges::DURATION)?;
+            let duration = o.required_f64_in("duration", ranges::DURATION)?;
             occlusions.push((start, start + duration));
         }
-        let probability = t.f64_at_least("dropout_probability", 0.02, 0.0)?;
-        if probability > 1.0 {
-            return Err(t.error("dropout_probability", "must be ≤ 1"));
-        }
+        let probability = t.f64_in("dropout_probability", 0.02, ranges::FRACTION)?;
         Ok(TrackerSettings {
             robot,
             camera_frame: frame("camera_frame", r, &camera_name)?,
@@ -651,15 +688,16 @@ impl Simulation {
                 h,
                 t.opt_str("head_frame")?.unwrap_or("HeadLink"),
             )?,
-            rate: t.f64_at_least("rate", 15.0, 1e-3)?,
-            latency: t.f64_at_least("latency", 0.1, 0.0)?,
-            noise_position: t.f64_at_least("noise_position", 0.01, 0.0)?,
-            noise_angle: t.f64_at_least("noise_angle", 0.02, 0.0)?,
+            rate: t.f64_in("rate", 15.0, TRACKER_RATE)?,
+            latency: t.f64_in("latency", 0.1, ranges::DURATION)?,
+            noise_position: t.f64_in("noise_position", 0.01, ranges::LENGTH)?,
+            noise_angle: t.f64_in("noise_angle", 0.02, NOISE_ANGLE)?,
             dropout_probability: probability,
-            min_range: t.f64_at_least("min_range", 0.3, 0.0)?,
-            max_range: settings::at_least_or_unbounded(t, "max_range", f64::INFINITY, 0.0)?,
+            min_range: t.f64_in("min_range", 0.3, ranges::LENGTH)?,
+            // Unset: no far limit.
+            max_range: t.f64_in("max_range", f64::INFINITY, ranges::LENGTH)?,
             field_of_view: t
-                .f64_at_least("field_of_view_deg", 360.0, 0.0)?
+                .f64_in("field_of_view_deg", 360.0, FIELD_OF_VIEW_DEG)?
                 .to_radians(),
             occlusions,
         })

@@ -1,5 +1,6 @@
 //! `Say` and `Show`: command a robot's speaker or display, then wait.
 
+use crate::config::ranges;
 use crate::controller::Controller;
 use crate::devices::{device_set_key, DeviceSet, DeviceType, Display, Speaker};
 use crate::fsm::{State, StateConfig, StateError};
@@ -45,7 +46,7 @@ impl DeviceCommand for Image {
 }
 
 /// Sends one command to a robot's device (`device`, default the robot's first device of
-/// that kind), waits `duration` s (default 0) and outputs `"OK"`. Config: `robot`
+/// that kind), waits `duration` s (default 0, at most 1e6) and outputs `"OK"`. Config: `robot`
 /// (default the controller's first robot), `device`, the command's key, `duration`.
 #[derive(Debug)]
 pub struct DeviceCommandState<K: DeviceCommand> {
@@ -92,7 +93,10 @@ impl<K: DeviceCommand> State<Controller> for DeviceCommandState<K> {
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
         self.config
-            .check_keys(&["robot", "device", K::KEY, "duration"])
+            .check_keys(&["robot", "device", K::KEY, "duration"])?;
+        // Read here so that a bad duration is reported at load, not at entry.
+        self.remaining = self.config.f64_in("duration", 0.0, ranges::DURATION)?;
+        Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -101,7 +105,7 @@ impl<K: DeviceCommand> State<Controller> for DeviceCommandState<K> {
             .opt_str(K::KEY)?
             .ok_or_else(|| self.config.error(K::KEY, "missing"))?
             .to_string();
-        self.remaining = self.config.opt_f64("duration")?.unwrap_or(0.0);
+        self.remaining = self.config.f64_in("duration", 0.0, ranges::DURATION)?;
         let robot = match self.config.opt_str("robot")? {
             Some(r) => r.to_string(),
             None => ctl

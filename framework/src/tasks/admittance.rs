@@ -11,7 +11,7 @@
 
 use super::common::{read_gains, rotation_exp, ControlFrame};
 use super::transform::{FrameTarget, Part};
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError, Range};
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use crate::spatial::Transform;
 use nalgebra::{Vector3, Vector6};
@@ -217,23 +217,21 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
         target: FrameTarget::from_config(&c)?,
         ..AdmittanceTask::new(name, "", ControlFrame::frame(""))
     };
-    if let Some(a) = c.opt_f64_array("admittance", 6)? {
+    // Admittance gains turn a wrench error into a velocity that `max_velocity` clamps, so
+    // their size is not a safety matter: the bound only refuses unit mistakes (1e3 m/s
+    // per newton is a thousand times any compliant-contact gain).
+    const ADMITTANCE: Range = Range::closed(0.0, 1e3, "(m/s)/N or (rad/s)/(N·m)");
+    if let Some(a) = c.opt_f64_array_in("admittance", 6, ADMITTANCE)? {
         task.admittance = Vector6::from_column_slice(&a);
     }
-    if let Some(w) = c.opt_f64_array("target_wrench", 6)? {
+    if let Some(w) = c.opt_finite_array("target_wrench", 6)? {
         task.target_wrench = Vector6::from_column_slice(&w);
     }
-    if let Some(m) = c.opt_f64_array("max_velocity", 2)? {
-        if m.iter().any(|x| !x.is_finite() || *x < 0.0) {
-            return Err(c.error("max_velocity", "must be finite and ≥ 0"));
-        }
+    if let Some(m) = c.opt_f64_array_in("max_velocity", 2, ranges::SPEED)? {
         task.set_max_velocity(m[0], m[1]);
     }
-    let g = c.f64_at_least("filter_gain", 0.8, 0.0)?;
-    if g > 1.0 {
-        return Err(c.error("filter_gain", format!("must be in [0, 1], found {g}")));
-    }
-    task.filter_gain = g;
+    // The filter keeps `g` of the previous velocity: a share, so in [0, 1].
+    task.filter_gain = c.f64_in("filter_gain", 0.8, ranges::FRACTION)?;
     read_gains(&c, &mut task.gains)?;
     Ok(Box::new(task))
 }

@@ -168,7 +168,7 @@ fn from_config(
     ])?;
     let mut task = CoMTask::new(name, c.str("robot")?);
     read_gains(&c, &mut task.gains)?;
-    task.target = c.opt_vector3("target")?;
+    task.target = c.opt_finite_vector3("target")?;
     task.joints.names = c.opt_string_list("joints")?;
     Ok(Box::new(task))
 }

@@ -1,7 +1,7 @@
 //! Pieces shared by the frame-based tasks: which frame a task controls, joint selection,
 //! the SO(3) logarithm and its Jacobian, and the TOML readers for these.
 
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError};
 use crate::qp::task::{QpContext, TaskGains, UpdateError};
 use crate::robot::Robot;
 use crate::spatial::{rpy_to_matrix, skew, Transform};
@@ -269,29 +269,21 @@ impl OrientationError {
     }
 }
 
-/// Reads `stiffness` (scalar or per-dimension), `damping` (optional, default 2√K),
-/// `weight` and `dim_weight` into `gains`.
-pub(crate) fn read_gains(c: &Config, gains: &mut TaskGains) -> Result<(), ConfigError> {
+/// Reads a task's `stiffness`, `damping` (default 2√K), `dim_weight` (each a scalar or
+/// one number per dimension) and `weight` into `gains`, each checked against its range in
+/// [`crate::config::ranges`].
+pub fn read_gains(c: &Config, gains: &mut TaskGains) -> Result<(), ConfigError> {
     let dim = gains.stiffness.len();
-    if let Some(k) = c.opt_scalar_or_vector("stiffness", dim)? {
-        if k.iter().any(|x| !x.is_finite() || *x < 0.0) {
-            return Err(c.error("stiffness", "must be finite and ≥ 0"));
-        }
+    if let Some(k) = c.opt_scalar_or_vector_in("stiffness", dim, ranges::STIFFNESS)? {
         gains.damping = k.map(|x| 2.0 * x.sqrt());
         gains.stiffness = k;
     }
-    if let Some(d) = c.opt_scalar_or_vector("damping", dim)? {
-        if d.iter().any(|x| !x.is_finite() || *x < 0.0) {
-            return Err(c.error("damping", "must be finite and ≥ 0"));
-        }
+    if let Some(d) = c.opt_scalar_or_vector_in("damping", dim, ranges::DAMPING)? {
         gains.damping = d;
     }
-    gains.weight = c.f64_at_least("weight", gains.weight, 0.0)?;
-    if let Some(w) = c.opt_f64_array("dim_weight", dim)? {
-        if w.iter().any(|x| !x.is_finite() || *x < 0.0) {
-            return Err(c.error("dim_weight", "must be finite and ≥ 0"));
-        }
-        gains.dim_weight = nalgebra::DVector::from_vec(w);
+    gains.weight = c.f64_in("weight", gains.weight, ranges::WEIGHT)?;
+    if let Some(w) = c.opt_scalar_or_vector_in("dim_weight", dim, ranges::WEIGHT)? {
+        gains.dim_weight = w;
     }
     Ok(())
 }
@@ -321,8 +313,8 @@ pub(crate) fn read_control_frame(
         None => Transform::identity(),
         Some(t) => {
             t.check_keys(&["xyz", "rpy"])?;
-            let xyz = t.opt_vector3("xyz")?.unwrap_or_else(Vector3::zeros);
-            let rpy = t.opt_vector3("rpy")?.unwrap_or_else(Vector3::zeros);
+            let xyz = t.opt_finite_vector3("xyz")?.unwrap_or_else(Vector3::zeros);
+            let rpy = t.opt_finite_vector3("rpy")?.unwrap_or_else(Vector3::zeros);
             Transform::new(rpy_to_matrix(rpy.x, rpy.y, rpy.z), xyz)
         }
     };
@@ -334,9 +326,9 @@ pub(crate) type TargetPose = (Option<Vector3<f64>>, Option<Matrix3<f64>>);
 
 /// Reads `target_position` [3] and `target_rpy` [3] or `target_quaternion` [x, y, z, w].
 pub(crate) fn read_target_pose(c: &Config) -> Result<TargetPose, ConfigError> {
-    let p = c.opt_vector3("target_position")?;
-    let rpy = c.opt_vector3("target_rpy")?;
-    let quat = c.opt_f64_array("target_quaternion", 4)?;
+    let p = c.opt_finite_vector3("target_position")?;
+    let rpy = c.opt_finite_vector3("target_rpy")?;
+    let quat = c.opt_finite_array("target_quaternion", 4)?;
     let r = match (rpy, quat) {
         (Some(_), Some(_)) => {
             return Err(c.error(

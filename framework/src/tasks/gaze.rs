@@ -226,11 +226,11 @@ fn build(
     ])?;
     let (camera, offset) = read_control_frame(&c, "camera_frame", "camera_surface", "offset")?;
     let point = c
-        .opt_vector3("point")?
+        .opt_finite_vector3("point")?
         .ok_or_else(|| c.error("point", "missing (expected [x, y, z] in the world)"))?;
     let mut task = GazeTask::new(name, c.str("robot")?, camera, point).with_offset(offset);
     task.type_name = type_name;
-    if let Some(t) = c.opt_f64_array("target", 2)? {
+    if let Some(t) = c.opt_finite_array("target", 2)? {
         task.reference = Vector2::new(t[0], t[1]);
     }
     task.joints.names = c.opt_string_list("joints")?;

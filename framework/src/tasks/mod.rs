@@ -14,7 +14,9 @@ mod wrench;
 pub use admittance::AdmittanceTask;
 pub use build::{constraint_from_config, task_from_config};
 pub use com::CoMTask;
-pub use common::{log_jacobian, log_jacobian_dot, rotation_exp, rotation_log, ControlFrame};
+pub use common::{
+    log_jacobian, log_jacobian_dot, read_gains, rotation_exp, rotation_log, ControlFrame,
+};
 pub use gaze::GazeTask;
 pub use pbvs::PbvsTask;
 pub use posture::{PostureTask, SavedStiffness};

@@ -1,5 +1,6 @@
 //! Joint-space posture task.
 
+use crate::config::{ranges, Range};
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use nalgebra::DVector;
 
@@ -20,6 +21,8 @@ pub struct PostureTask {
     /// Targets set by name since the last update.
     pending: Vec<(String, f64)>,
     pending_configuration: Option<DVector<f64>>,
+    /// Joints whose pending target came from the manifest and must lie inside the limits.
+    configured: Vec<String>,
     resolved: bool,
 }
 
@@ -44,6 +47,7 @@ impl PostureTask {
             stiffness: 1.0,
             pending: Vec::new(),
             pending_configuration: None,
+            configured: Vec::new(),
             resolved: false,
         }
     }
@@ -135,7 +139,18 @@ impl PostureTask {
                 self.target[k] = q[robot.model.joints[b].q_index];
             }
         }
-        for (name, value) in std::mem::take(&mut self.pending) {
+        let pending = std::mem::take(&mut self.pending);
+        let result = self.apply_targets(robot, pending);
+        self.configured.clear();
+        result
+    }
+
+    fn apply_targets(
+        &mut self,
+        robot: &crate::robot::Robot,
+        pending: Vec<(String, f64)>,
+    ) -> Result<(), UpdateError> {
+        for (name, value) in pending {
             let b = robot.joint(&name).ok_or_else(|| {
                 UpdateError::task(
                     &self.name,
@@ -152,6 +167,18 @@ impl PostureTask {
                 return Err(UpdateError::task(
                     &self.name,
                     format!("target of '{name}' is not finite"),
+                ));
+            }
+            let j = &robot.model.joints[b];
+            if self.configured.contains(&name) && !(j.lower..=j.upper).contains(&value) {
+                // A configured target the joint-limit constraint keeps out of reach is a
+                // typo or a unit mistake (degrees for radians), not a wish.
+                return Err(UpdateError::task(
+                    &self.name,
+                    format!(
+                        "key `target.{name}`: {value} is outside the joint's limits [{}, {}]",
+                        j.lower, j.upper
+                    ),
                 ));
             }
             self.target[k] = value;
@@ -251,6 +278,10 @@ impl Task for PostureTask {
     }
 }
 
+/// A joint target (rad or m) before the joint is known: finite, and within 1e3 (over a
+/// hundred turns), beyond which it is a unit mistake whatever the joint.
+const JOINT_TARGET: Range = Range::closed(-1e3, 1e3, "rad or m");
+
 /// Builds a posture task from TOML: `robot`, `joints` (optional), `stiffness` (1),
 /// `weight` (10), `target` (table joint → rad, optional).
 fn from_config(
@@ -268,15 +299,17 @@ fn from_config(
         "completion",
     ])?;
     let mut task = PostureTask::new(name, c.str("robot")?).with_gains(
-        c.f64_at_least("stiffness", 1.0, 0.0)?,
-        c.f64_at_least("weight", 10.0, 0.0)?,
+        c.f64_in("stiffness", 1.0, ranges::STIFFNESS)?,
+        c.f64_in("weight", 10.0, ranges::WEIGHT)?,
     );
     if let Some(joints) = c.opt_string_list("joints")? {
         task.selected = Some(joints);
     }
     if let Some(t) = c.opt_table("target")? {
         for key in t.table().keys() {
-            task.set_target(key, t.f64(key)?);
+            // Checked against the joint's limits at the first update, when the robot is known.
+            task.set_target(key, t.required_f64_in(key, JOINT_TARGET)?);
+            task.configured.push(key.clone());
         }
     }
     Ok(Box::new(task))

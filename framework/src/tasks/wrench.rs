@@ -5,7 +5,7 @@
 //! applies on the first at point `p_i` is `Σ_k λ_ik g_ik` (see [`crate::contact`]).
 
 use super::common::read_gains;
-use crate::config::{Config, ConfigError};
+use crate::config::{ranges, Config, ConfigError, Range};
 use crate::contact::ContactState;
 use crate::qp::task::{Objective, QpContext, Task, TaskGains, TaskRows, UpdateError};
 use nalgebra::{DVector, Vector3, Vector6};
@@ -195,7 +195,7 @@ fn wrench_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, 
         "completion",
     ])?;
     let target = c
-        .opt_f64_array("target_wrench", 6)?
+        .opt_finite_array("target_wrench", 6)?
         .map(|w| Vector6::from_column_slice(&w))
         .unwrap_or_else(Vector6::zeros);
     let mut task = WrenchTask::new(name, read_contact(&c)?, target);
@@ -415,10 +415,14 @@ fn assistive_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task
     ])?;
     let mut task = AssistiveTorqueTask::new(name, c.str("human")?, read_contact(&c)?);
     task.joints = c.opt_string_list("joints")?;
-    task.gains.weight = c.f64_at_least("weight", 1.0, 0.0)?;
+    task.gains.weight = c.f64_in("weight", 1.0, ranges::WEIGHT)?;
+    // An assistive torque on a human joint: 1e4 N·m is over thirty times the strongest
+    // joint torque a person produces (≈ 300 N·m at the hip), so any larger value is a
+    // unit mistake.
+    const TORQUE: Range = Range::closed(-1e4, 1e4, "N·m");
     if let Some(t) = c.opt_table("torques")? {
         for key in t.table().keys() {
-            task.set_torque(key, t.f64(key)?);
+            task.set_torque(key, t.required_f64_in(key, TORQUE)?);
         }
     }
     Ok(Box::new(task))

@@ -2,9 +2,10 @@
 
 use toml::Table;
 
+use crate::config::ranges;
 use crate::fsm::{FsmContext, State, StateConfig, StateError};
 
-/// Waits `duration` seconds (config key `duration`, a number ≥ 0), then outputs `"OK"`.
+/// Waits `duration` seconds (config key `duration`, in [0, 1e6]), then outputs `"OK"`.
 ///
 /// It runs [`pause_steps`]`(duration, dt)` times: the first run that reaches or passes the
 /// duration finishes it.
@@ -42,14 +43,7 @@ impl Pause {
     }
 
     fn duration(&self) -> Result<f64, StateError> {
-        let d = self.config.f64("duration")?;
-        if !(d.is_finite() && d >= 0.0) {
-            return Err(self.config.error(
-                "duration",
-                format!("must be a finite number of seconds ≥ 0, got {d}"),
-            ));
-        }
-        Ok(d)
+        self.config.required_f64_in("duration", ranges::DURATION)
     }
 }
 
