@@ -34,12 +34,16 @@ fn chain(n: usize) -> String {
 #[divan::bench(args = [1_000, 5_000, 20_000], sample_count = 20)]
 fn load_chain(bencher: divan::Bencher, n: usize) {
     let xml = chain(n);
-    bencher.bench(|| Model::from_urdf_str(divan::black_box(&xml), RootJoint::Fixed, "chain").unwrap());
+    bencher
+        .bench(|| Model::from_urdf_str(divan::black_box(&xml), RootJoint::Fixed, "chain").unwrap());
 }
 
 #[divan::bench]
 fn load_pepper(bencher: divan::Bencher) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../plugins/robots/pepper/urdf/pepper.urdf");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../plugins/robots/pepper/urdf/pepper.urdf");
     let xml = std::fs::read_to_string(path).unwrap();
-    bencher.bench(|| Model::from_urdf_str(divan::black_box(&xml), RootJoint::Planar, "pepper").unwrap());
+    bencher.bench(|| {
+        Model::from_urdf_str(divan::black_box(&xml), RootJoint::Planar, "pepper").unwrap()
+    });
 }

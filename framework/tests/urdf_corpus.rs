@@ -26,13 +26,17 @@ fn every_file_of_the_corpus_is_listed() {
     let e = expected();
     let mut listed: BTreeSet<String> = e["broken"].as_table().unwrap().keys().cloned().collect();
     for v in e["valid"]["files"].as_array().unwrap() {
-        assert!(listed.insert(v.as_str().unwrap().to_string()), "{v} listed twice");
+        assert!(
+            listed.insert(v.as_str().unwrap().to_string()),
+            "{v} listed twice"
+        );
     }
     let on_disk: BTreeSet<String> = std::fs::read_dir(corpus())
         .unwrap()
         .filter_map(|e| {
             let p = e.unwrap().path();
-            (p.extension()? == "urdf").then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
+            (p.extension()? == "urdf")
+                .then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
         })
         .collect();
     assert_eq!(listed, on_disk);
@@ -127,7 +131,10 @@ fn valid_edge_cases_keep_their_meaning() {
     let m = fixed("valid_continuous_without_limit");
     let j = &m.joints[m.joint_index("j").unwrap()];
     assert_eq!((j.lower, j.upper), (f64::NEG_INFINITY, f64::INFINITY));
-    assert_eq!((j.velocity_limit, j.effort_limit), (f64::INFINITY, f64::INFINITY));
+    assert_eq!(
+        (j.velocity_limit, j.effort_limit),
+        (f64::INFINITY, f64::INFINITY)
+    );
 
     // Only fixed joints: one body, no coordinate with a fixed root, 3 links of 1 kg.
     let m = fixed("valid_fixed_only");
@@ -145,7 +152,10 @@ fn valid_edge_cases_keep_their_meaning() {
             axis: nalgebra::Vector3::x()
         }
     );
-    assert_eq!((j.lower, j.upper, j.effort_limit, j.velocity_limit), (0.0, 0.0, 1.0, 1.0));
+    assert_eq!(
+        (j.lower, j.upper, j.effort_limit, j.velocity_limit),
+        (0.0, 0.0, 1.0, 1.0)
+    );
     assert_eq!(m.placements[b].translation, nalgebra::Vector3::zeros());
 
     let m = fixed("valid_single_link");
@@ -195,7 +205,11 @@ fn a_long_chain_loads_with_linear_supports_and_subtrees() {
 fn deeply_nested_xml_is_refused_without_overflowing_the_stack() {
     let head = "<robot name=\"deep\"><link name=\"a\">";
     let nested = |depth: usize, closed: bool| {
-        let close = if closed { "</a>".repeat(depth) + "</link></robot>" } else { String::new() };
+        let close = if closed {
+            "</a>".repeat(depth) + "</link></robot>"
+        } else {
+            String::new()
+        };
         format!("{head}{}{close}", "<a>".repeat(depth))
     };
     // <robot> and <link> are levels 1 and 2, so the 499th <a> is the 501st level.
@@ -238,7 +252,10 @@ fn supports_and_subtrees_agree_with_the_parents() {
             path.push(m.parents[p]);
         }
         path.reverse();
-        assert!(m.supports(b).eq(path.iter().copied()), "supports of body {b}");
+        assert!(
+            m.supports(b).eq(path.iter().copied()),
+            "supports of body {b}"
+        );
         assert_eq!(m.supports(b).len(), path.len());
         assert_eq!(m.depth[b] + 1, path.len());
         for d in 0..n {

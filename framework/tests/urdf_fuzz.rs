@@ -29,9 +29,36 @@ fn bundled() -> Vec<(&'static str, String)> {
 
 /// Values that break a number: not finite, out of range, not numbers, wrong counts.
 const BAD_VALUES: &[&str] = &[
-    "NaN", "nan", "inf", "-inf", "infinity", "1e999", "-1e999", "1e308", "-1e308", "1e-320",
-    "0", "-0", "-1", "-1e9", "", " ", "abc", "1 2", "1 2 3 4", "0x10", "1,5", "--1", "1e",
-    "revolute", "fixed", "floating", "prismatic", "continuous", "root_joint", "\u{e9}",
+    "NaN",
+    "nan",
+    "inf",
+    "-inf",
+    "infinity",
+    "1e999",
+    "-1e999",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "0",
+    "-0",
+    "-1",
+    "-1e9",
+    "",
+    " ",
+    "abc",
+    "1 2",
+    "1 2 3 4",
+    "0x10",
+    "1,5",
+    "--1",
+    "1e",
+    "revolute",
+    "fixed",
+    "floating",
+    "prismatic",
+    "continuous",
+    "root_joint",
+    "\u{e9}",
 ];
 
 /// Byte ranges of every `name="value"` attribute value, and of every element
@@ -120,7 +147,10 @@ fn mutate(xml: &mut String, op: u8, a: usize, b: usize, c: usize) {
             let (s, e) = elems[a % elems.len()];
             let piece = xml[s..e].to_string();
             xml.replace_range(s..e, "");
-            let (t, _) = elements(xml).get(b % elems.len().max(1)).copied().unwrap_or((0, 0));
+            let (t, _) = elements(xml)
+                .get(b % elems.len().max(1))
+                .copied()
+                .unwrap_or((0, 0));
             xml.insert_str(t.min(xml.len()), &piece);
         }
         // A number inside a value scaled to huge or tiny, keeping the rest.
@@ -150,7 +180,9 @@ fn mutate(xml: &mut String, op: u8, a: usize, b: usize, c: usize) {
             while !xml.is_char_boundary(at) {
                 at -= 1;
             }
-            let stray = ["<", ">", "\"", "&", "&amp;", "/", "=", "<a>", "]]>", "\u{0}", "\u{fffd}"];
+            let stray = [
+                "<", ">", "\"", "&", "&amp;", "/", "=", "<a>", "]]>", "\u{0}", "\u{fffd}",
+            ];
             xml.insert_str(at, stray[c % stray.len()]);
         }
     }
@@ -169,7 +201,10 @@ fn check(robot: &str, xml: &str, root: RootJoint) -> Result<(), TestCaseError> {
         }
         Err(e) => {
             let msg = e.to_string();
-            prop_assert!(msg.starts_with(&format!("{source}:")), "no file name: {msg}");
+            prop_assert!(
+                msg.starts_with(&format!("{source}:")),
+                "no file name: {msg}"
+            );
         }
     }
     Ok(())
@@ -196,7 +231,8 @@ fn run(cases: u32, deadline: Duration) {
                 for (op, a, b, c) in edits {
                     mutate(&mut text, op, a, b, c);
                 }
-                let root = [RootJoint::Fixed, RootJoint::FreeFlyer, RootJoint::Planar][root as usize];
+                let root =
+                    [RootJoint::Fixed, RootJoint::FreeFlyer, RootJoint::Planar][root as usize];
                 check(robot, &text, root)
             });
             if let Err(e) = result {
@@ -208,7 +244,9 @@ fn run(cases: u32, deadline: Duration) {
     });
     match finished.recv_timeout(deadline) {
         Ok(r) => r.unwrap(),
-        Err(mpsc::RecvTimeoutError::Timeout) => panic!("the loader hung: not done after {deadline:?}"),
+        Err(mpsc::RecvTimeoutError::Timeout) => {
+            panic!("the loader hung: not done after {deadline:?}")
+        }
         Err(mpsc::RecvTimeoutError::Disconnected) => panic!("the worker panicked"),
     }
 }
@@ -231,12 +269,27 @@ fn the_mutations_reach_the_elements_and_attributes() {
     for (robot, xml) in bundled() {
         let attrs = attribute_values(&xml);
         let elems = elements(&xml);
-        assert!(attrs.len() > 500, "{robot}: {} attribute values", attrs.len());
-        assert!(elems.iter().any(|&(s, _)| xml[s..].starts_with("<inertia ")), "{robot}");
-        assert!(elems.iter().any(|&(s, _)| xml[s..].starts_with("<joint ")), "{robot}");
+        assert!(
+            attrs.len() > 500,
+            "{robot}: {} attribute values",
+            attrs.len()
+        );
+        assert!(
+            elems
+                .iter()
+                .any(|&(s, _)| xml[s..].starts_with("<inertia ")),
+            "{robot}"
+        );
+        assert!(
+            elems.iter().any(|&(s, _)| xml[s..].starts_with("<joint ")),
+            "{robot}"
+        );
         // Deleting the first <limit> refuses the file, naming the joint.
         let mut text = xml.clone();
-        let i = elems.iter().position(|&(s, _)| xml[s..].starts_with("<limit ")).unwrap();
+        let i = elems
+            .iter()
+            .position(|&(s, _)| xml[s..].starts_with("<limit "))
+            .unwrap();
         mutate(&mut text, 3, i, 0, 0);
         let e = Model::from_urdf_str(&text, RootJoint::Fixed, "x.urdf").unwrap_err();
         assert!(e.to_string().contains("needs a <limit>"), "{robot}: {e}");

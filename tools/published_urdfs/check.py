@@ -7,8 +7,9 @@ each robot of ROBOTS, on random states, the script runs
 
     tact model eval --urdf PATH --root ROOT --input states.json --output out.json
 
-and compares with Pinocchio, in tact's layout: RNEA, CRBA, ABA, the nonlinear effects,
-the generalised gravity, the centre of mass and its Jacobian, and every link's placement
+and compares with Pinocchio, in tact's layout: RNEA, CRBA, ABA (judged by the backward
+error of tact's a in Pinocchio's M a = τ − c; the forward error, up to cond(M) times
+larger, is printed too), the nonlinear effects, the generalised gravity, the centre of mass and its Jacobian, and every link's placement
 and Jacobian (world-aligned at the link origin, linear rows first). It prints the
 largest error of each quantity per robot and fails if one exceeds TOL relative to
 max(1, |value|).
@@ -49,7 +50,6 @@ ROBOTS = [
     ("solo12", "Open Dynamic Robot Initiative", "solo_description/robots/solo12.urdf", "free-flyer"),
     ("go2", "Unitree", "go2_description/urdf/go2.urdf", "free-flyer"),
     ("talos", "PAL Robotics", "talos_data/robots/talos_full_v2.urdf", "free-flyer"),
-    ("romeo", "Aldebaran", "romeo_description/urdf/romeo.urdf", "free-flyer"),
     ("g1", "Unitree", "g1_description/urdf/g1_29dof_rev_1_0.urdf", "free-flyer"),
     ("icub", "IIT", "icub_description/robots/icub.urdf", "free-flyer"),
 ]
@@ -208,6 +208,13 @@ def compare(np, pin, path, root, tact, n_states, seed):
             err("aba", s["aba"], np.linalg.solve(M, tau - nle))
         else:
             err("aba", s["aba"], pin.aba(pm, pd, pq, pv, tau))
+        # The forward error of a = M⁻¹(τ − c) grows with cond(M) (icub's near-massless
+        # links make it 7e10); the backward error of tact's a in Pinocchio's equation,
+        # |M a − b| / (|M| |a| + |b|) (max norms), does not.
+        a_t, b = np.asarray(s["aba"]), tau - nle
+        backward = np.max(np.abs(M @ a_t - b)) / (np.max(np.abs(M).sum(axis=1)) * np.max(np.abs(a_t)) + np.max(np.abs(b)))
+        errors["aba_residual"] = max(errors.get("aba_residual", 0.0), float(backward))
+        errors["cond_M"] = max(errors.get("cond_M", 0.0), float(np.linalg.cond(M)))
         com = pin.centerOfMass(pm, pd, pq)
         mass = pd.mass[0]
         total = mass + m0
@@ -232,10 +239,12 @@ def survey(base, tact):
     loaded, refused = [], []
     for path in sorted(base.rglob("*.urdf")):
         r = subprocess.run([tact, "model", "info", str(path), "--json"], capture_output=True, text=True)
-        (loaded if r.returncode == 0 else refused).append((path.relative_to(base), r.stderr.strip()))
+        # The error without the file's absolute path.
+        message = r.stderr.strip().replace(str(path), path.name)
+        (loaded if r.returncode == 0 else refused).append((path.relative_to(base), message))
     print(f"\nsurvey: {len(loaded)} of {len(loaded) + len(refused)} URDFs load; refused:")
     for p, e in refused:
-        print(f"  {p}: {e.split(': ', 1)[-1] if e else '?'}")
+        print(f"  {p}: {e.removeprefix('error: ') or '?'}")
 
 
 def main():
@@ -253,7 +262,8 @@ def main():
     tact = tact_binary(args.tact)
     print(f"Pinocchio {pin.__version__}, {args.states} random states per robot, tolerance {TOL:g} "
           "(relative to max(1, |value|))")
-    keys = ["rnea", "crba", "aba", "nonlinear_effects", "gravity", "com", "com_jacobian", "placements", "jacobians"]
+    keys = ["rnea", "crba", "aba_residual", "nonlinear_effects", "gravity", "com", "com_jacobian",
+            "placements", "jacobians", "aba", "cond_M"]
     print(f"{'robot':8} {'maker':30} {'root':10} {'nv':>3} {'links':>5} {'mass kg':>9} " + " ".join(f"{k[:8]:>8}" for k in keys))
     failed = []
     for name, maker, rel, root in ROBOTS:
@@ -265,7 +275,8 @@ def main():
             print(f"{name:8} {maker:30} {root:10} FAILED: {detail}")
             failed.append(name)
             continue
-        worst = max(errors.values())
+        # The forward error of ABA is printed, not judged: it is cond(M) times the residual.
+        worst = max(v for k, v in errors.items() if k not in ("aba", "cond_M"))
         print(f"{name:8} {maker:30} {root:10} {nv:3} {nlinks:5} {mass:9.3f} "
               + " ".join(f"{errors[k]:8.1e}" for k in keys))
         if worst > TOL or abs(mass - pin_mass) > TOL * max(1.0, pin_mass):

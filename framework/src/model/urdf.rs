@@ -143,7 +143,10 @@ fn too_deep(xml: &str) -> Option<usize> {
 fn text_pos(xml: &str, at: usize) -> (u32, u32) {
     let before = &xml[..at];
     let line = before.matches('\n').count() + 1;
-    let col = before[before.rfind('\n').map_or(0, |n| n + 1)..].chars().count() + 1;
+    let col = before[before.rfind('\n').map_or(0, |n| n + 1)..]
+        .chars()
+        .count()
+        + 1;
     (line as u32, col as u32)
 }
 
@@ -235,9 +238,18 @@ impl<'a, 'input> Reader<'a, 'input> {
     }
 
     /// The value of attribute `name`, or an error if it is absent.
-    fn required(&self, node: Node<'a, 'input>, what: &str, name: &str) -> Result<&'a str, ModelError> {
+    fn required(
+        &self,
+        node: Node<'a, 'input>,
+        what: &str,
+        name: &str,
+    ) -> Result<&'a str, ModelError> {
         node.attribute(name).ok_or_else(|| {
-            self.schema(node.range().start, what, format!("missing attribute '{name}'"))
+            self.schema(
+                node.range().start,
+                what,
+                format!("missing attribute '{name}'"),
+            )
         })
     }
 
@@ -245,7 +257,9 @@ impl<'a, 'input> Reader<'a, 'input> {
     fn name(&self, node: Node<'a, 'input>, what: &str, attr: &str) -> Result<&'a str, ModelError> {
         let v = self.required(node, what, attr)?;
         if v.trim().is_empty() {
-            let at = node.attribute_node(attr).map_or(node.range().start, |a| a.range().start);
+            let at = node
+                .attribute_node(attr)
+                .map_or(node.range().start, |a| a.range().start);
             return Err(self.schema(at, what, format!("attribute '{attr}' is empty")));
         }
         Ok(v)
@@ -267,7 +281,11 @@ impl<'a, 'input> Reader<'a, 'input> {
         let mut count = 0;
         for word in text.split_whitespace() {
             let v: f64 = word.parse().map_err(|_| {
-                self.schema(at, what, format!("attribute '{name}' is not a number: '{word}'"))
+                self.schema(
+                    at,
+                    what,
+                    format!("attribute '{name}' is not a number: '{word}'"),
+                )
             })?;
             if !v.is_finite() {
                 return Err(self.schema(
@@ -297,14 +315,26 @@ impl<'a, 'input> Reader<'a, 'input> {
     }
 
     /// One finite number from attribute `name`, if present.
-    fn number(&self, node: Node<'a, 'input>, what: &str, name: &str) -> Result<Option<f64>, ModelError> {
+    fn number(
+        &self,
+        node: Node<'a, 'input>,
+        what: &str,
+        name: &str,
+    ) -> Result<Option<f64>, ModelError> {
         Ok(self.numbers::<1>(node, what, name)?.map(|[v]| v))
     }
 
     /// One finite number from attribute `name`, which must be present.
-    fn required_number(&self, node: Node<'a, 'input>, what: &str, name: &str) -> Result<f64, ModelError> {
+    fn required_number(
+        &self,
+        node: Node<'a, 'input>,
+        what: &str,
+        name: &str,
+    ) -> Result<f64, ModelError> {
         self.required(node, what, name)?;
-        Ok(self.number(node, what, name)?.expect("the attribute is present"))
+        Ok(self
+            .number(node, what, name)?
+            .expect("the attribute is present"))
     }
 
     /// The child element `<tag>` of `node`, if any; a second one is an error.
@@ -315,7 +345,10 @@ impl<'a, 'input> Reader<'a, 'input> {
         tag: &str,
     ) -> Result<Option<Node<'a, 'input>>, ModelError> {
         let mut found = None;
-        for c in node.children().filter(|c| c.is_element() && c.tag_name().name() == tag) {
+        for c in node
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().name() == tag)
+        {
             if found.is_some() {
                 return Err(self.schema(
                     c.range().start,
@@ -336,7 +369,11 @@ impl<'a, 'input> Reader<'a, 'input> {
         tag: &str,
     ) -> Result<Node<'a, 'input>, ModelError> {
         self.child(node, owner, tag)?.ok_or_else(|| {
-            self.schema(node.range().start, owner, format!("missing element <{tag}>"))
+            self.schema(
+                node.range().start,
+                owner,
+                format!("missing element <{tag}>"),
+            )
         })
     }
 
@@ -403,7 +440,10 @@ impl<'a, 'input> Reader<'a, 'input> {
         let inertia_node = self.required_child(node, &format!("{owner} <inertial>"), "inertia")?;
         let what = format!("{owner} <inertia>");
         let mut v = [0.0; 6];
-        for (k, name) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
+        for (k, name) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+            .iter()
+            .enumerate()
+        {
             v[k] = self.required_number(inertia_node, &what, name)?;
         }
         let bad = |element, at: Node<'a, 'input>, reason| {
@@ -425,7 +465,11 @@ impl<'a, 'input> Reader<'a, 'input> {
         }
         let [ixx, ixy, ixz, iyy, iyz, izz] = v;
         let local = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-        let mut eig: Vec<f64> = SymmetricEigen::new(local).eigenvalues.iter().copied().collect();
+        let mut eig: Vec<f64> = SymmetricEigen::new(local)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
         eig.sort_by(f64::total_cmp);
         let (a, b, c) = (eig[0], eig[1], eig[2]);
         let tol = INERTIA_REL_TOL * a.abs().max(c.abs()) + INERTIA_ABS_TOL;
@@ -458,9 +502,13 @@ impl<'a, 'input> Reader<'a, 'input> {
     fn joint(&self, node: Node<'a, 'input>) -> Result<JointDesc<'a>, ModelError> {
         let name = self.name(node, "<joint>", "name")?;
         let owner = format!("joint '{name}'");
-        let ty_attr = node
-            .attribute_node("type")
-            .ok_or_else(|| self.schema(node.range().start, &owner, "missing attribute 'type'".into()))?;
+        let ty_attr = node.attribute_node("type").ok_or_else(|| {
+            self.schema(
+                node.range().start,
+                &owner,
+                "missing attribute 'type'".into(),
+            )
+        })?;
         let ty = match ty_attr.value() {
             "revolute" => JointType::Revolute,
             "continuous" => JointType::Continuous,
@@ -506,10 +554,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                         ModelErrorKind::InvalidJoint {
                             joint: name.to_string(),
                             element: "axis",
-                            reason: format!(
-                                "axis {} {} {} has no direction",
-                                xyz.x, xyz.y, xyz.z
-                            ),
+                            reason: format!("axis {} {} {} has no direction", xyz.x, xyz.y, xyz.z),
                         },
                     ));
                 }
@@ -567,7 +612,12 @@ impl<'a, 'input> Reader<'a, 'input> {
         })
     }
 
-    fn limit(&self, node: Node<'a, 'input>, joint: &str, ty: JointType) -> Result<LimitDesc, ModelError> {
+    fn limit(
+        &self,
+        node: Node<'a, 'input>,
+        joint: &str,
+        ty: JointType,
+    ) -> Result<LimitDesc, ModelError> {
         let what = format!("joint '{joint}' <limit>");
         let lower = self.number(node, &what, "lower")?.unwrap_or(0.0);
         let upper = self.number(node, &what, "upper")?.unwrap_or(0.0);
@@ -583,7 +633,10 @@ impl<'a, 'input> Reader<'a, 'input> {
                 },
             )
         };
-        let attr_at = |name: &str| node.attribute_node(name).map_or(node.range().start, |a| a.range().start);
+        let attr_at = |name: &str| {
+            node.attribute_node(name)
+                .map_or(node.range().start, |a| a.range().start)
+        };
         // A fixed joint does not move: urdfdom reads its <limit> but nothing uses it, and
         // published files put zeros there.
         if ty != JointType::Fixed {
@@ -678,7 +731,12 @@ fn build(reader: &Reader, robot: &RobotDesc, root: RootJoint) -> Result<Model, M
     if roots.len() > 1 {
         return Err(reader.error(
             robot.links[roots[1]].at,
-            ModelErrorKind::Roots(roots.iter().map(|&l| robot.links[l].name.to_string()).collect()),
+            ModelErrorKind::Roots(
+                roots
+                    .iter()
+                    .map(|&l| robot.links[l].name.to_string())
+                    .collect(),
+            ),
         ));
     }
     let root_link = roots[0];
@@ -758,13 +816,17 @@ fn build(reader: &Reader, robot: &RobotDesc, root: RootJoint) -> Result<Model, M
                     JointKind::Revolute { axis: j.axis }
                 };
                 let (lower, upper) = match (&j.limit, j.ty) {
-                    (Some(lim), JointType::Revolute | JointType::Prismatic) => (lim.lower, lim.upper),
+                    (Some(lim), JointType::Revolute | JointType::Prismatic) => {
+                        (lim.lower, lim.upper)
+                    }
                     _ => (f64::NEG_INFINITY, f64::INFINITY),
                 };
                 let (velocity_limit, effort_limit) = j
                     .limit
                     .as_ref()
-                    .map_or((f64::INFINITY, f64::INFINITY), |lim| (lim.velocity, lim.effort));
+                    .map_or((f64::INFINITY, f64::INFINITY), |lim| {
+                        (lim.velocity, lim.effort)
+                    });
                 model.joints.push(Joint {
                     name: j.name.to_string(),
                     kind,
@@ -918,7 +980,10 @@ fn resolve_mimics(
         };
         // Unwind: q_b = k_b q_next + o_b and q_next = K q_master + O.
         while let Some(b) = path.pop() {
-            let m = model.joints[b].mimic.as_ref().expect("walked bodies are mimics");
+            let m = model.joints[b]
+                .mimic
+                .as_ref()
+                .expect("walked bodies are mimics");
             offset = m.multiplier * offset + m.offset;
             multiplier *= m.multiplier;
             state[b] = State::Done(master, multiplier, offset);
@@ -959,7 +1024,14 @@ fn resolve_mimics(
 }
 
 /// The `<mimic>` element of body `b`'s joint.
-fn mimic_desc<'r, 'a>(robot: &'r RobotDesc<'a>, body_joint: &[Option<usize>], b: usize) -> &'r MimicDesc<'a> {
+fn mimic_desc<'r, 'a>(
+    robot: &'r RobotDesc<'a>,
+    body_joint: &[Option<usize>],
+    b: usize,
+) -> &'r MimicDesc<'a> {
     let ji = body_joint[b].expect("a mimic body has a URDF joint");
-    robot.joints[ji].mimic.as_ref().expect("the joint has a <mimic>")
+    robot.joints[ji]
+        .mimic
+        .as_ref()
+        .expect("the joint has a <mimic>")
 }

@@ -345,9 +345,9 @@ impl Behaviour {
                 let mut joints = Vec::new();
                 for n in &joint_names {
                     let c = chain_of(&l, "joints", n)?;
-                    let moves_head = model.joint_index(n).is_some_and(|j| {
-                        model.is_ancestor(j, model.frames[head_frame].body)
-                    });
+                    let moves_head = model
+                        .joint_index(n)
+                        .is_some_and(|j| model.is_ancestor(j, model.frames[head_frame].body));
                     if !moves_head {
                         return Err(l.error(
                             "joints",

@@ -543,10 +543,7 @@ pub fn actuated_children(model: &Model, b: usize) -> Vec<usize> {
 /// The number of actuated joints from the root to body `b`, `b` included (its depth in
 /// the chain of actuated joints).
 pub fn actuated_depth(model: &Model, b: usize) -> usize {
-    model
-        .supports(b)
-        .filter(|&s| is_actuated(model, s))
-        .count()
+    model.supports(b).filter(|&s| is_actuated(model, s)).count()
 }
 
 /// Where one resolved feature reads: a velocity index (`None` for a missing neighbour),
