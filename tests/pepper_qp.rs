@@ -193,11 +193,9 @@ fn a_failing_qp_holds_the_robot_and_its_dump_replays_as_infeasible() {
             .args(["qp", "replay", path.to_str().unwrap(), "--solver", solver])
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        // Not solved: the replay prints its verdict and exits non-zero.
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains("Infeasible"), "{err}");
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["status"], "Infeasible", "{solver}: {v}");
     }

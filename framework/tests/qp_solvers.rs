@@ -606,15 +606,22 @@ fn singular_hessian_is_regularised() {
 }
 
 #[test]
-fn indefinite_hessian_is_refused() {
+fn indefinite_hessian_is_reported_non_convex_by_both() {
+    // Eigenvalues 1 and −1: the second Cholesky pivot is −1 with or without the 1e-12 shift.
     let p = QpProblem::new(
         DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]),
         DVector::zeros(2),
     );
-    assert!(matches!(
-        ActiveSetSolver::new().solve(&p),
-        Err(QpError::NotConvex { pivot: 1, .. })
-    ));
+    for mut s in [
+        Box::new(ActiveSetSolver::new()) as Box<dyn QpSolver>,
+        Box::new(ClarabelSolver::new()),
+    ] {
+        let r = s.solve(&p).unwrap();
+        assert_eq!(r.status, QpStatus::NonConvex, "{}", s.name());
+        assert!(!r.status.is_solved());
+        let why = s.diagnostic().expect("a non-convex verdict says why");
+        assert!(why.contains("pivot 1"), "{}: {why}", s.name());
+    }
 }
 
 #[test]
@@ -641,7 +648,7 @@ fn iteration_cap_is_reported() {
         ..ActiveSetSettings::default()
     });
     let r = s.solve(&p).unwrap();
-    assert_eq!(r.status, QpStatus::MaxIterations);
+    assert_eq!(r.status, QpStatus::IterationLimit);
     assert!(r.iterations <= 15);
 }
 

@@ -43,11 +43,37 @@
 //! `1e-14 · max diag`, it is repeated on `H + δI` with
 //! `δ = regularization · max(1, max diag H)` (`regularization` defaults to `1e-12`), and
 //! [`ActiveSetSolver::regularization_used`] reports δ. `H` is symmetrised as `(H + Hᵀ)/2`.
+//! If `H + δI` does not factor either, `H` has an eigenvalue below about `−δ`: the problem
+//! is not convex and the solve ends as [`QpStatus::NonConvex`], naming the failed pivot in
+//! [`QpSolver::diagnostic`].
+//!
+//! A regularised solve (`δ > 0`) is checked against the original problem: its minimiser
+//! leaves the stationarity residual `−δx`. If that is negligible the answer stands; if not,
+//! the regularisation is all that held `x`, and `d = x/‖x‖∞` is tested as a certificate of
+//! unboundedness (`H d ≈ 0`, `gᵀd < 0`, `A_eq d ≈ 0`, and `d` points into every finite
+//! side): [`QpStatus::Unbounded`] if it is one, [`QpStatus::NumericalError`] otherwise.
+//!
+//! Termination: every iteration (an addition or a removal) counts toward the cap
+//! [`ActiveSetSettings::max_iter`], and the wall clock is read every 16 iterations against
+//! [`ActiveSetSettings::time_limit`]; running out of either ends the solve as
+//! [`QpStatus::IterationLimit`] or [`QpStatus::TimeLimit`]. No loop runs without
+//! counting: a scan for violated constraints is always followed by a step (its first
+//! candidate is taken without a second, differently rounded evaluation of its slack, and
+//! active pairs are left out of the scan). A slack counts as a violation only beyond the
+//! tolerance plus the rounding error of a dot product at the current magnitude of `x`
+//! (`1024 ε ‖x‖∞` per unit normal), so that problems with huge entries (a task gain of
+//! 1e20 makes `‖x‖ ~ 1e20`) do not take rounding noise for violations. A problem without
+//! variables is solved directly: its rows hold at `x = []` or the problem is infeasible.
+
+use std::time::{Duration, Instant};
 
 use nalgebra::DVector;
 
 use super::problem::QpProblem;
-use super::solver::{ActiveConstraint, ConstraintId, QpError, QpSolution, QpSolver, QpStatus};
+use super::solver::{
+    solve_without_variables, ActiveConstraint, ConstraintId, QpError, QpSolution, QpSolver,
+    QpStatus,
+};
 
 /// Tuning of [`ActiveSetSolver`].
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +85,14 @@ pub struct ActiveSetSettings {
     /// Relative diagonal shift used when `H` is not numerically positive definite.
     pub regularization: f64,
     /// Iteration cap (additions + removals, counted from the start; the equalities are always
-    /// factored in before it is checked); `None` means `50 + 5 · (n + constraint slots)`.
+    /// factored in before it is checked); `None` means `50 + 5 · (n + constraint slots)`,
+    /// with `m_eq + 2m + 2n` constraint slots. Reaching it ends the solve as
+    /// [`QpStatus::IterationLimit`].
     pub max_iter: Option<usize>,
+    /// Wall-time budget of one [`QpSolver::solve`] call (both runs when a warm start is
+    /// retried cold), checked every 16 iterations; `None` means no budget. Running out ends
+    /// the solve as [`QpStatus::TimeLimit`]. Default: 1 s.
+    pub time_limit: Option<Duration>,
     /// Reuse the previous active set when the next problem has the same dimensions.
     pub warm_start: bool,
 }
@@ -75,6 +107,9 @@ impl Default for ActiveSetSettings {
             // Small enough not to move a well-posed solution beyond 1e-10 relative.
             regularization: 1e-12,
             max_iter: None,
+            // ~10⁵ times a 50-variable whole-body solve, ~100 control periods: a solve that
+            // takes this long is useless to the controller, and ending it keeps Ctrl-C alive.
+            time_limit: Some(Duration::from_secs(1)),
             warm_start: true,
         }
     }
@@ -95,8 +130,47 @@ enum Kind {
 enum Step {
     Added,
     Infeasible,
-    IterationCap,
+    /// The iteration cap or the time budget ran out (the status says which).
+    OutOfBudget(QpStatus),
     Breakdown,
+}
+
+/// The iteration cap and wall-time deadline of one solve.
+#[derive(Debug, Clone, Copy)]
+struct Budget {
+    max_iter: usize,
+    deadline: Option<Instant>,
+    /// The iteration count at which the clock is read next.
+    next_clock: usize,
+}
+
+impl Budget {
+    /// Iterations between two readings of the clock: a reading costs about as much as a
+    /// few dozen flops, an iteration at least O(n²).
+    const CLOCK_EVERY: usize = 16;
+
+    fn new(max_iter: usize, deadline: Option<Instant>) -> Self {
+        Budget {
+            max_iter,
+            deadline,
+            next_clock: Self::CLOCK_EVERY,
+        }
+    }
+
+    /// The status to stop with once `iter` iterations are done, if the budget is used up.
+    #[inline]
+    fn exhausted(&mut self, iter: usize) -> Option<QpStatus> {
+        if iter >= self.max_iter {
+            return Some(QpStatus::IterationLimit);
+        }
+        if iter >= self.next_clock {
+            self.next_clock = iter + Self::CLOCK_EVERY;
+            if self.deadline.is_some_and(|d| Instant::now() >= d) {
+                return Some(QpStatus::TimeLimit);
+            }
+        }
+        None
+    }
 }
 
 /// The warm-start memory: problem dimensions and the active inequalities of the last solve.
@@ -149,6 +223,8 @@ pub struct ActiveSetSolver {
     warm: Option<WarmState>,
     regularization_used: f64,
     last_was_warm: bool,
+    /// Why the last solve ended as it did, when the status alone does not say.
+    diagnostic: Option<String>,
 }
 
 #[inline]
@@ -258,6 +334,19 @@ impl ActiveSetSolver {
         }
     }
 
+    /// This solver with the iteration cap `cap` (see [`ActiveSetSettings::max_iter`]).
+    pub fn with_max_iterations(mut self, cap: usize) -> Self {
+        self.settings.max_iter = Some(cap);
+        self
+    }
+
+    /// This solver with the wall-time budget `limit` per solve, `None` for no budget (see
+    /// [`ActiveSetSettings::time_limit`]).
+    pub fn with_time_limit(mut self, limit: Option<Duration>) -> Self {
+        self.settings.time_limit = limit;
+        self
+    }
+
     /// The diagonal shift δ added to H in the last solve (0 when H was positive definite).
     pub fn regularization_used(&self) -> f64 {
         self.regularization_used
@@ -337,50 +426,7 @@ impl ActiveSetSolver {
 
     /// Cholesky of `sym(H) + shift·I` into `lfac` (lower, column-major); Err(pivot, value) on failure.
     fn cholesky(&mut self, p: &QpProblem, shift: f64) -> Result<(), (usize, f64)> {
-        let n = self.ws.n;
-        let lf = &mut self.ws.lfac;
-        let h = p.h.as_slice();
-        let mut maxdiag: f64 = 0.0;
-        for jc in 0..n {
-            for i in jc..n {
-                lf[i + jc * n] = 0.5 * (h[i + jc * n] + h[jc + i * n]);
-            }
-            lf[jc + jc * n] += shift;
-            maxdiag = maxdiag.max(lf[jc + jc * n]);
-        }
-        // A pivot this small relative to the diagonal means H is singular to working precision.
-        let floor = 1e-14 * maxdiag;
-        for jc in 0..n {
-            // Left-looking: subtract the contributions of the finished columns k < jc.
-            let (lo, hi) = lf.split_at_mut(jc * n);
-            let target = &mut hi[jc..n];
-            let seg = |k: usize| &lo[k * n + jc..(k + 1) * n];
-            let mut k = 0;
-            while k + 4 <= jc {
-                let a = [
-                    -lo[jc + k * n],
-                    -lo[jc + (k + 1) * n],
-                    -lo[jc + (k + 2) * n],
-                    -lo[jc + (k + 3) * n],
-                ];
-                axpy4(a, seg(k), seg(k + 1), seg(k + 2), seg(k + 3), target);
-                k += 4;
-            }
-            for k in k..jc {
-                axpy(-lo[jc + k * n], seg(k), target);
-            }
-            let piv = target[0];
-            if piv.is_nan() || piv <= floor {
-                return Err((jc, piv));
-            }
-            let s = piv.sqrt();
-            let inv = 1.0 / s;
-            target[0] = s;
-            for v in &mut target[1..] {
-                *v *= inv;
-            }
-        }
-        Ok(())
+        cholesky_into(p.h.as_slice(), self.ws.n, shift, &mut self.ws.lfac)
     }
 
     /// `J = L⁻ᵀ` (upper triangular): column c of `L⁻¹` by forward substitution, stored as row c of J.
@@ -624,11 +670,11 @@ impl ActiveSetSolver {
     }
 
     /// Step 2 of the dual method for the violated inequality `p`.
-    fn add_constraint(&mut self, p: usize, iter: &mut usize, max_iter: usize) -> Step {
+    fn add_constraint(&mut self, p: usize, iter: &mut usize, budget: &mut Budget) -> Step {
         let mut u_plus = 0.0;
         loop {
-            if *iter >= max_iter {
-                return Step::IterationCap;
+            if let Some(status) = budget.exhausted(*iter) {
+                return Step::OutOfBudget(status);
             }
             self.compute_d(p);
             let n = self.ws.n;
@@ -712,7 +758,12 @@ impl ActiveSetSolver {
     }
 
     /// One full solve; `warm` lists the inequality slots active in the previous solve.
-    fn run(&mut self, p: &QpProblem, warm: Option<&[usize]>) -> Result<QpSolution, QpError> {
+    fn run(
+        &mut self,
+        p: &QpProblem,
+        warm: Option<&[usize]>,
+        deadline: Option<Instant>,
+    ) -> QpSolution {
         self.prepare(p);
         let (n, m_eq, m) = (self.ws.n, self.ws.m_eq, self.ws.m);
         let total = m_eq + 2 * m + 2 * n;
@@ -720,17 +771,23 @@ impl ActiveSetSolver {
             .settings
             .max_iter
             .unwrap_or(50 + 5 * (n + m_eq + 2 * m + 2 * n));
+        let mut budget = Budget::new(max_iter, deadline);
 
         self.regularization_used = 0.0;
         if let Err((pivot, value)) = self.cholesky(p, 0.0) {
-            let maxdiag = (0..n).map(|i| p.h[(i, i)]).fold(0.0f64, f64::max);
-            let delta = self.settings.regularization * maxdiag.max(1.0);
-            if self.cholesky(p, delta).is_err() {
-                return Err(QpError::NotConvex {
-                    pivot,
-                    value,
-                    regularization: delta,
-                });
+            let delta = convexity_shift(&p.h, self.settings.regularization);
+            if let Err((pivot2, value2)) = self.cholesky(p, delta) {
+                self.diagnostic = Some(format!(
+                    "`H` is not positive semidefinite: Cholesky pivot {pivot2} of H + {delta:e}·I \
+                     is {value2:e} (pivot {pivot} of H was {value:e})"
+                ));
+                return QpSolution {
+                    status: QpStatus::NonConvex,
+                    x: DVector::zeros(n),
+                    objective: 0.0,
+                    iterations: 0,
+                    active_set: Vec::new(),
+                };
             }
             self.regularization_used = delta;
         }
@@ -785,7 +842,8 @@ impl ActiveSetSolver {
             }
         }
         // Minimiser on the active set; drop inequalities with negative multipliers until
-        // the pair is dual feasible (only warm-started inequalities can be dropped here).
+        // the pair is dual feasible (only warm-started inequalities can be dropped here, so
+        // this ends after at most one pass per warm-started constraint).
         loop {
             self.solve_on_active_set();
             let ws = &self.ws;
@@ -805,10 +863,11 @@ impl ActiveSetSolver {
             iter += 1;
         }
         // Skipped (dependent) equalities must hold already: they stay in the span of the rest.
+        let noise = rounding_noise(&self.ws.x);
         for k in 0..total {
             if self.ws.kind[k] == Kind::Eq && !self.ws.is_active[k] {
                 let s = self.normal_dot(k, &self.ws.x) - self.ws.beta[k];
-                if s.abs() > tol * self.normal_norm(k).max(1.0) {
+                if s.abs() > (tol + noise) * self.normal_norm(k).max(1.0) {
                     status = QpStatus::Infeasible;
                 }
             }
@@ -819,47 +878,74 @@ impl ActiveSetSolver {
         // taken in that order, each re-checked against the current x, until the list runs
         // out; then the next scan. Any violated constraint is a valid choice in the dual
         // method; the ordering is only a heuristic.
+        //
+        // Termination: the first candidate of a scan is taken without a re-check (x has not
+        // moved since the scan, and a second evaluation of its slack, rounded differently,
+        // could disagree with the first and send the loop back to an identical scan
+        // forever); the scan leaves out active slots and the other side of an active pair,
+        // so every scan is followed by a counted iteration, and the budget bounds those.
         let mut cand = std::mem::take(&mut self.ws.cand);
         cand.clear();
         let mut next = 0usize;
+        // Violation threshold per unit normal: the tolerance plus the rounding error of a
+        // slack at the current magnitude of x (refreshed at each scan).
+        let mut thresh = tol;
+        let mut refinements = 0usize;
         while status == QpStatus::Solved {
-            if iter >= max_iter {
-                status = QpStatus::MaxIterations;
+            if let Some(s) = budget.exhausted(iter) {
+                status = s;
                 break;
             }
-            if next == cand.len() {
+            let fresh = next == cand.len();
+            if fresh {
                 self.update_cx();
                 cand.clear();
                 next = 0;
+                thresh = tol + rounding_noise(&self.ws.x);
                 for k in m_eq..total {
                     if self.ws.kind[k] != Kind::Ineq || self.ws.is_active[k] {
                         continue;
                     }
+                    let companion = if lower_side(k, m_eq) { k + 1 } else { k - 1 };
+                    if self.ws.is_active[companion] {
+                        continue;
+                    }
                     let s = self.slack_cached(k);
                     let nn = self.normal_norm(k);
-                    if s < -tol * nn {
+                    if s < -thresh * nn {
                         cand.push((if nn > 0.0 { s / nn } else { f64::NEG_INFINITY }, k));
                     }
                 }
                 if cand.is_empty() {
+                    // Rounding at large |x| (a step from x₀ ~ 1e20 onto a bound of 1e3 keeps
+                    // no digit of the bound) can leave the active constraints off; one step
+                    // of iterative refinement puts x back on them, then scan again.
+                    if refinements < MAX_REFINEMENTS && self.active_residual() > tol {
+                        self.refine();
+                        refinements += 1;
+                        iter += 1;
+                        continue;
+                    }
                     break;
                 }
                 cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
             }
             let k = cand[next].1;
             next += 1;
-            let companion = if lower_side(k, m_eq) { k + 1 } else { k - 1 };
-            if self.ws.is_active[k] || self.ws.is_active[companion] {
-                continue;
+            if !fresh {
+                let companion = if lower_side(k, m_eq) { k + 1 } else { k - 1 };
+                if self.ws.is_active[k] || self.ws.is_active[companion] {
+                    continue;
+                }
+                let s = self.normal_dot(k, &self.ws.x) - self.ws.beta[k];
+                if s >= -thresh * self.normal_norm(k) {
+                    continue;
+                }
             }
-            let s = self.normal_dot(k, &self.ws.x) - self.ws.beta[k];
-            if s >= -tol * self.normal_norm(k) {
-                continue;
-            }
-            status = match self.add_constraint(k, &mut iter, max_iter) {
+            status = match self.add_constraint(k, &mut iter, &mut budget) {
                 Step::Added => QpStatus::Solved,
                 Step::Infeasible => QpStatus::Infeasible,
-                Step::IterationCap => QpStatus::MaxIterations,
+                Step::OutOfBudget(s) => s,
                 Step::Breakdown => QpStatus::NumericalError,
             };
         }
@@ -868,16 +954,179 @@ impl ActiveSetSolver {
         let x = DVector::from_column_slice(&self.ws.x);
         if status == QpStatus::Solved && x.iter().any(|v| !v.is_finite()) {
             status = QpStatus::NumericalError;
+            self.diagnostic = Some("the iterate became non-finite".into());
+        }
+        if status == QpStatus::Solved {
+            // The scan's threshold allows for rounding at the magnitude of x; the answer
+            // must still hold at the scale of each constraint's own data.
+            if let Some((k, v)) = self.worst_violation() {
+                status = QpStatus::NumericalError;
+                self.diagnostic = Some(format!(
+                    "the solution violates {:?} by {v:e} (‖x‖∞ = {:e}: precision lost to the \
+                     magnitude of the data)",
+                    self.slot_id(k),
+                    x.amax()
+                ));
+            }
+        }
+        if status == QpStatus::Solved && self.regularization_used > 0.0 {
+            status = self.check_regularised(p, &x);
+        }
+        match status {
+            QpStatus::IterationLimit => {
+                self.diagnostic = Some(format!("iteration cap {max_iter} reached"));
+            }
+            QpStatus::TimeLimit => {
+                let limit = self.settings.time_limit.unwrap_or_default();
+                self.diagnostic = Some(format!(
+                    "time budget {limit:?} used up after {iter} iterations"
+                ));
+            }
+            _ => {}
         }
         let objective = p.objective(&x);
         let active_set = self.report_active();
-        Ok(QpSolution {
+        QpSolution {
             status,
             x,
             objective,
             iterations: iter,
             active_set,
+        }
+    }
+
+    /// The largest `|nᵀx − β| / ‖n‖` over the active constraints.
+    fn active_residual(&self) -> f64 {
+        let ws = &self.ws;
+        ws.act.iter().fold(0.0f64, |a, &k| {
+            let r = (self.normal_dot(k, &ws.x) - ws.beta[k]).abs();
+            a.max(r / self.normal_norm(k).max(f64::MIN_POSITIVE))
         })
+    }
+
+    /// One step of iterative refinement on the active set: `x += J₁ R⁻ᵀ (β − Nᵀx)` and
+    /// `u += R⁻¹ R⁻ᵀ (β − Nᵀx)`, which puts x back on the active constraints and keeps
+    /// `H x + g = N u` (because `H J₁ = N R⁻¹`).
+    fn refine(&mut self) {
+        let q = self.ws.act.len();
+        for jpos in 0..q {
+            let k = self.ws.act[jpos];
+            self.ws.rr[jpos] = self.ws.beta[k] - self.normal_dot(k, &self.ws.x);
+        }
+        let ws = &mut self.ws;
+        let n = ws.n;
+        for jpos in 0..q {
+            let s = dot(&ws.r[jpos * n..jpos * n + jpos], &ws.rr[..jpos]);
+            ws.rr[jpos] = (ws.rr[jpos] - s) / ws.r[jpos + jpos * n];
+        }
+        for jpos in 0..q {
+            axpy(ws.rr[jpos], &ws.j[jpos * n..(jpos + 1) * n], &mut ws.x);
+        }
+        for c in (0..q).rev() {
+            let dc = ws.rr[c] / ws.r[c + c * n];
+            ws.u[c] += dc;
+            let (lo, _) = ws.rr.split_at_mut(c);
+            axpy(-dc, &ws.r[c * n..c * n + c], lo);
+        }
+    }
+
+    /// The constraint violated worst beyond `FINAL_TOL · max(1, |β|/‖n‖)` (as a distance),
+    /// with that distance; uses the `C x` of the last scan, which is of the current x.
+    fn worst_violation(&self) -> Option<(usize, f64)> {
+        let ws = &self.ws;
+        let mut worst: Option<(usize, f64)> = None;
+        for k in 0..ws.kind.len() {
+            let nn = self.normal_norm(k).max(f64::MIN_POSITIVE);
+            let s = match ws.kind[k] {
+                Kind::Skip => continue,
+                Kind::Eq if k < ws.m_eq => (self.normal_dot(k, &ws.x) - ws.beta[k]).abs(),
+                Kind::Eq => self.slack_cached(k).abs(),
+                Kind::Ineq => -self.slack_cached(k),
+            } / nn;
+            if s > FINAL_TOL * (ws.beta[k].abs() / nn).max(1.0) && worst.is_none_or(|w| s > w.1) {
+                worst = Some((k, s));
+            }
+        }
+        worst
+    }
+
+    /// The problem's name for internal slot `k`.
+    fn slot_id(&self, k: usize) -> ConstraintId {
+        let (m_eq, m) = (self.ws.m_eq, self.ws.m);
+        let lower = k >= m_eq && lower_side(k, m_eq);
+        if k < m_eq {
+            ConstraintId::Equality(k)
+        } else if k < m_eq + 2 * m {
+            let i = (k - m_eq) / 2;
+            if lower {
+                ConstraintId::RowLower(i)
+            } else {
+                ConstraintId::RowUpper(i)
+            }
+        } else {
+            let i = (k - m_eq - 2 * m) / 2;
+            if lower {
+                ConstraintId::BoundLower(i)
+            } else {
+                ConstraintId::BoundUpper(i)
+            }
+        }
+    }
+
+    /// The verdict on a solution of the regularised problem `H + δI` (H singular).
+    ///
+    /// The regularised minimiser `x` leaves the stationarity residual `−δ x` in the original
+    /// problem. When that is negligible `x` solves the original problem. Otherwise the
+    /// regularisation is what held `x`: either the objective decreases without bound along
+    /// `d = x/‖x‖` (H d ≈ 0, gᵀd < 0, and d moves into every constraint's recession cone),
+    /// which is [`QpStatus::Unbounded`], or the true minimiser lies beyond what δ lets x
+    /// reach, which is a [`QpStatus::NumericalError`].
+    fn check_regularised(&mut self, p: &QpProblem, x: &DVector<f64>) -> QpStatus {
+        let delta = self.regularization_used;
+        let xmax = x.amax();
+        let hx = (&p.h + p.h.transpose()) * x * 0.5;
+        let umax = self.ws.u.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // The same scale as the KKT residual check of the tests: the terms that cancel.
+        let scale = 1.0 + hx.amax() + p.g.amax() + umax;
+        if delta * xmax <= STATIONARITY_TOL * scale {
+            return QpStatus::Solved;
+        }
+        let d = x / xmax;
+        let hd = &hx / xmax;
+        let hmax = convexity_shift(&p.h, 1.0);
+        let gd = p.g.dot(&d);
+        let mut ray = hd.amax() <= RAY_TOL * hmax && gd < -RAY_TOL * p.g.amax();
+        for i in 0..p.num_eq() {
+            let a = p.a_eq.row(i);
+            ray &= a.dot(&d.transpose()).abs() <= RAY_TOL * a.norm();
+        }
+        for i in 0..p.num_ineq() {
+            let c = p.c.row(i);
+            let cd = c.dot(&d.transpose());
+            let cn = c.norm();
+            ray &= !(p.l[i].is_finite() && cd < -RAY_TOL * cn);
+            ray &= !(p.u[i].is_finite() && cd > RAY_TOL * cn);
+        }
+        for i in 0..p.num_vars() {
+            ray &= !(p.lb[i].is_finite() && d[i] < -RAY_TOL);
+            ray &= !(p.ub[i].is_finite() && d[i] > RAY_TOL);
+        }
+        if ray {
+            self.diagnostic = Some(format!(
+                "`H` is singular and the objective decreases without bound along a direction \
+                 no constraint limits (slope gᵀd = {gd:e} along d = x/‖x‖∞, ‖x‖∞ = {xmax:e} \
+                 under the regularisation H + {delta:e}·I)"
+            ));
+            QpStatus::Unbounded
+        } else {
+            self.diagnostic = Some(format!(
+                "`H` is singular and the minimiser of H + {delta:e}·I (‖x‖∞ = {xmax:e}) leaves \
+                 a stationarity residual {:e} against a scale {scale:e}: the minimiser lies \
+                 beyond what the regularisation lets x reach",
+                delta * xmax
+            ));
+            QpStatus::NumericalError
+        }
     }
 
     /// The active set in the problem's terms, with the documented multiplier signs.
@@ -936,6 +1185,96 @@ impl ActiveSetSolver {
     }
 }
 
+/// Cholesky factor of `sym(H) + shift·I` (H column-major n×n) into `lf` (lower triangle,
+/// column-major); `Err((pivot, value))` when a pivot is NaN or below `1e-14 · max diag`.
+pub(crate) fn cholesky_into(
+    h: &[f64],
+    n: usize,
+    shift: f64,
+    lf: &mut [f64],
+) -> Result<(), (usize, f64)> {
+    let mut maxdiag: f64 = 0.0;
+    for jc in 0..n {
+        for i in jc..n {
+            lf[i + jc * n] = 0.5 * (h[i + jc * n] + h[jc + i * n]);
+        }
+        lf[jc + jc * n] += shift;
+        maxdiag = maxdiag.max(lf[jc + jc * n]);
+    }
+    // A pivot this small relative to the diagonal means H is singular to working precision.
+    let floor = 1e-14 * maxdiag;
+    for jc in 0..n {
+        // Left-looking: subtract the contributions of the finished columns k < jc.
+        let (lo, hi) = lf.split_at_mut(jc * n);
+        let target = &mut hi[jc..n];
+        let seg = |k: usize| &lo[k * n + jc..(k + 1) * n];
+        let mut k = 0;
+        while k + 4 <= jc {
+            let a = [
+                -lo[jc + k * n],
+                -lo[jc + (k + 1) * n],
+                -lo[jc + (k + 2) * n],
+                -lo[jc + (k + 3) * n],
+            ];
+            axpy4(a, seg(k), seg(k + 1), seg(k + 2), seg(k + 3), target);
+            k += 4;
+        }
+        for k in k..jc {
+            axpy(-lo[jc + k * n], seg(k), target);
+        }
+        let piv = target[0];
+        if piv.is_nan() || piv <= floor {
+            return Err((jc, piv));
+        }
+        let s = piv.sqrt();
+        let inv = 1.0 / s;
+        target[0] = s;
+        for v in &mut target[1..] {
+            *v *= inv;
+        }
+    }
+    Ok(())
+}
+
+/// The diagonal shift `regularization · max(1, max diag H)` tried when `H` is singular; a
+/// Cholesky failure of `H + shift·I` proves `H` has an eigenvalue below about `−shift`.
+pub(crate) fn convexity_shift(h: &nalgebra::DMatrix<f64>, regularization: f64) -> f64 {
+    let n = h.nrows().min(h.ncols());
+    let maxdiag = (0..n).map(|i| h[(i, i)]).fold(0.0f64, f64::max);
+    regularization * maxdiag.max(1.0)
+}
+
+/// Refinement steps per solve (one is enough for the magnitudes a double can hold; the
+/// second covers a refinement that itself makes a new constraint active).
+const MAX_REFINEMENTS: usize = 2;
+
+/// Largest violation of a returned solution, relative to the constraint's own scale
+/// `max(1, |β|/‖n‖)`: 1000× the feasibility tolerance, so only precision lost to the
+/// magnitude of the data (not the tolerances of the method) can exceed it.
+const FINAL_TOL: f64 = 1e-6;
+
+/// Relative stationarity residual below which a solution of the regularised problem also
+/// solves the original one: the KKT tolerance asked of every solution (1e-7).
+const STATIONARITY_TOL: f64 = 1e-7;
+
+/// Relative tolerance of the unboundedness certificate `d`: far above the `O(δ‖x_b‖)` error
+/// that the bounded part `x_b` of a regularised minimiser leaves in `d = x/‖x‖`, far below the
+/// O(1) entries of a real direction of descent.
+const RAY_TOL: f64 = 1e-6;
+
+/// Rounding error of a slack `nᵀx − β` per unit of `‖n‖` at the magnitude of `x`.
+///
+/// A dot product of n terms errs by up to ~n·ε·Σ|nᵢxᵢ| in the worst case and ~√n·ε in
+/// practice; 1024·ε·‖x‖∞ covers that for the sizes solved here. For ‖x‖∞ ≲ 10³ it is below
+/// 1e-9 and changes nothing; at ‖x‖∞ ~ 10²⁰ (a gain of 1e20) it keeps rounding noise from
+/// reading as a violation, which would otherwise add and drop the same constraints until
+/// the iteration cap.
+#[inline]
+fn rounding_noise(x: &[f64]) -> f64 {
+    let xmax = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    1024.0 * f64::EPSILON * xmax
+}
+
 /// Whether slot `k` (a row or bound slot) is the lower side of its pair.
 #[inline]
 fn lower_side(k: usize, m_eq: usize) -> bool {
@@ -974,8 +1313,21 @@ impl QpSolver for ActiveSetSolver {
     }
 
     fn solve(&mut self, p: &QpProblem) -> Result<QpSolution, QpError> {
+        self.diagnostic = None;
         p.validate()?;
         let dims = (p.num_vars(), p.num_eq(), p.num_ineq());
+        if dims.0 == 0 {
+            // Nothing to factor: the rows either hold at x = [] or not.
+            self.warm = None;
+            self.last_was_warm = false;
+            self.regularization_used = 0.0;
+            let sol = solve_without_variables(p, self.settings.feas_tol);
+            if sol.status == QpStatus::Infeasible {
+                self.diagnostic = Some("no variables, and a row does not hold at x = []".into());
+            }
+            return Ok(sol);
+        }
+        let deadline = self.settings.time_limit.map(|t| Instant::now() + t);
         // Take the previous active list out of `self` (no copy) while the solve runs.
         let mut warm_list = match self.warm.as_mut() {
             Some(w) if self.settings.warm_start && w.dims == dims => std::mem::take(&mut w.active),
@@ -983,16 +1335,17 @@ impl QpSolver for ActiveSetSolver {
         };
         let use_warm =
             self.warm.as_ref().is_some_and(|w| w.dims == dims) && self.settings.warm_start;
-        let mut sol = self.run(p, use_warm.then_some(&warm_list[..]))?;
+        let mut sol = self.run(p, use_warm.then_some(&warm_list[..]), deadline);
         self.last_was_warm = use_warm;
         if use_warm
             && matches!(
                 sol.status,
-                QpStatus::MaxIterations | QpStatus::NumericalError
+                QpStatus::IterationLimit | QpStatus::NumericalError
             )
         {
-            // The warm start led somewhere bad: start again from scratch.
-            sol = self.run(p, None)?;
+            // The warm start led somewhere bad: start again from scratch (same deadline).
+            self.diagnostic = None;
+            sol = self.run(p, None, deadline);
             self.last_was_warm = false;
         }
         if sol.status == QpStatus::Solved {
@@ -1007,6 +1360,10 @@ impl QpSolver for ActiveSetSolver {
             self.warm = None;
         }
         Ok(sol)
+    }
+
+    fn diagnostic(&self) -> Option<&str> {
+        self.diagnostic.as_deref()
     }
 
     fn reset(&mut self) {

@@ -23,16 +23,30 @@
 //! multiplier exceeds `active_tol · max(1, max |z|)`.
 //!
 //! Clarabel builds a fresh solver each call: there is no warm start, and `reset` does nothing.
+//!
+//! What clarabel cannot be given is settled before it is called: a problem without variables
+//! is solved (or found infeasible) directly, since clarabel's factorisation fails on an empty
+//! system; and `H` is checked to be positive semidefinite with the same Cholesky test as the
+//! active-set solver (`H + δI` with `δ = convexity_tol · max(1, max diag H)` must factor),
+//! since clarabel assumes it and would return a meaningless "solution" otherwise
+//! ([`QpStatus::NonConvex`]). Clarabel's own iteration cap and time limit end a solve as
+//! [`QpStatus::IterationLimit`] / [`QpStatus::TimeLimit`].
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::NonnegativeConeT,
     SupportedConeT::ZeroConeT,
 };
+use std::time::Duration;
+
 use nalgebra::DVector;
 
+use super::active_set::{cholesky_into, convexity_shift};
 use super::problem::QpProblem;
-use super::solver::{ActiveConstraint, ConstraintId, QpError, QpSolution, QpSolver, QpStatus};
+use super::solver::{
+    solve_without_variables, ActiveConstraint, ConstraintId, QpError, QpSolution, QpSolver,
+    QpStatus,
+};
 
 /// The clarabel backend with tight tolerances (agrees with the active-set solver to ~1e-6).
 #[derive(Debug, Clone)]
@@ -46,6 +60,10 @@ pub struct ClarabelSolver {
     pub eq_dependency_tol: f64,
     /// Dependent equality rows must reproduce their right-hand side to this (relative) accuracy.
     pub eq_consistency_tol: f64,
+    /// Relative diagonal shift of the convexity test of `H` (see the module documentation).
+    pub convexity_tol: f64,
+    /// Why the last solve ended as it did, when the status alone does not say.
+    diagnostic: Option<String>,
 }
 
 impl Default for ClarabelSolver {
@@ -65,6 +83,8 @@ impl Default for ClarabelSolver {
             tol_infeas_rel: 1e-10,
             tol_ktratio: 1e-8,
             max_iter: 200,
+            // The same budget as the active-set solver's (clarabel's default is none).
+            time_limit: 1.0,
             ..DefaultSettings::default()
         };
         ClarabelSolver {
@@ -74,6 +94,9 @@ impl Default for ClarabelSolver {
             // Same choices as the active-set solver's dependency and feasibility tolerances.
             eq_dependency_tol: 1e-10,
             eq_consistency_tol: 1e-9,
+            // The active-set solver's regularisation: both backends call the same H convex.
+            convexity_tol: 1e-12,
+            diagnostic: None,
         }
     }
 }
@@ -82,6 +105,49 @@ impl ClarabelSolver {
     /// A clarabel backend with the default (tight) settings.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// This solver with clarabel's iteration cap set to `cap` (default 200).
+    pub fn with_max_iterations(mut self, cap: u32) -> Self {
+        self.settings.max_iter = cap;
+        self
+    }
+
+    /// This solver with the wall-time budget `limit` per solve, `None` for no budget
+    /// (default 1 s).
+    pub fn with_time_limit(mut self, limit: Option<Duration>) -> Self {
+        self.settings.time_limit = limit.map_or(f64::INFINITY, |t| t.as_secs_f64());
+        self
+    }
+
+    /// `None` when `sym(H)` is positive semidefinite, else the reason it is not.
+    fn convexity_failure(&self, p: &QpProblem) -> Option<String> {
+        let n = p.num_vars();
+        let mut lf = vec![0.0; n * n];
+        let h = p.h.as_slice();
+        let (pivot, value) = match cholesky_into(h, n, 0.0, &mut lf) {
+            Ok(()) => return None,
+            Err(e) => e,
+        };
+        let delta = convexity_shift(&p.h, self.convexity_tol);
+        match cholesky_into(h, n, delta, &mut lf) {
+            Ok(()) => None,
+            Err((pivot2, value2)) => Some(format!(
+                "`H` is not positive semidefinite: Cholesky pivot {pivot2} of H + {delta:e}·I \
+                 is {value2:e} (pivot {pivot} of H was {value:e})"
+            )),
+        }
+    }
+}
+
+/// A solution that carries only a status (no iterate was computed).
+fn verdict(status: QpStatus, n: usize) -> QpSolution {
+    QpSolution {
+        status,
+        x: DVector::zeros(n),
+        objective: 0.0,
+        iterations: 0,
+        active_set: Vec::new(),
     }
 }
 
@@ -167,8 +233,22 @@ impl QpSolver for ClarabelSolver {
     }
 
     fn solve(&mut self, p: &QpProblem) -> Result<QpSolution, QpError> {
+        self.diagnostic = None;
         p.validate()?;
         let n = p.num_vars();
+        if n == 0 {
+            // clarabel's factorisation has nothing to work on; the rows decide alone, to the
+            // active-set solver's default feasibility tolerance so that both backends agree.
+            let sol = solve_without_variables(p, 1e-9);
+            if sol.status == QpStatus::Infeasible {
+                self.diagnostic = Some("no variables, and a row does not hold at x = []".into());
+            }
+            return Ok(sol);
+        }
+        if let Some(why) = self.convexity_failure(p) {
+            self.diagnostic = Some(why);
+            return Ok(verdict(QpStatus::NonConvex, n));
+        }
 
         // P: upper triangle of sym(H).
         let mut colptr = Vec::with_capacity(n + 1);
@@ -222,13 +302,8 @@ impl QpSolver for ClarabelSolver {
             match reduce_equalities(&rows, &b, self.eq_dependency_tol, self.eq_consistency_tol) {
                 EqReduction::Keep(k) => k,
                 EqReduction::Inconsistent => {
-                    return Ok(QpSolution {
-                        status: QpStatus::Infeasible,
-                        x: DVector::zeros(n),
-                        objective: 0.0,
-                        iterations: 0,
-                        active_set: Vec::new(),
-                    })
+                    self.diagnostic = Some("the equality rows are inconsistent".into());
+                    return Ok(verdict(QpStatus::Infeasible, n));
                 }
             };
         // Dropped rows are kept aside to be reported with multiplier 0.
@@ -313,7 +388,7 @@ impl QpSolver for ClarabelSolver {
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
                 QpStatus::Unbounded
             }
-            SolverStatus::MaxIterations => QpStatus::MaxIterations,
+            SolverStatus::MaxIterations => QpStatus::IterationLimit,
             SolverStatus::MaxTime => QpStatus::TimeLimit,
             SolverStatus::Unsolved
             | SolverStatus::NumericalError
@@ -323,6 +398,12 @@ impl QpSolver for ClarabelSolver {
         let x = DVector::from_column_slice(&sol.x);
         if status.is_solved() && x.iter().any(|v| !v.is_finite()) {
             status = QpStatus::NumericalError;
+        }
+        if status != QpStatus::Solved {
+            self.diagnostic = Some(format!(
+                "clarabel ended with {:?} after {} iterations",
+                sol.status, sol.iterations
+            ));
         }
 
         let zmax = sol.z.iter().fold(1.0f64, |a, z| a.max(z.abs()));
@@ -379,4 +460,8 @@ impl QpSolver for ClarabelSolver {
     }
 
     fn reset(&mut self) {}
+
+    fn diagnostic(&self) -> Option<&str> {
+        self.diagnostic.as_deref()
+    }
 }

@@ -4,7 +4,11 @@
 //!   validation and a JSON dump format.
 //! - [`QpSolver`]: the backend interface; [`ActiveSetSolver`] (our Goldfarb–Idnani dual
 //!   active-set method, warm-started across control steps: the fast default) and
-//!   [`ClarabelSolver`] (the interior-point reference backend).
+//!   [`ClarabelSolver`] (the interior-point reference backend). Every solve ends: an
+//!   iteration cap and a time budget bound both backends, and a problem they cannot solve
+//!   (infeasible, unbounded, non-convex `H`, out of budget, numerical trouble) comes back
+//!   with a [`QpStatus`] saying so, never as `Solved`; malformed or non-finite data are
+//!   refused with a [`QpError`] naming the entry.
 //! - [`generate`]: synthetic whole-body-like problems for tests and benchmarks.
 
 pub mod active_set;

@@ -11,13 +11,19 @@
 //!
 //! # JSON format
 //!
-//! One object with the keys `H`, `g`, `A_eq`, `b_eq`, `C`, `l`, `u`, `lb`, `ub`.
-//! Matrices are arrays of rows, vectors are arrays of numbers. A part the problem does
-//! not have is an empty array (a missing key is read as an empty array too). JSON has no
-//! infinity, so in the bound vectors `l`, `u`, `lb`, `ub` the value `null` stands for an
-//! absent side: `null` in a lower bound (`l`, `lb`) is −∞, `null` in an upper bound (`u`,
-//! `ub`) is +∞. Empty `lb` / `ub` mean "no bounds" (all −∞ / +∞). The number of variables
-//! is the length of `g`.
+//! One object with the keys `H`, `g`, `A_eq`, `b_eq`, `C`, `l`, `u`, `lb`, `ub` (any other
+//! key is an error, so that a misspelt key is not read as an absent part). Matrices are
+//! arrays of rows, vectors are arrays of numbers. A part the problem does not have is an
+//! empty array (a missing key is read as an empty array too). JSON has no infinity, so in
+//! the bound vectors `l`, `u`, `lb`, `ub` the value `null` stands for an absent side:
+//! `null` in a lower bound (`l`, `lb`) is −∞, `null` in an upper bound (`u`, `ub`) is +∞.
+//! Empty `lb` / `ub` mean "no bounds" (all −∞ / +∞). The number of variables is the length
+//! of `g`.
+//!
+//! Any entry may also be one of the strings `"NaN"`, `"inf"` or `"-inf"`, so that a
+//! problem with non-finite entries can be dumped as it was (to find where they came from);
+//! reading such a dump reports the first entry that is not allowed, as [`QpProblem::validate`]
+//! does.
 //!
 //! ```json
 //! {"H": [[2, 0], [0, 2]], "g": [-2, -5], "A_eq": [], "b_eq": [],
@@ -174,6 +180,19 @@ impl QpProblem {
 
     /// Checks sizes, NaN/∞ entries and crossed bounds; the solvers call this first.
     pub fn validate(&self) -> Result<(), ProblemError> {
+        self.validate_dimensions()?;
+        finite_matrix("H", &self.h)?;
+        finite_vector("g", &self.g)?;
+        finite_matrix("A_eq", &self.a_eq)?;
+        finite_vector("b_eq", &self.b_eq)?;
+        finite_matrix("C", &self.c)?;
+        bound_pair("l", "u", &self.l, &self.u)?;
+        bound_pair("lb", "ub", &self.lb, &self.ub)?;
+        Ok(())
+    }
+
+    /// Checks only that the sizes of the parts agree with each other.
+    pub fn validate_dimensions(&self) -> Result<(), ProblemError> {
         let n = self.num_vars();
         let dim = |name, rows: usize, cols: usize, er: usize, ec: usize| {
             if rows == er && cols == ec {
@@ -194,42 +213,43 @@ impl QpProblem {
         dim("u", self.u.len(), 1, m, 1)?;
         dim("lb", self.lb.len(), 1, n, 1)?;
         dim("ub", self.ub.len(), 1, n, 1)?;
-
-        finite_matrix("H", &self.h)?;
-        finite_vector("g", &self.g)?;
-        finite_matrix("A_eq", &self.a_eq)?;
-        finite_vector("b_eq", &self.b_eq)?;
-        finite_matrix("C", &self.c)?;
-        bound_pair("l", "u", &self.l, &self.u)?;
-        bound_pair("lb", "ub", &self.lb, &self.ub)?;
         Ok(())
     }
 
-    /// The problem in the documented JSON format (validated first).
+    /// The problem in the documented JSON format.
+    ///
+    /// Only the sizes are checked (they must be consistent for the dump to be readable):
+    /// NaN or infinite entries and crossed bounds are written as they are, so that a problem
+    /// a solver refused can still be dumped and examined.
     pub fn to_json_string(&self) -> Result<String, ProblemError> {
-        self.validate()?;
-        let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+        self.validate_dimensions()?;
+        let num = |v: f64| JsonNum(v);
+        let rows = |m: &DMatrix<f64>| -> Vec<Vec<JsonNum>> {
             (0..m.nrows())
-                .map(|i| m.row(i).iter().copied().collect())
+                .map(|i| m.row(i).iter().copied().map(num).collect())
                 .collect()
         };
-        // Infinite sides become `null`; an all-infinite bound vector is written empty.
-        let opt = |v: &DVector<f64>, drop_if_all_inf: bool| -> Vec<Option<f64>> {
-            if drop_if_all_inf && v.iter().all(|x| x.is_infinite()) {
+        let vec = |v: &DVector<f64>| -> Vec<JsonNum> { v.iter().copied().map(num).collect() };
+        // The infinity meaning "no side" becomes `null`; an all-absent bound vector is written
+        // empty. The other infinity (not allowed) and NaN are kept as strings.
+        let side = |v: &DVector<f64>, absent: f64, drop_if_all_absent: bool| {
+            if drop_if_all_absent && v.iter().all(|&x| x == absent) {
                 return Vec::new();
             }
-            v.iter().map(|&x| x.is_finite().then_some(x)).collect()
+            v.iter()
+                .map(|&x| (x != absent).then_some(JsonNum(x)))
+                .collect::<Vec<_>>()
         };
         let j = QpJson {
             h: rows(&self.h),
-            g: self.g.iter().copied().collect(),
+            g: vec(&self.g),
             a_eq: rows(&self.a_eq),
-            b_eq: self.b_eq.iter().copied().collect(),
+            b_eq: vec(&self.b_eq),
             c: rows(&self.c),
-            l: opt(&self.l, false),
-            u: opt(&self.u, false),
-            lb: opt(&self.lb, true),
-            ub: opt(&self.ub, true),
+            l: side(&self.l, f64::NEG_INFINITY, false),
+            u: side(&self.u, f64::INFINITY, false),
+            lb: side(&self.lb, f64::NEG_INFINITY, true),
+            ub: side(&self.ub, f64::INFINITY, true),
         };
         serde_json::to_string(&j).map_err(|e| ProblemError::Json(e.to_string()))
     }
@@ -241,10 +261,11 @@ impl QpProblem {
         let h = matrix_from_rows("H", &j.h, n)?;
         let a_eq = matrix_from_rows("A_eq", &j.a_eq, n)?;
         let c = matrix_from_rows("C", &j.c, n)?;
-        let side = |v: &[Option<f64>], inf: f64| {
-            DVector::from_iterator(v.len(), v.iter().map(|x| x.unwrap_or(inf)))
+        let plain = |v: &[JsonNum]| DVector::from_iterator(v.len(), v.iter().map(|x| x.0));
+        let side = |v: &[Option<JsonNum>], inf: f64| {
+            DVector::from_iterator(v.len(), v.iter().map(|x| x.map_or(inf, |x| x.0)))
         };
-        let full = |v: &[Option<f64>], inf: f64| {
+        let full = |v: &[Option<JsonNum>], inf: f64| {
             if v.is_empty() {
                 DVector::from_element(n, inf)
             } else {
@@ -253,9 +274,9 @@ impl QpProblem {
         };
         let p = QpProblem {
             h,
-            g: DVector::from_vec(j.g),
+            g: plain(&j.g),
             a_eq,
-            b_eq: DVector::from_vec(j.b_eq),
+            b_eq: plain(&j.b_eq),
             c,
             l: side(&j.l, f64::NEG_INFINITY),
             u: side(&j.u, f64::INFINITY),
@@ -267,32 +288,82 @@ impl QpProblem {
     }
 }
 
+/// A JSON number, or one of the strings `"NaN"`, `"inf"`, `"-inf"` for a non-finite value.
+#[derive(Debug, Clone, Copy)]
+struct JsonNum(f64);
+
+impl Serialize for JsonNum {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let v = self.0;
+        if v.is_finite() {
+            s.serialize_f64(v)
+        } else if v.is_nan() {
+            s.serialize_str("NaN")
+        } else if v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for JsonNum {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = JsonNum;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(r#"a number, or "NaN", "inf" or "-inf""#)
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<JsonNum, E> {
+                Ok(JsonNum(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<JsonNum, E> {
+                Ok(JsonNum(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<JsonNum, E> {
+                Ok(JsonNum(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<JsonNum, E> {
+                match v {
+                    "NaN" => Ok(JsonNum(f64::NAN)),
+                    "inf" => Ok(JsonNum(f64::INFINITY)),
+                    "-inf" => Ok(JsonNum(f64::NEG_INFINITY)),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
 /// The serde mirror of the JSON format.
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct QpJson {
     #[serde(rename = "H", default)]
-    h: Vec<Vec<f64>>,
+    h: Vec<Vec<JsonNum>>,
     #[serde(default)]
-    g: Vec<f64>,
+    g: Vec<JsonNum>,
     #[serde(rename = "A_eq", default)]
-    a_eq: Vec<Vec<f64>>,
+    a_eq: Vec<Vec<JsonNum>>,
     #[serde(default)]
-    b_eq: Vec<f64>,
+    b_eq: Vec<JsonNum>,
     #[serde(rename = "C", default)]
-    c: Vec<Vec<f64>>,
+    c: Vec<Vec<JsonNum>>,
     #[serde(default)]
-    l: Vec<Option<f64>>,
+    l: Vec<Option<JsonNum>>,
     #[serde(default)]
-    u: Vec<Option<f64>>,
+    u: Vec<Option<JsonNum>>,
     #[serde(default)]
-    lb: Vec<Option<f64>>,
+    lb: Vec<Option<JsonNum>>,
     #[serde(default)]
-    ub: Vec<Option<f64>>,
+    ub: Vec<Option<JsonNum>>,
 }
 
 fn matrix_from_rows(
     name: &'static str,
-    rows: &[Vec<f64>],
+    rows: &[Vec<JsonNum>],
     n: usize,
 ) -> Result<DMatrix<f64>, ProblemError> {
     for (i, r) in rows.iter().enumerate() {
@@ -304,7 +375,7 @@ fn matrix_from_rows(
             });
         }
     }
-    Ok(DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]))
+    Ok(DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j].0))
 }
 
 /// True when no entry is ±∞ or NaN.

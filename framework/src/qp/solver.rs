@@ -6,6 +6,9 @@ use thiserror::Error;
 use super::problem::{ProblemError, QpProblem};
 
 /// How a solve ended.
+///
+/// Only [`QpStatus::Solved`] and [`QpStatus::SolvedInaccurate`] give a usable `x`
+/// ([`QpStatus::is_solved`]); every other status means "do not apply this solution".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum QpStatus {
     /// Optimal to the backend's tolerances; `x` is finite.
@@ -16,18 +19,52 @@ pub enum QpStatus {
     Infeasible,
     /// The objective is unbounded below on the feasible set (only possible when H is singular).
     Unbounded,
+    /// `H` is not positive semidefinite: the problem is not a convex QP and is not solved.
+    NonConvex,
     /// The iteration cap was reached.
-    MaxIterations,
-    /// The time limit was reached.
+    IterationLimit,
+    /// The time budget of the solve was used up.
     TimeLimit,
     /// The backend failed numerically (breakdown, lack of progress, non-finite iterate).
     NumericalError,
 }
 
 impl QpStatus {
+    /// Every status, in declaration order.
+    pub const ALL: [QpStatus; 8] = [
+        QpStatus::Solved,
+        QpStatus::SolvedInaccurate,
+        QpStatus::Infeasible,
+        QpStatus::Unbounded,
+        QpStatus::NonConvex,
+        QpStatus::IterationLimit,
+        QpStatus::TimeLimit,
+        QpStatus::NumericalError,
+    ];
+
     /// True for [`QpStatus::Solved`] and [`QpStatus::SolvedInaccurate`]: `x` is usable.
     pub fn is_solved(self) -> bool {
         matches!(self, QpStatus::Solved | QpStatus::SolvedInaccurate)
+    }
+
+    /// The status's name as written in dumps and `tact qp replay` output (`"IterationLimit"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            QpStatus::Solved => "Solved",
+            QpStatus::SolvedInaccurate => "SolvedInaccurate",
+            QpStatus::Infeasible => "Infeasible",
+            QpStatus::Unbounded => "Unbounded",
+            QpStatus::NonConvex => "NonConvex",
+            QpStatus::IterationLimit => "IterationLimit",
+            QpStatus::TimeLimit => "TimeLimit",
+            QpStatus::NumericalError => "NumericalError",
+        }
+    }
+}
+
+impl std::fmt::Display for QpStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -104,16 +141,6 @@ pub enum QpError {
     /// The problem data are malformed.
     #[error(transparent)]
     Invalid(#[from] ProblemError),
-    /// `H` is not positive semidefinite (a Cholesky pivot failed even after regularisation).
-    #[error("QP: `H` is not positive definite (Cholesky pivot {pivot} = {value:e}, regularisation {regularization:e})")]
-    NotConvex {
-        /// Index of the failed pivot.
-        pivot: usize,
-        /// The pivot value found.
-        value: f64,
-        /// The diagonal shift that was tried.
-        regularization: f64,
-    },
     /// The backend library rejected the problem.
     #[error("QP backend `{backend}`: {message}")]
     Backend {
@@ -134,4 +161,50 @@ pub trait QpSolver {
 
     /// Forgets warm-start state, so the next solve is a cold start.
     fn reset(&mut self);
+
+    /// Why the last solve ended as it did, in words, when the status alone does not say
+    /// (which pivot of `H` is negative, which limit was hit); `None` after a clean solve.
+    fn diagnostic(&self) -> Option<&str> {
+        None
+    }
+}
+
+/// The solution of a problem with no variables (n = 0), the same for every backend.
+///
+/// With `x = []` every row evaluates to 0, so the problem is solved exactly when
+/// `|b_eq| ≤ tol`, `l ≤ tol` and `u ≥ −tol` hold row by row, and infeasible otherwise. The
+/// equalities, and the rows whose violated-or-touching side is zero, are reported active
+/// with multiplier 0 (stationarity has no components to balance).
+pub(crate) fn solve_without_variables(p: &QpProblem, tol: f64) -> QpSolution {
+    debug_assert_eq!(p.num_vars(), 0);
+    let mut feasible = p.b_eq.iter().all(|b| b.abs() <= tol);
+    let mut active_set: Vec<ActiveConstraint> = (0..p.num_eq())
+        .map(|i| ActiveConstraint {
+            id: ConstraintId::Equality(i),
+            multiplier: 0.0,
+        })
+        .collect();
+    for i in 0..p.num_ineq() {
+        let (l, u) = (p.l[i], p.u[i]);
+        feasible &= l <= tol && u >= -tol;
+        let id = if l.abs() <= tol {
+            Some(ConstraintId::RowLower(i))
+        } else if u.abs() <= tol {
+            Some(ConstraintId::RowUpper(i))
+        } else {
+            None
+        };
+        active_set.extend(id.map(|id| ActiveConstraint { id, multiplier: 0.0 }));
+    }
+    QpSolution {
+        status: if feasible {
+            QpStatus::Solved
+        } else {
+            QpStatus::Infeasible
+        },
+        x: DVector::zeros(0),
+        objective: 0.0,
+        iterations: 0,
+        active_set: if feasible { active_set } else { Vec::new() },
+    }
 }
