@@ -369,30 +369,100 @@ fn an_abi_mismatch_says_what_to_rebuild() {
     );
 }
 
-#[test]
-fn loading_a_missing_or_foreign_library_fails_cleanly() {
-    let e = plugin::load_plugin("/no/such/libplugin.so").unwrap_err();
-    assert!(matches!(e, PluginError::NotFound { .. }), "{e}");
-    // Any shared library without the entry points: the C maths library is everywhere.
-    let libm = [
+/// A shared library found on any glibc Linux: the C maths library.
+fn libm() -> Option<&'static std::path::Path> {
+    [
         "/lib/x86_64-linux-gnu/libm.so.6",
+        "/lib/aarch64-linux-gnu/libm.so.6",
         "/usr/lib/libm.so.6",
         "/lib64/libm.so.6",
     ]
     .into_iter()
-    .find(|p| std::path::Path::new(p).exists());
-    if let Some(libm) = libm {
+    .map(std::path::Path::new)
+    .find(|p| p.exists())
+}
+
+#[test]
+fn loading_a_missing_or_foreign_library_fails_cleanly() {
+    let e = plugin::load_plugin("/no/such/libplugin.so").unwrap_err();
+    assert!(matches!(e, PluginError::NotFound { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("plugin `/no/such/libplugin.so`: "),
+        "{e}"
+    );
+    // Any shared library without the entry points.
+    if let Some(libm) = libm() {
         let e = plugin::load_plugin(libm).unwrap_err();
         assert!(
             e.to_string().contains("exports no `tact_plugin_abi`"),
             "{e}"
         );
     }
+}
+
+/// What `load_plugin` says about the file at `path` (which must not load).
+fn refusal(path: &std::path::Path) -> String {
+    let e = plugin::load_plugin(path).unwrap_err();
+    assert!(
+        matches!(e, PluginError::NotALibrary { .. }),
+        "{}: {e}",
+        path.display()
+    );
+    let canonical = path.canonicalize().unwrap();
+    let message = e.to_string();
+    let prefix = format!(
+        "plugin `{}` is not a loadable shared library: ",
+        canonical.display()
+    );
+    assert!(message.starts_with(&prefix), "{message}");
+    message[prefix.len()..].to_string()
+}
+
+#[test]
+fn broken_library_files_are_refused_before_the_loader_sees_them() {
     let dir = tempfile::tempdir().unwrap();
-    let garbage = dir.path().join("libgarbage.so");
-    std::fs::write(&garbage, b"not an ELF file").unwrap();
-    let e = plugin::load_plugin(&garbage).unwrap_err();
-    assert!(matches!(e, PluginError::Open { .. }), "{e}");
+    let write = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    assert_eq!(
+        refusal(&write("libempty.so", b"")),
+        "the file is empty (0 bytes)"
+    );
+    assert_eq!(
+        refusal(&write("libnotes.so", b"not an ELF file\n")),
+        "it is not an ELF shared library (no ELF magic number \"\\x7fELF\"; the file starts with \"not an ELF file\\n\")"
+    );
+    let sub = dir.path().join("libdir.so");
+    std::fs::create_dir(&sub).unwrap();
+    assert_eq!(
+        refusal(&sub),
+        "it is a directory, not a shared library file"
+    );
+
+    let Some(libm) = libm() else { return };
+    let whole = std::fs::read(libm).unwrap();
+    // Cut inside the first loadable segment (4 KiB, one page), and in the middle: both
+    // killed the process with SIGBUS inside dlopen before the check.
+    for cut in [4096, whole.len() / 2] {
+        let message = refusal(&write(&format!("libm_{cut}.so"), &whole[..cut]));
+        assert!(
+            message.starts_with("the file is truncated: ")
+                && message.contains(&format!("but the file is only {cut} bytes long")),
+            "{message}"
+        );
+    }
+    // The same library, claiming another machine: e_machine is the u16 at byte 18 of the
+    // ELF header; 2 is SPARC, in no host's table entry and on no tact build.
+    let mut foreign = whole.clone();
+    foreign[18..20].copy_from_slice(&2u16.to_le_bytes());
+    let message = refusal(&write("libm_sparc.so", &foreign));
+    assert!(
+        message.starts_with("it is built for ELF machine 2, but this tact runs on "),
+        "{message}"
+    );
 }
 
 static LINES: Mutex<Vec<String>> = Mutex::new(Vec::new());

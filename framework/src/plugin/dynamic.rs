@@ -7,6 +7,7 @@ use std::sync::{Mutex, MutexGuard};
 use super::abi::{stamp_matches, ABI_STAMP};
 use super::dynlib::Library;
 use super::hostlog::host_logger;
+use super::libfile::check_library_file;
 use super::registrar::{ObserverMaker, Registrar, RuntimeObserver, RuntimeState};
 use super::{
     ConstraintRegistration, Kind, Origin, PluginError, Registration, RobotModuleFactory,
@@ -59,10 +60,11 @@ const REGISTER_SYMBOL: &CStr = c"tact_plugin_register";
 
 /// Loads the plugin library at `path` and registers what it provides.
 ///
-/// In order: open the library; read its ABI stamp (`tact_plugin_abi`) **before calling
-/// anything else** and refuse a mismatch; call `tact_plugin_register` with a fresh
-/// [`Registrar`]; refuse the whole plugin if one of its names is already registered;
-/// commit. Loading the same file twice returns the first load's record.
+/// In order: check that the file is a complete shared library for this machine (a
+/// truncated one would crash the loader); open the library; read its ABI stamp
+/// (`tact_plugin_abi`) **before calling anything else** and refuse a mismatch; call
+/// `tact_plugin_register` with a fresh [`Registrar`]; refuse the whole plugin if one of
+/// its names is already registered; commit. Loading the same file twice returns the first load's record.
 ///
 /// The library is never unloaded, even when refused: registrations point into it, and a
 /// refused library may have run initialisers that registered thread-local destructors,
@@ -76,6 +78,11 @@ pub fn load_plugin(path: impl AsRef<Path>) -> Result<LoadedPlugin, PluginError> 
     if let Some(p) = already_loaded(&path) {
         return Ok(p);
     }
+    // Before `dlopen`: a truncated library makes the loader die of SIGBUS (see `libfile`).
+    check_library_file(&path).map_err(|message| PluginError::NotALibrary {
+        path: path.clone(),
+        message,
+    })?;
     // SAFETY: opening runs the library's initialisers. Loading a plugin means trusting
     // it; for a tact plugin they are Rust statics of its own copy of the framework.
     let lib = unsafe { Library::open(&path) }.map_err(|message| PluginError::Open {

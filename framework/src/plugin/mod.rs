@@ -41,6 +41,7 @@ mod dynamic;
 mod dynlib;
 mod guard;
 mod hostlog;
+mod libfile;
 mod registrar;
 
 pub use abi::{stamp_matches, StampParts, ABI_STAMP, ABI_STAMP_C};
@@ -296,6 +297,14 @@ pub enum PluginError {
         /// The path as given.
         path: PathBuf,
         /// Why it cannot be used.
+        message: String,
+    },
+    /// The file is not a complete shared library for this machine (checked before loading).
+    #[error("plugin `{}` is not a loadable shared library: {message}", .path.display())]
+    NotALibrary {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
         message: String,
     },
     /// The dynamic loader refused the library.
