@@ -49,12 +49,31 @@ struct Entry {
     type_name: &'static str,
 }
 
+/// How the store hashes its keys.
+///
+/// Observers update dozens of entries per control step: a fast non-cryptographic hash
+/// (the keys come from the manifest and code, not from an adversary). With a *fixed*
+/// seed, because a dynamic plugin carries its own copy of this crate and of foldhash:
+/// `foldhash::fast::RandomState` mixes in a process-wide seed kept in a static, one per
+/// copy, so the plugin hashed every key differently from tact, found none of tact's
+/// entries and filed its own where tact could not find them. `FixedState`'s whole state
+/// is a constant, the same in every copy (the plugin guide's rule of building with tact's
+/// `Cargo.lock` makes it the same foldhash).
+type KeyHasher = foldhash::fast::FixedState;
+
+/// The hash of a fixed key, as this copy of the framework hashes datastore keys.
+///
+/// The host compares it with a plugin's at registration: a plugin built against another
+/// foldhash (without tact's `Cargo.lock`) would look every key up in the wrong place.
+pub(crate) fn key_hash_probe() -> u64 {
+    use std::hash::BuildHasher;
+    KeyHasher::default().hash_one("pepper.encoders.q")
+}
+
 /// Typed values by name; see the module documentation.
 #[derive(Default)]
 pub struct DataStore {
-    // Observers update dozens of entries per control step: a fast non-cryptographic hash
-    // (the keys come from the manifest and code, not from an adversary).
-    entries: HashMap<String, Entry, foldhash::fast::RandomState>,
+    entries: HashMap<String, Entry, KeyHasher>,
 }
 
 impl fmt::Debug for DataStore {

@@ -52,6 +52,8 @@ pub struct Registrar {
     pub(crate) observers: Vec<RuntimeObserver>,
     pub(crate) robots: Vec<RobotModuleEntry>,
     pub(crate) failure: Option<String>,
+    /// The host's [`crate::datastore::key_hash_probe`], for the plugin's copy to compare.
+    datastore_probe: u64,
 }
 
 impl Registrar {
@@ -68,6 +70,7 @@ impl Registrar {
             observers: Vec::new(),
             robots: Vec::new(),
             failure: None,
+            datastore_probe: crate::datastore::key_hash_probe(),
         }
     }
 
@@ -192,10 +195,43 @@ pub fn __run_registration(registrar: &mut Registrar, register: fn(&mut Registrar
     if registrar.dynamic {
         hostlog::install_in_plugin(registrar.logger, registrar.origin);
     }
+    // Runs in the plugin's copy of the framework, the registrar's probe came from tact's.
+    if registrar.datastore_probe != crate::datastore::key_hash_probe() {
+        registrar.failure = Some(
+            "it hashes datastore keys differently from this tact (built against another \
+             version of foldhash?), so it would find none of tact's entries: build it with \
+             tact's Cargo.lock copied beside its Cargo.toml"
+                .to_string(),
+        );
+        return;
+    }
     if let Err(payload) = catch_unwind(AssertUnwindSafe(|| register(registrar))) {
         registrar.failure = Some(format!(
             "the registration function panicked: {}",
             panic_message(payload.as_ref())
         ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nothing(_: &mut Registrar) {}
+
+    #[test]
+    fn a_plugin_hashing_datastore_keys_differently_is_refused() {
+        let mut same = Registrar::new("libsame.so", false, hostlog::host_logger());
+        __run_registration(&mut same, nothing);
+        assert_eq!(same.failure, None, "the same copy hashes alike");
+        let mut r = Registrar::new("libother.so", false, hostlog::host_logger());
+        // What a plugin built against another foldhash would see: another probe.
+        r.datastore_probe ^= 1;
+        __run_registration(&mut r, nothing);
+        let failure = r.failure.expect("refused");
+        assert!(
+            failure.starts_with("it hashes datastore keys differently"),
+            "{failure}"
+        );
     }
 }
