@@ -33,7 +33,7 @@
 //! Gains in manifests: `gains = { LShoulderPitch = [17, 0.08], … }` (`[K_c, K_v]` per
 //! joint, default [`TABLE_2_1`]); `mode = "stop"` zeroes them.
 
-use tact_framework::config::{Config, ConfigError};
+use tact_framework::config::{Config, ConfigError, Range};
 use tact_framework::controller::{Controller, ControllerError};
 use tact_framework::datastore::DataStoreError;
 use tact_framework::observers::{Observer, ObserverError};
@@ -76,6 +76,13 @@ pub fn compliant_target(q_d_prev: f64, qdot_d_prev: f64, r: f64, gains: Complian
     q_d_prev - gains.k_c * r + gains.k_v * qdot_d_prev
 }
 
+/// K_c (rad of target per rad of residual): Table 2.1's largest is 17; at 100 a residual
+/// at the thesis' 0.015 rad threshold already moves the target 1.5 rad in one step.
+const K_C: Range = Range::closed(0.0, 100.0, "rad/rad");
+/// K_v (s): K_v q̇_d leads the target by the distance travelled in K_v seconds at the
+/// commanded speed; Table 2.1's largest is 0.08 s, and a lead of 1 s is already a jump.
+const K_V: Range = Range::closed(0.0, 1.0, "s");
+
 /// Reads a gains table `key = { joint = [K_c, K_v], … }` (`None` when absent), in the
 /// table's key order.
 pub fn read_gains(
@@ -90,8 +97,10 @@ pub fn read_gains(
         let kv = t
             .opt_f64_array(joint, 2)?
             .ok_or_else(|| t.error(joint, "expected [K_c, K_v]"))?;
-        if kv.iter().any(|g| !g.is_finite() || *g < 0.0) {
-            return Err(t.error(joint, "gains must be finite and ≥ 0"));
+        for (k, (g, range)) in kv.iter().zip([K_C, K_V]).enumerate() {
+            range
+                .check(*g)
+                .map_err(|m| t.error(&format!("{joint}[{k}]"), m))?;
         }
         out.push((joint.clone(), ComplianceGains::new(kv[0], kv[1])));
     }

@@ -28,7 +28,7 @@
 //! The state reads `contact.<robot>` (published by a `ContactObserver` on the robot, which
 //! runs before the FSM each cycle) and fails, naming it, when the report is missing.
 
-use tact_framework::config::{Config, ConfigError};
+use tact_framework::config::{ranges, Config, ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::tasks::{PostureTask, SavedStiffness};
@@ -36,6 +36,10 @@ use toml::{Table, Value};
 
 use crate::compliance::{compliant_target, read_gains, ComplianceGains, ComplianceMode, TABLE_2_1};
 use crate::observer::{ContactObserver, ContactReport};
+
+/// The posture task's stiffness while the state runs (1/s²): the task range, except 0,
+/// which would leave the arm without a spring to its goal.
+const STIFFNESS: Range = Range::above(0.0, ranges::STIFFNESS.max, "1/s²");
 
 /// One joint the state moves.
 #[derive(Clone, Debug, PartialEq)]
@@ -125,21 +129,89 @@ impl CompliantPosture {
         StateError::failed(&self.name, message)
     }
 
-    /// Resolves a joint name to its (q, v) indices on the state's robot.
+    /// The robot the state drives: `robot`, or the controller's first.
+    fn robot_name(&self, ctl: &Controller) -> Result<String, StateError> {
+        let robot = match self.config.opt_str("robot")? {
+            Some(r) => r.to_string(),
+            None => ctl
+                .robots
+                .first()
+                .map(|r| r.name.clone())
+                .ok_or_else(|| self.failed("the controller has no robot"))?,
+        };
+        ctl.robot(&robot)
+            .map_err(|e| self.config.error("robot", e.to_string()))?;
+        Ok(robot)
+    }
+
+    /// The posture task the state retargets, checked to be a posture task of `robot`.
+    fn task_name(&self, ctl: &Controller, robot: &str) -> Result<String, StateError> {
+        let task = self
+            .config
+            .opt_str("task")?
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("{robot}_posture"));
+        let entry = ctl
+            .task_entry(&task)
+            .map_err(|e| self.config.error("task", e.to_string()))?;
+        let posture = entry.task.downcast_ref::<PostureTask>().ok_or_else(|| {
+            self.config.error(
+                "task",
+                format!(
+                    "task '{task}' is a {} task, not a posture task",
+                    entry.task.type_name()
+                ),
+            )
+        })?;
+        if posture.robot() != robot {
+            return Err(self.config.error(
+                "task",
+                format!(
+                    "task '{task}' drives robot '{}', not '{robot}'",
+                    posture.robot()
+                ),
+            ));
+        }
+        Ok(task)
+    }
+
+    /// The compliant joints with their gains (Table 2.1 unless `gains` is given).
+    fn compliant_joints(
+        &self,
+        ctl: &Controller,
+        robot: &str,
+    ) -> Result<Vec<(String, usize, usize, ComplianceGains)>, StateError> {
+        let c = Config::new(format!("state '{}'", self.name), self.config.table());
+        let mode = ComplianceMode::read(&c, "mode").map_err(|e| self.config_error(e))?;
+        let gains = read_gains(&c, "gains")
+            .map_err(|e| self.config_error(e))?
+            .unwrap_or_else(|| TABLE_2_1.iter().map(|(j, g)| (j.to_string(), *g)).collect());
+        let mut out = Vec::with_capacity(gains.len());
+        for (joint, g) in gains {
+            let (qi, vi) = self.indices(ctl, robot, &format!("gains.{joint}"), &joint)?;
+            let g = match mode {
+                ComplianceMode::Comply => g,
+                ComplianceMode::Stop => ComplianceGains::STOP,
+            };
+            out.push((joint, qi, vi, g));
+        }
+        Ok(out)
+    }
+
+    /// Resolves a joint name to its (q, v) indices on `robot`.
     fn indices(
         &self,
         ctl: &Controller,
+        robot: &str,
         key: &str,
         joint: &str,
     ) -> Result<(usize, usize), StateError> {
         let r = ctl
-            .robot(&self.robot)
+            .robot(robot)
             .map_err(|e| self.config.error("robot", e.to_string()))?;
         let b = r.joint(joint).ok_or_else(|| {
-            self.config.error(
-                key,
-                format!("robot '{}' has no joint '{joint}'", self.robot),
-            )
+            self.config
+                .error(key, format!("robot '{robot}' has no joint '{joint}'"))
         })?;
         let j = &r.model.joints[b];
         if j.nq != 1 || j.is_mimic() {
@@ -151,7 +223,9 @@ impl CompliantPosture {
         Ok((j.q_index, j.v_index))
     }
 
-    fn read_goals(&self, ctl: &Controller) -> Result<Vec<Goal>, StateError> {
+    /// The `posture` goals on `robot`, each inside its joint's limits (a goal the
+    /// joint-limit constraint keeps out of reach would leave the state waiting forever).
+    fn read_goals(&self, ctl: &Controller, robot: &str) -> Result<Vec<Goal>, StateError> {
         let Some(value) = self.config.get("posture") else {
             return Ok(Vec::new());
         };
@@ -161,10 +235,10 @@ impl CompliantPosture {
                 format!("expected a table joint → rad, found {}", value.type_str()),
             ));
         };
-        let q = &ctl
-            .robot(&self.robot)
-            .map_err(|e| self.config.error("robot", e.to_string()))?
-            .q;
+        let r = ctl
+            .robot(robot)
+            .map_err(|e| self.config.error("robot", e.to_string()))?;
+        let q = &r.q;
         let mut goals = Vec::with_capacity(t.len());
         for (joint, v) in t {
             let key = format!("posture.{joint}");
@@ -173,7 +247,18 @@ impl CompliantPosture {
                 .or_else(|| v.as_integer().map(|i| i as f64))
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| self.config.error(&key, "expected a number (rad)"))?;
-            let (q_index, _) = self.indices(ctl, &key, joint)?;
+            let (q_index, _) = self.indices(ctl, robot, &key, joint)?;
+            if let Some(j) = r.joint(joint).map(|b| &r.model.joints[b]) {
+                if !(j.lower..=j.upper).contains(&goal) {
+                    return Err(self.config.error(
+                        &key,
+                        format!(
+                            "target {goal} rad is outside joint '{joint}''s limits [{}, {}] rad",
+                            j.lower, j.upper
+                        ),
+                    ));
+                }
+            }
             goals.push(Goal {
                 name: joint.clone(),
                 q_index,
@@ -212,81 +297,35 @@ impl State<Controller> for CompliantPosture {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.speed = self.config.opt_f64_in("speed", ranges::SPEED)?;
+        self.threshold = self
+            .config
+            .f64_in("threshold", 0.05, ranges::ANGLE_THRESHOLD)?;
+        self.config.opt_f64_in("stiffness", STIFFNESS)?;
+        let c = Config::new(format!("state '{}'", self.name), self.config.table());
+        self.mode = ComplianceMode::read(&c, "mode").map_err(|e| self.config_error(e))?;
+        read_gains(&c, "gains").map_err(|e| self.config_error(e))?;
+        Ok(())
+    }
+
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        let robot = self.robot_name(ctl)?;
+        self.task_name(ctl, &robot)?;
+        self.compliant_joints(ctl, &robot)?;
+        self.read_goals(ctl, &robot).map(|_| ())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        self.robot = match self.config.opt_str("robot")? {
-            Some(r) => r.to_string(),
-            None => ctl
-                .robots
-                .first()
-                .map(|r| r.name.clone())
-                .ok_or_else(|| self.failed("the controller has no robot"))?,
-        };
-        ctl.robot(&self.robot)
-            .map_err(|e| self.config.error("robot", e.to_string()))?;
-        self.task = self
-            .config
-            .opt_str("task")?
-            .map(str::to_string)
-            .unwrap_or_else(|| format!("{}_posture", self.robot));
-        let task_robot = ctl
-            .task_mut::<PostureTask>(&self.task)
-            .map_err(|e| self.config.error("task", e.to_string()))?
-            .robot()
-            .to_string();
-        if task_robot != self.robot {
-            return Err(self.config.error(
-                "task",
-                format!(
-                    "task '{}' drives robot '{task_robot}', not '{}'",
-                    self.task, self.robot
-                ),
-            ));
-        }
-        let c = Config::new(format!("state '{}'", self.name), self.config.table());
-        self.mode = ComplianceMode::read(&c, "mode").map_err(|e| self.config_error(e))?;
-        let gains = read_gains(&c, "gains")
-            .map_err(|e| self.config_error(e))?
-            .unwrap_or_else(|| TABLE_2_1.iter().map(|(j, g)| (j.to_string(), *g)).collect());
-        self.compliant.clear();
-        for (joint, g) in gains {
-            let (qi, vi) = self.indices(ctl, &format!("gains.{joint}"), &joint)?;
-            let g = match self.mode {
-                ComplianceMode::Comply => g,
-                ComplianceMode::Stop => ComplianceGains::STOP,
-            };
-            self.compliant.push((joint, qi, vi, g));
-        }
-        self.speed = match self.config.opt_f64("speed")? {
-            Some(s) if s > 0.0 && s.is_finite() => Some(s),
-            Some(s) => {
-                return Err(self
-                    .config
-                    .error("speed", format!("must be > 0 rad/s, got {s}")))
-            }
-            None => None,
-        };
-        self.threshold = match self.config.opt_f64("threshold")? {
-            Some(t) if t > 0.0 && t.is_finite() => t,
-            Some(t) => {
-                return Err(self
-                    .config
-                    .error("threshold", format!("must be > 0 rad, got {t}")))
-            }
-            None => 0.05,
-        };
+        self.robot = self.robot_name(ctl)?;
+        self.task = self.task_name(ctl, &self.robot)?;
+        self.compliant = self.compliant_joints(ctl, &self.robot)?;
         self.dt = ctl.dt;
-        self.goals = self.read_goals(ctl)?;
+        self.goals = self.read_goals(ctl, &self.robot)?;
         self.contact_time = None;
         self.yielded.clear();
-        if let Some(k) = self.config.opt_f64("stiffness")? {
-            if !(k > 0.0 && k.is_finite()) {
-                return Err(self
-                    .config
-                    .error("stiffness", format!("must be > 0, got {k}")));
-            }
+        if let Some(k) = self.config.opt_f64_in("stiffness", STIFFNESS)? {
             self.previous_gains = ctl
                 .task_mut::<PostureTask>(&self.task)
                 .map_err(|e| self.config.error("task", e.to_string()))?

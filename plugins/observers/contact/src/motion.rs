@@ -39,6 +39,7 @@ use std::collections::BTreeMap;
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::robot::Robot;
@@ -61,6 +62,13 @@ pub const DEFAULT_MARGIN: f64 = 0.1;
 
 /// Default largest random offset of a limit target from `limit ∓ margin` (rad).
 pub const DEFAULT_OFFSET: f64 = 0.3;
+
+/// `margin` and `offset` (rad): distances in a joint's range, so ≥ 0 and at most a turn.
+const JOINT_DISTANCE: Range = Range::closed(0.0, std::f64::consts::TAU, "rad");
+
+/// The posture stiffness while the motion runs (1/s²): the task range except 0, which
+/// would leave the joints without a spring to their targets.
+const STIFFNESS: Range = Range::above(0.0, ranges::STIFFNESS.max, "1/s²");
 
 /// A joint's usable range `[lower + margin, upper − margin]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -284,28 +292,15 @@ impl RandomJointMotion {
     /// Builds the plan for `robot` from the configuration.
     pub fn plan_for(&self, robot: &Robot) -> Result<MotionPlan, StateError> {
         let cfg = &self.config;
-        let margin = cfg.opt_f64("margin")?.unwrap_or(DEFAULT_MARGIN);
-        if !(margin >= 0.0 && margin.is_finite()) {
-            return Err(cfg.error("margin", format!("must be >= 0 rad, got {margin}")));
-        }
-        let offset = cfg.opt_f64("offset")?.unwrap_or(DEFAULT_OFFSET);
-        if !(offset >= 0.0 && offset.is_finite()) {
-            return Err(cfg.error("offset", format!("must be >= 0 rad, got {offset}")));
-        }
+        let margin = cfg.f64_in("margin", DEFAULT_MARGIN, JOINT_DISTANCE)?;
+        let offset = cfg.f64_in("offset", DEFAULT_OFFSET, JOINT_DISTANCE)?;
         let segments = match cfg.opt_i64("segments")? {
             None => DEFAULT_SEGMENTS,
             Some(n) if n >= 1 => n as usize,
             Some(n) => return Err(cfg.error("segments", format!("must be >= 1, got {n}"))),
         };
-        let segment_duration = cfg
-            .opt_f64("segment_duration")?
-            .unwrap_or(DEFAULT_SEGMENT_DURATION);
-        if !(segment_duration > 0.0 && segment_duration.is_finite()) {
-            return Err(cfg.error(
-                "segment_duration",
-                format!("must be > 0 s, got {segment_duration}"),
-            ));
-        }
+        let segment_duration =
+            cfg.f64_in("segment_duration", DEFAULT_SEGMENT_DURATION, ranges::PERIOD)?;
         let seed = match cfg.opt_i64("seed")? {
             None => DEFAULT_SEED,
             Some(s) if s >= 0 => s as u64,
@@ -397,10 +392,7 @@ impl RandomJointMotion {
             NeighbourJumps::Sequence => 2 * segments,
         };
         let one_pass = joints.len() as f64 * per_joint as f64 * segment_duration;
-        let duration = cfg.opt_f64("duration")?.unwrap_or(one_pass);
-        if !(duration > 0.0 && duration.is_finite()) {
-            return Err(cfg.error("duration", format!("must be > 0 s, got {duration}")));
-        }
+        let duration = cfg.f64_in("duration", one_pass, ranges::PERIOD)?;
         Ok(MotionPlan::generate(
             &driven,
             &MotionParams {
@@ -539,7 +531,36 @@ impl State<Controller> for RandomJointMotion {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.config.opt_f64_in("stiffness", STIFFNESS)?;
+        self.ramp_speed = self.config.opt_f64_in("ramp_speed", ranges::SPEED)?;
+        Ok(())
+    }
+
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        let robot = self.robot_name(ctl)?;
+        let task = self
+            .config
+            .opt_str("task")?
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("{robot}_posture"));
+        let entry = ctl
+            .task_entry(&task)
+            .map_err(|e| self.config.error("task", e.to_string()))?;
+        if entry.task.downcast_ref::<PostureTask>().is_none() {
+            return Err(self.config.error(
+                "task",
+                format!(
+                    "task '{task}' is a {} task, not a posture task",
+                    entry.task.type_name()
+                ),
+            ));
+        }
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| self.config.error("robot", e.to_string()))?;
+        self.plan_for(r).map(|_| ())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -556,25 +577,13 @@ impl State<Controller> for RandomJointMotion {
         // Fail now, naming the key, rather than at the first target.
         ctl.task_mut::<PostureTask>(&self.task)
             .map_err(|e| self.config.error("task", e.to_string()))?;
-        if let Some(k) = self.config.opt_f64("stiffness")? {
-            if !(k > 0.0 && k.is_finite()) {
-                return Err(self
-                    .config
-                    .error("stiffness", format!("must be > 0, got {k}")));
-            }
+        if let Some(k) = self.config.opt_f64_in("stiffness", STIFFNESS)? {
             self.previous_gains = ctl
                 .task_mut::<PostureTask>(&self.task)
                 .map_err(|e| self.config.error("task", e.to_string()))?
                 .override_stiffness(k);
         }
-        self.ramp_speed = match self.config.opt_f64("ramp_speed")? {
-            Some(v) if !(v > 0.0 && v.is_finite()) => {
-                return Err(self
-                    .config
-                    .error("ramp_speed", format!("must be > 0 rad/s, got {v}")));
-            }
-            v => v,
-        };
+        self.ramp_speed = self.config.opt_f64_in("ramp_speed", ranges::SPEED)?;
         self.ramp = None;
         self.robot = robot;
         self.dt = ctl.dt;
@@ -926,10 +935,12 @@ mod tests {
         }
         // The neighbours still jump (no ramp on them).
         assert!(jumps.iter().all(|v| j1.contains(v)));
+        // A negative speed is refused when the state is configured, before it runs.
         let mut bad = RandomJointMotion::new("Motion");
-        bad.configure(&toml::from_str("joints = ['J0']\nramp_speed = -1.0").unwrap())
-            .unwrap();
-        let e = bad.start(&mut ctl).unwrap_err().to_string();
+        let e = bad
+            .configure(&toml::from_str("joints = ['J0']\nramp_speed = -1.0").unwrap())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("ramp_speed"), "{e}");
     }
 
@@ -940,7 +951,8 @@ mod tests {
             let mut s = RandomJointMotion::new("Motion");
             match s.configure(&toml::from_str(cfg).unwrap()) {
                 Err(e) => e.to_string(),
-                Ok(()) => s.plan_for(&ctl.robots[0]).unwrap_err().to_string(),
+                // Names and the plan are checked at load by `validate`.
+                Ok(()) => s.validate(&ctl).unwrap_err().to_string(),
             }
         };
         assert!(err("joints = ['Nope']").contains("joints[0]"));
@@ -952,5 +964,10 @@ mod tests {
         assert!(err("joints = ['J0']\nsegmets = 3").contains("did you mean `segments`"));
         assert!(err("joints = ['J0']\nsegment_duration = 0").contains("segment_duration"));
         assert!(err("joints = ['J0']\nneighbour_jumps = 'often'").contains("neighbour_jumps"));
+        assert!(err("joints = ['J0']\ntask = 'nope'").contains("`task`"));
+        // NaN durations and runaway stiffness are refused by their ranges.
+        assert!(err("joints = ['J0']\nduration = nan").contains("`duration`"));
+        assert!(err("joints = ['J0']\nstiffness = 1e18").contains("`stiffness`"));
+        assert!(err("joints = ['J0']\nmargin = inf").contains("`margin`"));
     }
 }

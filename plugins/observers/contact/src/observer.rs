@@ -73,7 +73,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use serde::Serialize;
-use tact_framework::config::{Config, ConfigError};
+use tact_framework::config::{ranges, Config, ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::datastore::DataStore;
 use tact_framework::dynamics::{gravity, Data};
@@ -466,21 +466,24 @@ impl ContactObserver {
             }
             o.window = n;
         }
-        let threshold = match (c.opt_f64("threshold_deg")?, c.opt_f64("threshold")?) {
+        // The residual threshold is a joint angle: > 0 (a zero threshold detects noise) and
+        // at most a whole turn (see `ranges::ANGLE_THRESHOLD`), in degrees here too.
+        const THRESHOLD_DEG: Range = Range::above(0.0, 360.0, "deg");
+        let threshold = match (
+            c.opt_f64_in("threshold_deg", THRESHOLD_DEG)?,
+            c.opt_f64_in("threshold", ranges::ANGLE_THRESHOLD)?,
+        ) {
             (Some(_), Some(_)) => {
                 return Err(c.error(
                     "threshold",
                     "give either `threshold` (rad) or `threshold_deg`, not both",
                 ))
             }
-            (Some(deg), None) => Some(("threshold_deg", deg.to_radians())),
-            (None, Some(rad)) => Some(("threshold", rad)),
+            (Some(deg), None) => Some(deg.to_radians()),
+            (None, Some(rad)) => Some(rad),
             (None, None) => None,
         };
-        if let Some((key, rad)) = threshold {
-            if !(rad.is_finite() && rad > 0.0) {
-                return Err(c.error(key, "must be a finite number > 0"));
-            }
+        if let Some(rad) = threshold {
             o.threshold = rad;
         }
         if let Some(path) = c.opt_str("models")? {

@@ -765,8 +765,24 @@ mod step_by_step {
             ("gains = { LShoulderRoll = [1.0] }", "LShoulderRoll"),
             ("gains = { LShoulderRoll = [-1.0, 0.0] }", "LShoulderRoll"),
             ("task = \"none\"", "task"),
+            // Out of the joint's limits: the state would wait for ever.
+            (
+                "posture = { LShoulderRoll = 100.0 }",
+                "posture.LShoulderRoll",
+            ),
+            // K_c above 100 (Table 2.1's largest is 17).
+            ("gains = { LShoulderRoll = [1e3, 0.0] }", "LShoulderRoll[0]"),
+            ("threshold = nan", "threshold"),
+            ("stiffness = 1e18", "stiffness"),
         ] {
-            let e = state(config).start(&mut ctl).unwrap_err().to_string();
+            // Caught at load: by `configure` (numbers, mode, gains) or by `validate`
+            // (names and targets against the controller).
+            let mut s = CompliantPosture::new("Reach");
+            let e = match s.configure(&toml::from_str(config).unwrap()) {
+                Err(e) => e,
+                Ok(()) => s.validate(&ctl).unwrap_err(),
+            }
+            .to_string();
             assert!(e.contains(key), "{config}: {e}");
         }
         // No report: the run fails naming the entry and what publishes it.

@@ -10,12 +10,13 @@
 //! hand presses `LeftHandTouch`, `WaitTouch` outputs `OK`, and a `Gripper` state opens
 //! `LeftGripper` so the bottle comes out easily.
 
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::devices::{device_set_key, DeviceSet, Gripper, TouchSensor};
 use tact_framework::fsm::{State, StateConfig, StateError};
 use toml::Table;
 
-use crate::contact_states::common::{device_set, number, robot_name};
+use crate::contact_states::common::{device_set, number, robot_name, GRIPPER_SPEED};
 
 /// Default time a gripper may take to reach its opening (s): a full stroke at the
 /// default speed takes 1 s.
@@ -68,6 +69,27 @@ impl GripperState {
     }
 }
 
+impl GripperState {
+    /// `opening`, `speed`, `tolerance` and `timeout`, each checked against its range.
+    fn numbers(&self) -> Result<(f64, f64, f64, f64), StateError> {
+        let c = &self.config;
+        let opening = c
+            .get("opening")
+            .and_then(number)
+            .filter(|x| (0.0..=1.0).contains(x))
+            .ok_or_else(|| c.error("opening", "expected a ratio in [0, 1] (0 closed, 1 open)"))?;
+        // The tolerance is a share of the gripper's travel: > 0, as the reported opening
+        // never equals the target exactly, and at most all of it.
+        const TOLERANCE: Range = Range::above(0.0, 1.0, "");
+        Ok((
+            opening,
+            c.f64_in("speed", Gripper::DEFAULT_SPEED, GRIPPER_SPEED)?,
+            c.f64_in("tolerance", DEFAULT_GRIPPER_TOLERANCE, TOLERANCE)?,
+            c.f64_in("timeout", DEFAULT_GRIPPER_TIMEOUT, ranges::DURATION)?,
+        ))
+    }
+}
+
 impl State<Controller> for GripperState {
     fn name(&self) -> &str {
         &self.name
@@ -75,7 +97,10 @@ impl State<Controller> for GripperState {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.numbers()?;
+        Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -85,21 +110,9 @@ impl State<Controller> for GripperState {
             .opt_str("device")?
             .ok_or_else(|| c.error("device", "missing (a gripper device, e.g. \"LeftGripper\")"))?
             .to_string();
-        let opening = c
-            .get("opening")
-            .and_then(number)
-            .filter(|x| (0.0..=1.0).contains(x))
-            .ok_or_else(|| c.error("opening", "expected a ratio in [0, 1] (0 closed, 1 open)"))?;
-        let speed = c.opt_f64("speed")?.unwrap_or(Gripper::DEFAULT_SPEED);
-        if !(speed.is_finite() && speed > 0.0) {
-            return Err(c.error("speed", "must be a number > 0 (ratio/s)"));
-        }
-        let tolerance = c.opt_f64("tolerance")?.unwrap_or(DEFAULT_GRIPPER_TOLERANCE);
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(c.error("tolerance", "must be a number > 0"));
-        }
+        let (opening, speed, tolerance, timeout) = self.numbers()?;
         self.wait = c.opt_bool("wait")?.unwrap_or(true);
-        self.timeout = c.opt_f64("timeout")?.unwrap_or(DEFAULT_GRIPPER_TIMEOUT);
+        self.timeout = timeout;
         let set = device_set(ctl, &self.name, &robot)?;
         let g = set
             .get_mut::<Gripper>(&device)
@@ -207,7 +220,10 @@ impl State<Controller> for WaitTouch {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.config.opt_f64_in("timeout", ranges::PERIOD)?;
+        Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -217,12 +233,7 @@ impl State<Controller> for WaitTouch {
             .opt_str("sensor")?
             .ok_or_else(|| c.error("sensor", "missing (a touch sensor, e.g. \"LeftHandTouch\")"))?
             .to_string();
-        self.timeout = match c.opt_f64("timeout")? {
-            Some(t) if !(t.is_finite() && t > 0.0) => {
-                return Err(c.error("timeout", format!("must be a number > 0 (s), found {t}")))
-            }
-            t => t,
-        };
+        self.timeout = c.opt_f64_in("timeout", ranges::PERIOD)?;
         let key = format!("{robot}.touch.{sensor}");
         self.source = Some(
             match ctl.datastore.get::<DeviceSet>(&device_set_key(&robot)) {

@@ -38,6 +38,7 @@
 //! `intent.looked` (1 once the person looked, else 0).
 
 use nalgebra::Vector3;
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::tasks::{ControlFrame, GazeTask, PostureTask};
@@ -107,6 +108,17 @@ impl IntentCommunication {
         }
     }
 
+    /// `gaze_stiffness`, `gaze_weight` and `gaze_joints` of the gaze task.
+    fn gaze_settings(&self) -> Result<(f64, f64, Vec<String>), StateError> {
+        let c = &self.config;
+        Ok((
+            c.f64_in("gaze_stiffness", 3.0, ranges::STIFFNESS)?,
+            c.f64_in("gaze_weight", 10.0, ranges::WEIGHT)?,
+            c.opt_string_list("gaze_joints")?
+                .unwrap_or_else(|| vec!["HeadYaw".into(), "HeadPitch".into()]),
+        ))
+    }
+
     fn read_settings(&self, ctl: &Controller) -> Result<Settings, StateError> {
         let c = &self.config;
         let robot = robot_name(c, ctl)?;
@@ -114,28 +126,24 @@ impl IntentCommunication {
             .opt_str("text")?
             .ok_or_else(|| c.error("text", "missing (what the robot says)"))?
             .to_string();
-        let duration = c.opt_f64("duration")?.unwrap_or(7.0);
-        if duration < 0.0 {
-            return Err(c.error("duration", "must be ≥ 0 (s)"));
-        }
-        let look_timeout = c.opt_f64("look_timeout")?.unwrap_or(15.0_f64.max(duration));
+        let duration = c.f64_in("duration", 7.0, ranges::DURATION)?;
+        let look_timeout = c.f64_in("look_timeout", 15.0_f64.max(duration), ranges::DURATION)?;
         if look_timeout < duration {
             return Err(c.error(
                 "look_timeout",
                 format!("must be ≥ `duration` ({duration} s), got {look_timeout}"),
             ));
         }
-        let threshold_deg = c.opt_f64("look_threshold_deg")?.unwrap_or(60.0);
-        if !(0.0..=180.0).contains(&threshold_deg) {
-            return Err(c.error("look_threshold_deg", "must be in [0, 180] (degrees)"));
-        }
+        // The angle between the head axis and the tablet direction is in [0, 180]°.
+        const LOOK_THRESHOLD_DEG: Range = Range::closed(0.0, 180.0, "deg");
+        let threshold_deg = c.f64_in("look_threshold_deg", 60.0, LOOK_THRESHOLD_DEG)?;
         let tablet = c.opt_str("tablet_frame")?.unwrap_or("tablet").to_string();
         let camera = c
             .opt_str("camera_frame")?
             .unwrap_or("CameraTop_optical_frame")
             .to_string();
         let head_axis = table_config(c)
-            .opt_vector3("head_axis")
+            .opt_finite_vector3("head_axis")
             .map_err(|e| config_error(&self.name, e))?
             .unwrap_or_else(Vector3::x);
         if head_axis.norm() < 1e-9 {
@@ -145,6 +153,14 @@ impl IntentCommunication {
             .opt_str("posture_task")?
             .map(str::to_string)
             .unwrap_or_else(|| format!("{robot}_posture"));
+        let (_, _, gaze_joints) = self.gaze_settings()?;
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| c.error("robot", e.to_string()))?;
+        let gaze = c.opt_bool("gaze")?.unwrap_or(true);
+        if let Some(j) = gaze_joints.iter().find(|j| gaze && r.joint(j).is_none()) {
+            return Err(c.error("gaze_joints", format!("robot '{robot}' has no joint '{j}'")));
+        }
         Ok(Settings {
             gesture: joint_table(c, ctl, &robot, "gesture")?,
             final_posture: joint_table(c, ctl, &robot, "final_posture")?,
@@ -222,6 +238,10 @@ impl State<Controller> for IntentCommunication {
         ])
     }
 
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        self.read_settings(ctl).map(|_| ())
+    }
+
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
         let s = self.read_settings(ctl)?;
         self.started_at = ctl.time;
@@ -231,21 +251,10 @@ impl State<Controller> for IntentCommunication {
         // Only detections made while the message is given count.
         self.tracker.forget_before(ctl.time);
         if self.config.opt_bool("gaze")?.unwrap_or(true) {
-            let c = &self.config;
-            let k = c.opt_f64("gaze_stiffness")?.unwrap_or(3.0);
-            let w = c.opt_f64("gaze_weight")?.unwrap_or(10.0);
-            let joints = c
-                .opt_string_list("gaze_joints")?
-                .unwrap_or_else(|| vec!["HeadYaw".into(), "HeadPitch".into()]);
+            let (k, w, joints) = self.gaze_settings()?;
             let r = ctl
                 .robot(&s.robot)
                 .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
-            if let Some(j) = joints.iter().find(|j| r.joint(j).is_none()) {
-                return Err(c.error(
-                    "gaze_joints",
-                    format!("robot '{}' has no joint '{j}'", s.robot),
-                ));
-            }
             let camera_name = r.model.frames[s.camera_frame].name.clone();
             let camera = frame_pose(ctl, &s.robot, s.camera_frame);
             let ahead = camera.transform_point(&Vector3::new(0.0, 0.0, 1.0));

@@ -45,6 +45,7 @@
 //! detection) and `navigation.tracking` (1 while tracking, 0 while lost).
 
 use nalgebra::Vector3;
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::qp::completion::Completion;
@@ -54,10 +55,15 @@ use tact_framework::tasks::{ControlFrame, GazeTask, PbvsTask};
 use toml::Table;
 
 use crate::support::{
-    base_limits, base_speed, config_error, ensure_base_limits, frame_index, frame_pose,
-    non_negative, planar, release_joints, robot_name, say, set_base_target, table_config, upright,
-    yaw_of, PersonTracker,
+    base_limits, base_speed, config_error, ensure_base_limits, frame_index, frame_pose, planar,
+    release_joints, robot_name, say, set_base_target, table_config, upright, yaw_of, PersonTracker,
 };
+
+/// A target heading (rad): a whole turn either way at most; more is a unit mistake.
+const YAW: Range = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad");
+/// Arrival thresholds on the planar error norm √(x² + y² + yaw²) (m and rad): > 0, as
+/// the error never reaches exactly 0, and ≤ 10 (larger than the rooms the robot drives in).
+const THRESHOLD: Range = Range::above(0.0, 10.0, "(m, rad)");
 
 /// Datastore name of the PBVS error norm (f64).
 pub const ERROR_NORM: &str = "navigation.error_norm";
@@ -153,6 +159,17 @@ impl NavigateToHuman {
         }
     }
 
+    /// `stiffness`, `weight` (the PBVS task's), `gaze_stiffness`, `gaze_weight`.
+    fn gains(&self) -> Result<(f64, f64, f64, f64), StateError> {
+        let c = &self.config;
+        Ok((
+            c.f64_in("stiffness", 3.0, ranges::STIFFNESS)?,
+            c.f64_in("weight", 100.0, ranges::WEIGHT)?,
+            c.f64_in("gaze_stiffness", 3.0, ranges::STIFFNESS)?,
+            c.f64_in("gaze_weight", 100.0, ranges::WEIGHT)?,
+        ))
+    }
+
     fn read_settings(&self, ctl: &Controller) -> Result<Settings, StateError> {
         let c = &self.config;
         let robot = robot_name(c, ctl)?;
@@ -177,7 +194,7 @@ impl NavigateToHuman {
         };
         let tc = table_config(c);
         let position = tc
-            .opt_f64_list("target_position")
+            .opt_finite_list("target_position")
             .map_err(|e| config_error(&self.name, e))?
             .unwrap_or_else(|| vec![0.1, -0.45]);
         if position.len() != 2 {
@@ -186,7 +203,7 @@ impl NavigateToHuman {
                 format!("expected [x, y] (m), got {} numbers", position.len()),
             ));
         }
-        let yaw = c.opt_f64("target_yaw")?.unwrap_or(1.3);
+        let yaw = c.f64_in("target_yaw", 1.3, YAW)?;
         let mut waypoints = Vec::new();
         if let Some(v) = c.get("waypoints") {
             let items = v
@@ -206,28 +223,25 @@ impl NavigateToHuman {
                 };
                 w.check_keys(&["position", "yaw"]).map_err(bad)?;
                 let p = w
-                    .opt_f64_array("position", 2)
+                    .opt_finite_array("position", 2)
                     .map_err(bad)?
                     .ok_or_else(|| c.error(&format!("{key}.position"), "missing ([x, y] m)"))?;
-                let yaw = w.opt_f64("yaw").map_err(bad)?.unwrap_or(yaw);
+                let yaw = w.f64_in("yaw", yaw, YAW).map_err(bad)?;
                 waypoints.push(planar(p[0], p[1], yaw, 0.0));
             }
         }
-        let waypoint_threshold = c.opt_f64("waypoint_threshold")?.unwrap_or(0.15);
-        if waypoint_threshold <= 0.0 {
-            return Err(c.error("waypoint_threshold", "must be > 0"));
-        }
-        let threshold = c.opt_f64("threshold")?.unwrap_or(0.08);
-        if threshold <= 0.0 {
-            return Err(c.error("threshold", "must be > 0"));
-        }
-        let timeout = c.opt_f64("timeout")?;
-        if timeout.is_some_and(|t| t <= 0.0) {
-            return Err(c.error("timeout", "must be > 0"));
-        }
+        let waypoint_threshold = c.f64_in("waypoint_threshold", 0.15, THRESHOLD)?;
+        let threshold = c.f64_in("threshold", 0.08, THRESHOLD)?;
+        let timeout = c.opt_f64_in("timeout", ranges::PERIOD)?;
         let gaze_joints = c
             .opt_string_list("gaze_joints")?
             .unwrap_or_else(|| vec!["HeadYaw".into(), "HeadPitch".into()]);
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| c.error("robot", e.to_string()))?;
+        if let Some(j) = gaze_joints.iter().find(|j| r.joint(j).is_none()) {
+            return Err(c.error("gaze_joints", format!("robot '{robot}' has no joint '{j}'")));
+        }
         Ok(Settings {
             posture_task: c
                 .opt_str("posture_task")?
@@ -242,12 +256,12 @@ impl NavigateToHuman {
             waypoints,
             waypoint_threshold,
             threshold,
-            lost_timeout: non_negative(c, "lost_timeout", 0.5)?,
+            lost_timeout: c.f64_in("lost_timeout", 0.5, ranges::DURATION)?,
             lost_text: c
                 .opt_str("lost_text")?
                 .unwrap_or("I cannot see you anymore.")
                 .to_string(),
-            lost_wait: non_negative(c, "lost_wait", 5.0)?,
+            lost_wait: c.f64_in("lost_wait", 5.0, ranges::DURATION)?,
             timeout,
         })
     }
@@ -304,26 +318,18 @@ impl State<Controller> for NavigateToHuman {
         ])
     }
 
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        self.read_settings(ctl)?;
+        self.gains()?;
+        base_limits(&self.config, "base_limits").map(|_| ())
+    }
+
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
         let s = self.read_settings(ctl)?;
         let c = &self.config;
-        let stiffness = c.opt_f64("stiffness")?.unwrap_or(3.0);
+        let (stiffness, weight, gaze_stiffness, gaze_weight) = self.gains()?;
         self.stiffness = stiffness;
-        let weight = c.opt_f64("weight")?.unwrap_or(100.0);
-        let gaze_stiffness = c.opt_f64("gaze_stiffness")?.unwrap_or(3.0);
-        let gaze_weight = c.opt_f64("gaze_weight")?.unwrap_or(100.0);
         let gaze_joints = s.gaze_joints.clone();
-        {
-            let r = ctl
-                .robot(&s.robot)
-                .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
-            if let Some(j) = gaze_joints.iter().find(|j| r.joint(j).is_none()) {
-                return Err(c.error(
-                    "gaze_joints",
-                    format!("robot '{}' has no joint '{j}'", s.robot),
-                ));
-            }
-        }
         let limits = base_limits(c, "base_limits")?;
         let base_name = ctl.robot(&s.robot).unwrap().model.frames[s.base_frame]
             .name

@@ -24,15 +24,24 @@
 //! `robot`, `text` (`"Thank you!"`), `image` (optional, shown on the tablet), `duration`
 //! (`2.0` s); output `"OK"` after `duration`.
 
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::spatial::Transform;
 use toml::{Table, Value};
 
 use crate::support::{
-    angle_diff, base_limits, ensure_base_limits, frame_index, frame_pose, non_negative, planar,
-    robot_name, say, set_base_target, show, yaw_of,
+    angle_diff, base_limits, ensure_base_limits, frame_index, frame_pose, planar, robot_name, say,
+    set_base_target, show, yaw_of,
 };
+
+/// A relative base translation (m): 100 m either way is beyond any room.
+const STEP: Range = Range::closed(-100.0, 100.0, "m");
+/// A relative heading change (rad): a whole turn either way at most.
+const YAW: Range = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad");
+/// Arrival threshold on √(x² + y² + yaw²) (m and rad): > 0, as the error never reaches
+/// exactly 0, and ≤ 10 (larger than the rooms the robot drives in).
+const THRESHOLD: Range = Range::above(0.0, 10.0, "(m, rad)");
 
 /// One relative base motion: translation (x, y) and heading change in the base frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,10 +102,12 @@ impl MoveAway {
         if items.is_empty() {
             return Err(c.error("targets", "needs at least one target"));
         }
-        let number = |v: &Value, key: &str| -> Result<f64, StateError> {
-            v.as_float()
+        let number = |v: &Value, key: &str, range: Range| -> Result<f64, StateError> {
+            let x = v
+                .as_float()
                 .or_else(|| v.as_integer().map(|i| i as f64))
-                .ok_or_else(|| c.error(key, "expected a number"))
+                .ok_or_else(|| c.error(key, "expected a number"))?;
+            range.check(x).map_err(|m| c.error(key, m))
         };
         let mut out = Vec::new();
         for (i, item) in items.iter().enumerate() {
@@ -115,10 +126,10 @@ impl MoveAway {
                         let a = v.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
                             c.error(&format!("{key}.translation"), "expected [x, y] (m)")
                         })?;
-                        step.x = number(&a[0], &format!("{key}.translation[0]"))?;
-                        step.y = number(&a[1], &format!("{key}.translation[1]"))?;
+                        step.x = number(&a[0], &format!("{key}.translation[0]"), STEP)?;
+                        step.y = number(&a[1], &format!("{key}.translation[1]"), STEP)?;
                     }
-                    "yaw" => step.yaw = number(v, &format!("{key}.yaw"))?,
+                    "yaw" => step.yaw = number(v, &format!("{key}.yaw"), YAW)?,
                     other => {
                         return Err(c.error(
                             &format!("{key}.{other}"),
@@ -146,14 +157,8 @@ impl MoveAway {
             ));
         }
         let frame = c.opt_str("base_frame")?.unwrap_or("base_link").to_string();
-        let threshold = c.opt_f64("threshold")?.unwrap_or(0.05);
-        if threshold <= 0.0 {
-            return Err(c.error("threshold", "must be > 0"));
-        }
-        let timeout = c.opt_f64("timeout")?;
-        if timeout.is_some_and(|t| t <= 0.0) {
-            return Err(c.error("timeout", "must be > 0"));
-        }
+        let threshold = c.f64_in("threshold", 0.05, THRESHOLD)?;
+        let timeout = c.opt_f64_in("timeout", ranges::PERIOD)?;
         Ok(Settings {
             base_frame: frame_index(c, ctl, &robot, "base_frame", &frame)?,
             steps: self.read_steps()?,
@@ -190,6 +195,11 @@ impl State<Controller> for MoveAway {
             "base_limits",
             "timeout",
         ])
+    }
+
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        self.read_settings(ctl)?;
+        base_limits(&self.config, "base_limits").map(|_| ())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -255,7 +265,10 @@ impl State<Controller> for ThankYou {
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
         self.config
-            .check_keys(&["robot", "text", "image", "duration"])
+            .check_keys(&["robot", "text", "image", "duration"])?;
+        // Read here so that a bad duration is reported at load, not at entry.
+        self.remaining = self.config.f64_in("duration", 2.0, ranges::DURATION)?;
+        Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -265,7 +278,7 @@ impl State<Controller> for ThankYou {
             .opt_str("text")?
             .unwrap_or("Thank you!")
             .to_string();
-        self.remaining = non_negative(&self.config, "duration", 2.0)?;
+        self.remaining = self.config.f64_in("duration", 2.0, ranges::DURATION)?;
         say(ctl, &self.name, &robot, &text)?;
         if let Some(image) = self.config.opt_str("image")? {
             let image = image.to_string();

@@ -5,7 +5,7 @@
 use std::collections::VecDeque;
 
 use nalgebra::{Matrix3, Vector3};
-use tact_framework::config::{Config, ConfigError};
+use tact_framework::config::{ranges, Config, ConfigError};
 use tact_framework::controller::Controller;
 use tact_framework::devices::{device_set_key, DeviceSet, Display, Speaker};
 use tact_framework::fsm::{StateConfig, StateError};
@@ -40,15 +40,6 @@ pub fn robot_name(config: &StateConfig, ctl: &Controller) -> Result<String, Stat
     }
 }
 
-/// A non-negative number at `key`, `default` when absent.
-pub fn non_negative(config: &StateConfig, key: &str, default: f64) -> Result<f64, StateError> {
-    let x = config.opt_f64(key)?.unwrap_or(default);
-    if !(x >= 0.0 && x.is_finite()) {
-        return Err(config.error(key, format!("must be a finite number ≥ 0, got {x}")));
-    }
-    Ok(x)
-}
-
 /// A table of joint angles (`{ joint = rad }`) at `key`, each joint checked on `robot`.
 pub fn joint_table(
     config: &StateConfig,
@@ -68,10 +59,21 @@ pub fn joint_table(
             .as_float()
             .or_else(|| v.as_integer().map(|i| i as f64))
             .ok_or_else(|| config.error(&format!("{key}.{joint}"), "expected a number (rad)"))?;
-        if r.joint(joint).is_none() {
+        let Some(b) = r.joint(joint) else {
             return Err(config.error(
                 &format!("{key}.{joint}"),
                 format!("robot '{robot}' has no joint '{joint}'"),
+            ));
+        };
+        // A target the joint-limit constraint keeps out of reach would never be met.
+        let j = &r.model.joints[b];
+        if !(j.lower..=j.upper).contains(&value) {
+            return Err(config.error(
+                &format!("{key}.{joint}"),
+                format!(
+                    "{value} rad is outside the joint's limits [{}, {}]",
+                    j.lower, j.upper
+                ),
             ));
         }
         out.push((joint.clone(), value));
@@ -287,16 +289,24 @@ pub fn base_limits(config: &StateConfig, key: &str) -> Result<BaseLimits, StateE
         ])
         .map_err(bad)?;
         l.max_linear_speed = c
-            .f64_at_least("max_linear_speed", l.max_linear_speed, 0.0)
+            .f64_in("max_linear_speed", l.max_linear_speed, ranges::SPEED)
             .map_err(bad)?;
         l.max_angular_speed = c
-            .f64_at_least("max_angular_speed", l.max_angular_speed, 0.0)
+            .f64_in("max_angular_speed", l.max_angular_speed, ranges::SPEED)
             .map_err(bad)?;
         l.max_linear_acceleration = c
-            .f64_at_least("max_linear_acceleration", l.max_linear_acceleration, 0.0)
+            .f64_in(
+                "max_linear_acceleration",
+                l.max_linear_acceleration,
+                ranges::ACCELERATION,
+            )
             .map_err(bad)?;
         l.max_angular_acceleration = c
-            .f64_at_least("max_angular_acceleration", l.max_angular_acceleration, 0.0)
+            .f64_in(
+                "max_angular_acceleration",
+                l.max_angular_acceleration,
+                ranges::ACCELERATION,
+            )
             .map_err(bad)?;
     }
     Ok(l)

@@ -33,7 +33,7 @@
 //! two cannot both hold; the acceleration bound wins and the base decelerates at `a_max`,
 //! which is what the wheels can do.
 
-use tact_framework::config::{Config, ConfigError};
+use tact_framework::config::{ranges, Config, ConfigError};
 use tact_framework::model::RootJoint;
 use tact_framework::qp::constraint::{Constraint, ConstraintRows};
 use tact_framework::qp::task::{QpContext, UpdateError};
@@ -241,18 +241,18 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, C
     ])?;
     let d = BaseLimits::default();
     let limits = BaseLimits {
-        max_linear_acceleration: c.f64_at_least(
+        max_linear_acceleration: c.f64_in(
             "max_linear_acceleration",
             d.max_linear_acceleration,
-            0.0,
+            ranges::ACCELERATION,
         )?,
-        max_angular_acceleration: c.f64_at_least(
+        max_angular_acceleration: c.f64_in(
             "max_angular_acceleration",
             d.max_angular_acceleration,
-            0.0,
+            ranges::ACCELERATION,
         )?,
-        max_linear_speed: c.f64_at_least("max_linear_speed", d.max_linear_speed, 0.0)?,
-        max_angular_speed: c.f64_at_least("max_angular_speed", d.max_angular_speed, 0.0)?,
+        max_linear_speed: c.f64_in("max_linear_speed", d.max_linear_speed, ranges::SPEED)?,
+        max_angular_speed: c.f64_in("max_angular_speed", d.max_angular_speed, ranges::SPEED)?,
     };
     let linear = match c.opt_str("linear")? {
         None | Some("norm") => LinearBound::Norm,
@@ -314,5 +314,13 @@ mod tests {
             from_config("base", &t).err().unwrap().key,
             "max_linear_speed"
         );
+        // A zero limit forbids every motion of the base; 1e5 m/s² is above the 1e4 cap.
+        for (text, key) in [
+            ("max_angular_speed = 0", "max_angular_speed"),
+            ("max_linear_acceleration = 1e5", "max_linear_acceleration"),
+        ] {
+            let t: toml::Table = toml::from_str(&format!("robot = \"p\"\n{text}")).unwrap();
+            assert_eq!(from_config("base", &t).err().unwrap().key, key, "{text}");
+        }
     }
 }

@@ -21,6 +21,7 @@ use tact_framework::config::{Config, ConfigError};
 use tact_framework::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use tact_framework::robot::Robot;
 use tact_framework::spatial::Transform;
+use tact_framework::tasks::read_gains;
 
 /// Holds `c − p_body` (world axes) at a target; mc_pepper keeps the CoM xy above the base.
 #[derive(Clone, Debug)]
@@ -230,33 +231,10 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
     if let Some(body) = c.opt_str("body")? {
         task.body = body.to_string();
     }
-    if let Some(t) = c.opt_vector3("target")? {
-        if t.iter().any(|x| !x.is_finite()) {
-            return Err(c.error("target", "entries must be finite"));
-        }
+    if let Some(t) = c.opt_finite_vector3("target")? {
         task.target = t;
     }
-    task.gains.weight = c.f64_at_least("weight", 1e4, 0.0)?;
-    let nonnegative = |key: &str, v: &DVector<f64>| {
-        if v.iter().all(|x| x.is_finite() && *x >= 0.0) {
-            Ok(())
-        } else {
-            Err(c.error(key, "entries must be finite numbers ≥ 0"))
-        }
-    };
-    if let Some(k) = c.opt_scalar_or_vector("stiffness", 3)? {
-        nonnegative("stiffness", &k)?;
-        task.gains.damping = k.map(|x| 2.0 * x.sqrt());
-        task.gains.stiffness = k;
-    }
-    if let Some(d) = c.opt_scalar_or_vector("damping", 3)? {
-        nonnegative("damping", &d)?;
-        task.gains.damping = d;
-    }
-    if let Some(w) = c.opt_scalar_or_vector("dim_weight", 3)? {
-        nonnegative("dim_weight", &w)?;
-        task.gains.dim_weight = w;
-    }
+    read_gains(&c, &mut task.gains)?;
     Ok(Box::new(task))
 }
 
@@ -309,6 +287,17 @@ mod tests {
             .err()
             .unwrap();
         assert_eq!(e.key, "stiffness");
+        // The framework's gain ranges apply: 1e18 is above the 1e6 1/s² stiffness cap,
+        // 1e9 above the 1e8 weight cap.
+        let e = from_config("com", &table("robot = \"p\"\nstiffness = 1e18"))
+            .err()
+            .unwrap();
+        assert_eq!(e.key, "stiffness");
+        assert!(e.message.contains("[0, 1e6] 1/s²"), "{e}");
+        let e = from_config("com", &table("robot = \"p\"\ndim_weight = [1, 1e9, 0]"))
+            .err()
+            .unwrap();
+        assert_eq!(e.key, "dim_weight[1]");
         assert!(from_config("com", &table("body = \"base_link\"")).is_err());
     }
 }

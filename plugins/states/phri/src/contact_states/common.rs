@@ -2,6 +2,7 @@
 //! gripper commands, posture-task access and frame positions.
 
 use nalgebra::{DVector, Vector3};
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::devices::{device_set_key, DeviceSet, Gripper};
 use tact_framework::dynamics::{self, Data};
@@ -17,20 +18,14 @@ pub const JOINT_NEAR_TARGET: f64 = 0.05;
 pub const ARM_STIFFNESS: f64 = 3.0;
 
 // Shared with the navigation states.
-pub use crate::support::{non_negative, robot_name};
+pub use crate::support::robot_name;
 
 /// A joint goal: joint names and target angles (rad).
 pub type JointGoal = Vec<(String, f64)>;
 
-/// A number > 0 at `key` (`default` when absent).
-pub fn positive(config: &StateConfig, key: &str, default: f64) -> Result<f64, StateError> {
-    let x = config.opt_f64(key)?.unwrap_or(default);
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(config.error(key, format!("must be a number > 0, found {x}")))
-    }
-}
+/// The posture stiffness a state applies while it moves an arm (1/s²): the task range
+/// except 0, which would leave the arm without a spring to its goal.
+pub const STIFFNESS: Range = Range::above(0.0, ranges::STIFFNESS.max, "1/s²");
 
 /// Which of Pepper's arms a state moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -99,6 +94,28 @@ pub fn posture_task_name(config: &StateConfig, robot: &str) -> Result<String, St
         .opt_str("task")?
         .map(str::to_string)
         .unwrap_or_else(|| format!("{robot}_posture")))
+}
+
+/// The posture task a state retargets, checked to be a posture task of the controller.
+pub fn checked_posture_task(
+    config: &StateConfig,
+    ctl: &Controller,
+    robot: &str,
+) -> Result<String, StateError> {
+    let task = posture_task_name(config, robot)?;
+    let entry = ctl
+        .task_entry(&task)
+        .map_err(|e| config.error("task", e.to_string()))?;
+    if entry.task.downcast_ref::<PostureTask>().is_none() {
+        return Err(config.error(
+            "task",
+            format!(
+                "task '{task}' is a {} task, not a posture task",
+                entry.task.type_name()
+            ),
+        ));
+    }
+    Ok(task)
 }
 
 /// A number from a TOML value (integers accepted).
@@ -251,6 +268,11 @@ pub fn restore_stiffness(ctl: &mut Controller, task: &str, k: DVector<f64>) {
     }
 }
 
+/// A gripper's speed (opening ratio per second): > 0, or the gripper never moves; at 100/s
+/// it opens fully in 10 ms, within one control period of the robots (12 ms), so any
+/// faster value is a unit mistake.
+pub const GRIPPER_SPEED: Range = Range::above(0.0, 100.0, "1/s");
+
 /// A gripper opening command: which device, the ratio (0 closed … 1 open), the speed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GripperGoal {
@@ -316,11 +338,14 @@ impl GripperGoal {
             None => return Err(config.error(&format!("{key}.opening"), "missing")),
         };
         let speed = match t.get("speed") {
-            Some(v) => number(v)
-                .filter(|x| x.is_finite() && *x > 0.0)
-                .ok_or_else(|| {
-                    config.error(&format!("{key}.speed"), "expected a number > 0 (ratio/s)")
-                })?,
+            Some(v) => {
+                let x = number(v).ok_or_else(|| {
+                    config.error(&format!("{key}.speed"), "expected a number (ratio/s)")
+                })?;
+                GRIPPER_SPEED
+                    .check(x)
+                    .map_err(|m| config.error(&format!("{key}.speed"), m))?
+            }
             None => Gripper::DEFAULT_SPEED,
         };
         Ok(Some(GripperGoal {

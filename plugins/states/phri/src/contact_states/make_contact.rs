@@ -63,10 +63,31 @@ use tact_framework::spatial::Transform;
 use tact_framework::tasks::{ControlFrame, PositionTask};
 use toml::{Table, Value};
 
+use tact_framework::config::{ranges, Range};
+
 use super::common::{
-    current_angles, joint_goal, non_negative, positive, posture_task_name, robot_name, set_posture,
-    Arm, FrameProbe, GripperGoal,
+    checked_posture_task, current_angles, joint_goal, posture_task_name, robot_name, set_posture,
+    Arm, FrameProbe, GripperGoal, STIFFNESS,
 };
+
+/// The approach task's weight: the task range except 0, which would leave the approach
+/// without effect while the state waits for a contact.
+const WEIGHT: Range = Range::above(0.0, ranges::WEIGHT.max, "");
+/// The travel limit (rad for a joint goal, m for a point): > 0, or nothing moves; at most
+/// 100 (beyond any joint range and any room).
+const MAX_TRAVEL: Range = Range::above(0.0, 100.0, "rad or m");
+
+/// The numbers of a MakeContact configuration (see [`MakeContact`]).
+struct Numbers {
+    hold: f64,
+    settle: f64,
+    wait: f64,
+    max_travel: Option<f64>,
+    joint_speed: f64,
+    speed: f64,
+    stiffness: f64,
+    weight: f64,
+}
 
 /// Default approach speed of the target (m/s): slow enough that the 50-sample median
 /// (0.3 s delay at 12 ms) sees the contact before the command is 1 cm into the body.
@@ -321,12 +342,27 @@ impl MakeContact {
         Ok(probe.position(robot, &robot.q_measured, frame, &point))
     }
 
+    /// The state's numbers, each checked against its range.
+    fn numbers(&self) -> Result<Numbers, StateError> {
+        let c = &self.config;
+        Ok(Numbers {
+            hold: c.f64_in("hold", DEFAULT_HOLD, ranges::DURATION)?,
+            settle: c.f64_in("settle", DEFAULT_SETTLE, ranges::DURATION)?,
+            wait: c.f64_in("wait", DEFAULT_WAIT, ranges::DURATION)?,
+            max_travel: c.opt_f64_in("max_travel", MAX_TRAVEL)?,
+            joint_speed: c.f64_in("joint_speed", DEFAULT_JOINT_SPEED, ranges::SPEED)?,
+            speed: c.f64_in("speed", DEFAULT_SPEED, ranges::SPEED)?,
+            stiffness: c.f64_in("stiffness", 3.0, STIFFNESS)?,
+            weight: c.f64_in("weight", 300.0, WEIGHT)?,
+        })
+    }
+
     fn detection(&self) -> Result<Detection, StateError> {
         match self.config.opt_str("detection")? {
-            None | Some("relative") => Ok(Detection::Relative(positive(
-                &self.config,
+            None | Some("relative") => Ok(Detection::Relative(self.config.f64_in(
                 "threshold",
                 DEFAULT_RELATIVE_THRESHOLD,
+                ranges::ANGLE_THRESHOLD,
             )?)),
             Some("observer") => {
                 if self.config.get("threshold").is_some() {
@@ -432,7 +468,44 @@ impl State<Controller> for MakeContact {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.numbers()?;
+        self.detection()?;
+        let arm = Arm::from_config(&self.config)?;
+        GripperGoal::read(
+            &self.config,
+            "gripper",
+            self.config.get("gripper"),
+            Some(arm.gripper()),
+        )?;
+        Ok(())
+    }
+
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        let c = &self.config;
+        let arm = Arm::from_config(c)?;
+        let robot = robot_name(c, ctl)?;
+        checked_posture_task(c, ctl, &robot)?;
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| c.error("robot", e.to_string()))?;
+        let arm_joints = c.opt_string_list("joints")?.unwrap_or_else(|| arm.joints());
+        for j in &arm_joints {
+            if r.joint(j).is_none() {
+                return Err(c.error("joints", format!("robot '{robot}' has no joint '{j}'")));
+            }
+        }
+        if let Some(g) = c.get("goal") {
+            joint_goal(c, "goal", g, r)?;
+        }
+        if c.get("target").is_some() {
+            let frame = c.opt_str("frame")?.unwrap_or(arm.wrist());
+            if r.frame(frame).is_none() {
+                return Err(c.error("frame", format!("robot '{robot}' has no frame '{frame}'")));
+            }
+        }
+        Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
@@ -450,17 +523,18 @@ impl State<Controller> for MakeContact {
         if contact_joints.is_empty() {
             return Err(c.error("contact_joints", "the list is empty"));
         }
-        let hold = non_negative(&self.config, "hold", DEFAULT_HOLD)?;
-        let settle = non_negative(&self.config, "settle", DEFAULT_SETTLE)?;
-        let wait = non_negative(&self.config, "wait", DEFAULT_WAIT)?;
+        let Numbers {
+            hold,
+            settle,
+            wait,
+            max_travel,
+            joint_speed,
+            speed,
+            stiffness,
+            weight,
+        } = self.numbers()?;
         let detection = self.detection()?;
         let gripper = GripperGoal::read(c, "gripper", c.get("gripper"), Some(arm.gripper()))?;
-        let max_travel = match c.opt_f64("max_travel")? {
-            Some(x) if !(x.is_finite() && x > 0.0) => {
-                return Err(c.error("max_travel", format!("must be a number > 0, found {x}")))
-            }
-            other => other,
-        };
         let r = ctl
             .robot(&robot)
             .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
@@ -529,9 +603,8 @@ impl State<Controller> for MakeContact {
                         "the arm is already at the goal: nothing to approach",
                     ));
                 }
-                let speed = positive(&self.config, "joint_speed", DEFAULT_JOINT_SPEED)?;
                 let limit = max_travel.map_or(span, |m| m.min(span));
-                let duration = span / speed;
+                let duration = span / joint_speed;
                 (
                     Motion::Joints {
                         start,
@@ -552,9 +625,6 @@ impl State<Controller> for MakeContact {
                 let goal = self.goal(ctl)?;
                 let frame_name = c.opt_str("frame")?.unwrap_or(arm.wrist()).to_string();
                 let point = self.vector3("point", c.get("point"))?;
-                let speed = positive(&self.config, "speed", DEFAULT_SPEED)?;
-                let stiffness = positive(&self.config, "stiffness", 3.0)?;
-                let weight = positive(&self.config, "weight", 300.0)?;
                 let frame = r.frame(&frame_name).ok_or_else(|| {
                     c.error(
                         "frame",

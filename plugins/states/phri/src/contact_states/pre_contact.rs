@@ -4,9 +4,11 @@ use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use toml::Table;
 
+use tact_framework::config::ranges;
+
 use super::common::{
-    joint_goals, positive, posture_task_name, robot_name, Arm, GripperGoal, JointGoal,
-    ARM_STIFFNESS, JOINT_NEAR_TARGET,
+    checked_posture_task, joint_goals, robot_name, Arm, GripperGoal, JointGoal, ARM_STIFFNESS,
+    JOINT_NEAR_TARGET, STIFFNESS,
 };
 use super::sequence::GoalSequence;
 
@@ -34,6 +36,47 @@ pub fn default_goals(arm: Arm) -> Vec<JointGoal> {
     }
 }
 
+impl PreContact {
+    /// `threshold`, `stiffness` and `timeout`, each checked against its range.
+    fn numbers(&self) -> Result<(f64, f64, Option<f64>), StateError> {
+        let c = &self.config;
+        Ok((
+            c.f64_in("threshold", JOINT_NEAR_TARGET, ranges::ANGLE_THRESHOLD)?,
+            c.f64_in("stiffness", ARM_STIFFNESS, STIFFNESS)?,
+            c.opt_f64_in("timeout", ranges::DURATION)?,
+        ))
+    }
+
+    /// The gripper command sent at start (the arm's gripper fully open by default).
+    fn gripper(&self) -> Result<Option<GripperGoal>, StateError> {
+        let c = &self.config;
+        let arm = Arm::from_config(c)?;
+        let default_gripper = toml::Value::Table(Table::from_iter([(
+            "opening".to_string(),
+            toml::Value::Float(1.0),
+        )]));
+        GripperGoal::read(
+            c,
+            "gripper",
+            Some(c.get("gripper").unwrap_or(&default_gripper)),
+            Some(arm.gripper()),
+        )
+    }
+
+    /// The robot, its posture task and the goals, every name checked on the controller.
+    fn plan(&self, ctl: &Controller) -> Result<(String, String, Vec<JointGoal>), StateError> {
+        let c = &self.config;
+        let arm = Arm::from_config(c)?;
+        let robot = robot_name(c, ctl)?;
+        let task = checked_posture_task(c, ctl, &robot)?;
+        let r = ctl
+            .robot(&robot)
+            .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+        let goals = joint_goals(c, "postures", r)?.unwrap_or_else(|| default_goals(arm));
+        Ok((robot, task, goals))
+    }
+}
+
 /// Prepares an arm for a contact: opens its gripper and reaches posture goals one after
 /// the other; outputs `"OK"` when the last goal is reached (every joint it names within
 /// `threshold` of its target, on the commanded angles as mc_rtc's `jointsNearTarget`),
@@ -49,6 +92,9 @@ pub fn default_goals(arm: Arm) -> Vec<JointGoal> {
 /// - `gripper`: `{ device, opening, speed }` sent at start (default the arm's gripper
 ///   opened fully, `opening = 1`), or `false`;
 /// - `timeout`: s (none by default).
+///
+/// Ranges: `threshold` in (0, 2π] rad, `stiffness` in (0, 1e6] 1/s², `timeout` in
+/// [0, 1e6] s, every posture inside its joint's limits.
 #[derive(Debug)]
 pub struct PreContact {
     name: String,
@@ -90,31 +136,22 @@ impl State<Controller> for PreContact {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.numbers()?;
+        self.gripper()?;
+        Ok(())
+    }
+
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        self.plan(ctl).map(|_| ())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        let c = &self.config;
-        let arm = Arm::from_config(c)?;
-        let robot = robot_name(c, ctl)?;
-        let task = posture_task_name(c, &robot)?;
-        let r = ctl
-            .robot(&robot)
-            .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
-        let goals = joint_goals(c, "postures", r)?.unwrap_or_else(|| default_goals(arm));
-        let threshold = positive(c, "threshold", JOINT_NEAR_TARGET)?;
-        let stiffness = positive(c, "stiffness", ARM_STIFFNESS)?;
-        self.timeout = c.opt_f64("timeout")?;
-        let default_gripper = toml::Value::Table(Table::from_iter([(
-            "opening".to_string(),
-            toml::Value::Float(1.0),
-        )]));
-        let gripper = GripperGoal::read(
-            c,
-            "gripper",
-            Some(c.get("gripper").unwrap_or(&default_gripper)),
-            Some(arm.gripper()),
-        )?;
+        let (robot, task, goals) = self.plan(ctl)?;
+        let (threshold, stiffness, timeout) = self.numbers()?;
+        self.timeout = timeout;
+        let gripper = self.gripper()?;
         self.sequence = GoalSequence::new(robot.clone(), task, goals, threshold);
         self.sequence.start(ctl, &self.name, Some(stiffness))?;
         if let Some(g) = gripper {

@@ -6,9 +6,11 @@ use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use toml::{Table, Value};
 
+use tact_framework::config::ranges;
+
 use super::common::{
-    joint_goals, positive, posture_task_name, robot_name, stance_angles, Arm, GripperGoal,
-    ARM_STIFFNESS, JOINT_NEAR_TARGET,
+    checked_posture_task, joint_goals, robot_name, stance_angles, Arm, GripperGoal, JointGoal,
+    ARM_STIFFNESS, JOINT_NEAR_TARGET, STIFFNESS,
 };
 use super::sequence::GoalSequence;
 
@@ -26,6 +28,9 @@ use super::sequence::GoalSequence;
 ///   "RightGripper", opening = 1 }`: let go of the hand), `grippers_end`: sent when done
 ///   (default both grippers at 0.7); each one `{ device, opening, speed }` or an array;
 /// - `timeout`: s (none by default).
+///
+/// Ranges: `threshold` in (0, 2π] rad, `stiffness` in (0, 1e6] 1/s², `timeout` in
+/// [0, 1e6] s, every posture inside its joint's limits.
 #[derive(Debug)]
 pub struct RemoveContacts {
     name: String,
@@ -79,20 +84,22 @@ impl RemoveContacts {
     }
 }
 
-impl State<Controller> for RemoveContacts {
-    fn name(&self) -> &str {
-        &self.name
+impl RemoveContacts {
+    /// `threshold`, `stiffness` and `timeout`, each checked against its range.
+    fn numbers(&self) -> Result<(f64, f64, Option<f64>), StateError> {
+        let c = &self.config;
+        Ok((
+            c.f64_in("threshold", JOINT_NEAR_TARGET, ranges::ANGLE_THRESHOLD)?,
+            c.f64_in("stiffness", ARM_STIFFNESS, STIFFNESS)?,
+            c.opt_f64_in("timeout", ranges::DURATION)?,
+        ))
     }
 
-    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
-        self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)
-    }
-
-    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+    /// The robot, its posture task and the goals, every name checked on the controller.
+    fn plan(&self, ctl: &Controller) -> Result<(String, String, Vec<JointGoal>), StateError> {
         let c = &self.config;
         let robot = robot_name(c, ctl)?;
-        let task = posture_task_name(c, &robot)?;
+        let task = checked_posture_task(c, ctl, &robot)?;
         let r = ctl
             .robot(&robot)
             .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
@@ -125,9 +132,33 @@ impl State<Controller> for RemoveContacts {
                 arms.iter().map(|a| stance_angles(r, &a.joints())).collect()
             }
         };
-        let threshold = positive(c, "threshold", JOINT_NEAR_TARGET)?;
-        let stiffness = positive(c, "stiffness", ARM_STIFFNESS)?;
-        self.timeout = c.opt_f64("timeout")?;
+        Ok((robot, task, goals))
+    }
+}
+
+impl State<Controller> for RemoveContacts {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
+        self.config.merge(config);
+        self.config.check_keys(&Self::KEYS)?;
+        // Read here so that a bad value is reported at load, not at entry.
+        self.numbers()?;
+        self.grippers("grippers_start", &[])?;
+        self.grippers("grippers_end", &[])?;
+        Ok(())
+    }
+
+    fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
+        self.plan(ctl).map(|_| ())
+    }
+
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
+        let (robot, task, goals) = self.plan(ctl)?;
+        let (threshold, stiffness, timeout) = self.numbers()?;
+        self.timeout = timeout;
         let start_grippers = self.grippers("grippers_start", &[("RightGripper", 1.0)])?;
         self.grippers_end = self.grippers(
             "grippers_end",

@@ -1,0 +1,189 @@
+//! Every pHRI state checks its numbers and names at load (`configure`, then `validate`
+//! against the controller), so that no bad value leaves the FSM waiting for ever.
+
+mod common;
+
+use common::{scene, Run, SEATED, SEATED_Z};
+use tact_framework::controller::Controller;
+use tact_framework::fsm::{State, StateError};
+use tact_phri::contact_states::{MakeContact, PreContact, RemoveContacts};
+use tact_phri::handover::{GripperState, WaitTouch};
+use tact_phri::intent::IntentCommunication;
+use tact_phri::navigation::NavigateToHuman;
+use tact_phri::retreat::{MoveAway, ThankYou};
+
+/// Pepper and the seated human, an FSM that only waits: a controller to validate against.
+fn controller_run() -> Run {
+    Run::open_unlogged(
+        &scene(
+            [0.0, 0.0, 0.0],
+            [1.2, 0.0, SEATED_Z],
+            std::f64::consts::PI,
+            SEATED,
+            "[fsm]\ninit = \"Wait\"\n\n[states.Wait]\nbase = \"Pause\"\nduration = 1.0\n",
+        ),
+        1,
+    )
+}
+
+/// Configures `state` with `text`, then validates it against `ctl`: what `tact manifest
+/// check` does for every state.
+fn load(mut state: impl State<Controller>, text: &str, ctl: &Controller) -> Result<(), StateError> {
+    let table: toml::Table = toml::from_str(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    state.configure(&table)?;
+    state.validate(ctl)
+}
+
+#[test]
+fn bad_numbers_and_names_are_refused_at_load() {
+    let run = controller_run();
+    let ctl = &run.session.runner.controller;
+    let cases: Vec<(&str, Result<(), StateError>, &str)> = vec![
+        // NaN compares false with every error: the base would never "arrive".
+        (
+            "MoveAway threshold",
+            load(MoveAway::new("A"), "threshold = nan", ctl),
+            "`threshold`",
+        ),
+        (
+            "MoveAway yaw",
+            load(MoveAway::new("A"), "targets = [{ yaw = inf }]", ctl),
+            "targets[0].yaw",
+        ),
+        (
+            "ThankYou duration",
+            load(ThankYou::new("T"), "duration = nan", ctl),
+            "`duration`",
+        ),
+        // RElbowRoll's limits are [0.0087, 1.562] rad: 100 rad is out of reach.
+        (
+            "PreContact posture",
+            load(
+                PreContact::new("P"),
+                "postures = { RElbowRoll = 100.0 }",
+                ctl,
+            ),
+            "postures.RElbowRoll",
+        ),
+        (
+            "PreContact threshold",
+            load(PreContact::new("P"), "threshold = -0.05", ctl),
+            "`threshold`",
+        ),
+        (
+            "PreContact timeout",
+            load(PreContact::new("P"), "timeout = nan", ctl),
+            "`timeout`",
+        ),
+        (
+            "PreContact task",
+            load(PreContact::new("P"), "task = \"pepper_base\"", ctl),
+            "`task`",
+        ),
+        (
+            "RemoveContacts stiffness",
+            load(RemoveContacts::new("R"), "stiffness = 1e18", ctl),
+            "`stiffness`",
+        ),
+        (
+            "MakeContact hold",
+            load(MakeContact::new("M"), "hold = nan", ctl),
+            "`hold`",
+        ),
+        (
+            "MakeContact goal",
+            load(
+                MakeContact::new("M"),
+                "goal = { RShoulderPitch = -100.0 }",
+                ctl,
+            ),
+            "goal.RShoulderPitch",
+        ),
+        (
+            "Gripper timeout",
+            load(
+                GripperState::new("G"),
+                "device = \"RightGripper\"\nopening = 1.0\ntimeout = nan",
+                ctl,
+            ),
+            "`timeout`",
+        ),
+        (
+            "Gripper speed",
+            load(
+                GripperState::new("G"),
+                "device = \"RightGripper\"\nopening = 1.0\nspeed = 1e9",
+                ctl,
+            ),
+            "`speed`",
+        ),
+        (
+            "WaitTouch timeout",
+            load(WaitTouch::new("W"), "sensor = \"Head\"\ntimeout = -1", ctl),
+            "`timeout`",
+        ),
+        (
+            "IntentCommunication duration",
+            load(
+                IntentCommunication::new("I"),
+                "text = \"hello\"\nduration = nan",
+                ctl,
+            ),
+            "`duration`",
+        ),
+        (
+            "IntentCommunication gesture",
+            load(
+                IntentCommunication::new("I"),
+                "text = \"hello\"\ngesture = { RElbowRoll = 100.0 }",
+                ctl,
+            ),
+            "gesture.RElbowRoll",
+        ),
+        // A negative weight would turn the task's cost into a reward.
+        (
+            "NavigateToHuman gaze_weight",
+            load(NavigateToHuman::new("N"), "gaze_weight = -1", ctl),
+            "`gaze_weight`",
+        ),
+        (
+            "NavigateToHuman threshold",
+            load(NavigateToHuman::new("N"), "threshold = 0", ctl),
+            "`threshold`",
+        ),
+    ];
+    for (what, result, key) in cases {
+        let e = result
+            .err()
+            .unwrap_or_else(|| panic!("{what}: accepted at load"));
+        assert!(e.to_string().contains(key), "{what}: {e}");
+    }
+}
+
+#[test]
+fn the_example_values_pass() {
+    let run = controller_run();
+    let ctl = &run.session.runner.controller;
+    // The values of examples/phri_init.toml's states.
+    load(MoveAway::new("A"), "targets = [{ translation = [-0.3, 0.0] }, { yaw = -1.0 }]\nthreshold = 0.05\ntimeout = 30.0", ctl).unwrap();
+    load(ThankYou::new("T"), "duration = 2.0", ctl).unwrap();
+    load(
+        PreContact::new("P"),
+        "arm = \"left\"\nthreshold = 0.05",
+        ctl,
+    )
+    .unwrap();
+    load(RemoveContacts::new("R"), "timeout = 30.0", ctl).unwrap();
+    load(
+        NavigateToHuman::new("N"),
+        "threshold = 0.08\nlost_timeout = 0.5\ntimeout = 90.0",
+        ctl,
+    )
+    .unwrap();
+    load(
+        IntentCommunication::new("I"),
+        "text = \"hello\"\nduration = 7.0\nlook_threshold_deg = 60.0\nlook_timeout = 15.0",
+        ctl,
+    )
+    .unwrap();
+}
