@@ -153,3 +153,93 @@ fn repeat_must_be_positive() {
     let out = tact(&["qp", "replay", "x.json", "--repeat", "0"]);
     assert!(!out.status.success());
 }
+
+/// One case of `tests/fixtures/qp_corpus/expected.toml`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    /// The expectation for both backends: a status name, or `error: <substring of stderr>`.
+    expect: Option<String>,
+    /// Overrides for one backend.
+    active_set: Option<String>,
+    clarabel: Option<String>,
+    /// Extra arguments of `tact qp replay`.
+    #[serde(default)]
+    args: Vec<String>,
+    /// Why this is the expected outcome.
+    why: String,
+}
+
+#[test]
+fn every_dump_of_the_broken_qp_corpus_gets_its_expected_status_or_error() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/qp_corpus");
+    let text = std::fs::read_to_string(dir.join("expected.toml")).unwrap();
+    let cases: std::collections::BTreeMap<String, Case> = toml::from_str(&text).unwrap();
+    // Every dump in the folder has an expectation, and every expectation a dump.
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|f| f.ends_with(".json"))
+        .collect();
+    files.sort();
+    let named: Vec<String> = cases
+        .keys()
+        .map(|k| k.split('#').next().unwrap().to_owned())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    assert_eq!(files, named, "dumps and expectations differ");
+    assert!(files.len() >= 30, "the corpus has {} dumps", files.len());
+    let mut seen = std::collections::BTreeSet::new();
+    for (key, case) in &cases {
+        let file = dir.join(key.split('#').next().unwrap());
+        assert!(!case.why.is_empty());
+        for (solver, own) in [
+            ("active-set", &case.active_set),
+            ("clarabel", &case.clarabel),
+        ] {
+            let expect = own
+                .as_ref()
+                .or(case.expect.as_ref())
+                .unwrap_or_else(|| panic!("{key}: no expectation for {solver}"));
+            let mut args = vec!["qp", "replay", file.to_str().unwrap(), "--solver", solver];
+            args.extend(case.args.iter().map(String::as_str));
+            let out = tact(&args);
+            let (stdout, stderr) = (
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr),
+            );
+            let what = format!("{key} with {solver}: stdout {stdout} stderr {stderr}");
+            if let Some(fault) = expect.strip_prefix("error: ") {
+                // Refused: the message names the file and the fault, nothing on stdout.
+                assert!(!out.status.success(), "{what}");
+                assert!(stdout.is_empty(), "{what}");
+                assert!(
+                    stderr.contains(file.to_str().unwrap()) && stderr.contains(fault),
+                    "{what}"
+                );
+                seen.insert("refused".to_owned());
+            } else {
+                let v: Value = serde_json::from_str(&stdout).unwrap_or_else(|_| panic!("{what}"));
+                assert_eq!(v["status"], expect.as_str(), "{what}");
+                let solved = expect == "Solved" || expect == "SolvedInaccurate";
+                // Exit 0 exactly when x is usable; otherwise stderr names the status.
+                assert_eq!(out.status.success(), solved, "{what}");
+                if solved {
+                    // 1e-6: the clarabel feasibility tolerance with margin, at unit-sized rows.
+                    assert!(v["max_violation"].as_f64().unwrap() < 1e-6, "{what}");
+                } else {
+                    assert!(stderr.contains(expect.as_str()), "{what}");
+                }
+                seen.insert(expect.clone());
+            }
+        }
+    }
+    // The corpus reaches every status and the refusals.
+    for s in tact_framework::qp::QpStatus::ALL {
+        if s != tact_framework::qp::QpStatus::SolvedInaccurate {
+            assert!(seen.contains(s.name()), "no corpus case ends as {s}");
+        }
+    }
+    assert!(seen.contains("refused"));
+}

@@ -30,7 +30,9 @@
 //! active-set solver (`H + δI` with `δ = convexity_tol · max(1, max diag H)` must factor),
 //! since clarabel assumes it and would return a meaningless "solution" otherwise
 //! ([`QpStatus::NonConvex`]). Clarabel's own iteration cap and time limit end a solve as
-//! [`QpStatus::IterationLimit`] / [`QpStatus::TimeLimit`].
+//! [`QpStatus::IterationLimit`] / [`QpStatus::TimeLimit`]. An "unbounded" verdict for a
+//! positive definite `H` (impossible: the objective is then bounded below) is reported as
+//! [`QpStatus::NumericalError`].
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -120,19 +122,20 @@ impl ClarabelSolver {
         self
     }
 
-    /// `None` when `sym(H)` is positive semidefinite, else the reason it is not.
-    fn convexity_failure(&self, p: &QpProblem) -> Option<String> {
+    /// Whether `sym(H)` is positive definite (`Ok(true)`) or semidefinite (`Ok(false)`), or
+    /// else the reason it is neither.
+    fn convexity(&self, p: &QpProblem) -> Result<bool, String> {
         let n = p.num_vars();
         let mut lf = vec![0.0; n * n];
         let h = p.h.as_slice();
         let (pivot, value) = match cholesky_into(h, n, 0.0, &mut lf) {
-            Ok(()) => return None,
+            Ok(()) => return Ok(true),
             Err(e) => e,
         };
         let delta = convexity_shift(&p.h, self.convexity_tol);
         match cholesky_into(h, n, delta, &mut lf) {
-            Ok(()) => None,
-            Err((pivot2, value2)) => Some(format!(
+            Ok(()) => Ok(false),
+            Err((pivot2, value2)) => Err(format!(
                 "`H` is not positive semidefinite: Cholesky pivot {pivot2} of H + {delta:e}·I \
                  is {value2:e} (pivot {pivot} of H was {value:e})"
             )),
@@ -245,10 +248,13 @@ impl QpSolver for ClarabelSolver {
             }
             return Ok(sol);
         }
-        if let Some(why) = self.convexity_failure(p) {
-            self.diagnostic = Some(why);
-            return Ok(verdict(QpStatus::NonConvex, n));
-        }
+        let definite = match self.convexity(p) {
+            Ok(definite) => definite,
+            Err(why) => {
+                self.diagnostic = Some(why);
+                return Ok(verdict(QpStatus::NonConvex, n));
+            }
+        };
 
         // P: upper triangle of sym(H).
         let mut colptr = Vec::with_capacity(n + 1);
@@ -403,6 +409,16 @@ impl QpSolver for ClarabelSolver {
             self.diagnostic = Some(format!(
                 "clarabel ended with {:?} after {} iterations",
                 sol.status, sol.iterations
+            ));
+        }
+        if status == QpStatus::Unbounded && definite {
+            // A positive definite H bounds the objective below: clarabel's certificate is an
+            // artefact of badly scaled data (seen with a posture gain of 1e20), not a verdict.
+            status = QpStatus::NumericalError;
+            self.diagnostic = Some(format!(
+                "clarabel reported {:?} although `H` is positive definite (so the objective is \
+                 bounded): the data are too badly scaled for it",
+                sol.status
             ));
         }
 
