@@ -44,7 +44,10 @@ fn solve_or_hang(
 }
 
 fn both() -> [Box<dyn QpSolver>; 2] {
-    [Box::new(ActiveSetSolver::new()), Box::new(ClarabelSolver::new())]
+    [
+        Box::new(ActiveSetSolver::new()),
+        Box::new(ClarabelSolver::new()),
+    ]
 }
 
 #[test]
@@ -130,7 +133,12 @@ fn zero_variables_are_solved_or_infeasible_by_both() {
         assert_eq!(r.x.len(), 0);
         assert_eq!(r.objective, 0.0);
         for p in [&bad_eq, &bad_row] {
-            assert_eq!(s.solve(p).unwrap().status, QpStatus::Infeasible, "{}", s.name());
+            assert_eq!(
+                s.solve(p).unwrap().status,
+                QpStatus::Infeasible,
+                "{}",
+                s.name()
+            );
         }
     }
 }
@@ -181,7 +189,10 @@ fn a_problem_with_nan_can_be_dumped_and_the_dump_names_the_entry() {
     p.h[(0, 1)] = f64::NAN;
     p.g[1] = f64::NEG_INFINITY;
     let json = p.to_json_string().unwrap();
-    assert!(json.contains("\"NaN\"") && json.contains("\"-inf\""), "{json}");
+    assert!(
+        json.contains("\"NaN\"") && json.contains("\"-inf\""),
+        "{json}"
+    );
     let e = QpProblem::from_json_str(&json).unwrap_err();
     assert!(
         matches!(&e, ProblemError::NotFinite { name: "H", index, value }

@@ -194,7 +194,10 @@ pub(crate) fn solve_without_variables(p: &QpProblem, tol: f64) -> QpSolution {
         } else {
             None
         };
-        active_set.extend(id.map(|id| ActiveConstraint { id, multiplier: 0.0 }));
+        active_set.extend(id.map(|id| ActiveConstraint {
+            id,
+            multiplier: 0.0,
+        }));
     }
     QpSolution {
         status: if feasible {
