@@ -41,9 +41,31 @@ fn manifest(dir: &Path, extra: &str) -> PathBuf {
     p
 }
 
+/// A background `tact run`, killed if the test fails before it ends.
+struct Run(Option<Child>);
+
+impl Run {
+    fn child(&mut self) -> &mut Child {
+        self.0.as_mut().expect("running")
+    }
+
+    fn output(mut self) -> std::process::Output {
+        self.0.take().expect("running").wait_with_output().unwrap()
+    }
+}
+
+impl Drop for Run {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.0.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
 /// `tact run --quiet --json --log LOG M` in the background, its output piped.
-fn spawn_run(m: &Path, log: &Path, extra: &[&str]) -> Child {
-    tact()
+fn spawn_run(m: &Path, log: &Path, extra: &[&str]) -> Run {
+    let child = tact()
         .args(["run", "--quiet", "--json", "--log"])
         .arg(log)
         .args(extra)
@@ -51,7 +73,8 @@ fn spawn_run(m: &Path, log: &Path, extra: &[&str]) -> Child {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .unwrap()
+        .unwrap();
+    Run(Some(child))
 }
 
 /// Data rows of `log.csv` on disk now (the header row is written at once).
@@ -63,20 +86,30 @@ fn rows_on_disk(log: &Path) -> usize {
 
 /// Waits until the run has flushed rows (so it is inside its control loop, with the
 /// signal handler installed); panics after 120 s.
-fn wait_for_rows(child: &mut Child, log: &Path) {
+fn wait_for_rows(run: &mut Run, log: &Path) {
+    let child = run.child();
     let start = Instant::now();
     while rows_on_disk(log) == 0 {
         if let Some(status) = child.try_wait().unwrap() {
             let mut err = String::new();
-            child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
             panic!("tact run ended early ({status}): {err}");
         }
-        assert!(start.elapsed() < Duration::from_secs(120), "no rows after 120 s");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no rows after 120 s"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
 }
 
-fn signal(child: &Child, name: &str) {
+fn signal(run: &mut Run, name: &str) {
+    let child = run.child();
     let status = Command::new("kill")
         .arg(format!("-{name}"))
         .arg(child.id().to_string())
@@ -92,7 +125,11 @@ fn assert_whole_rows(log: &Path) -> LogReader {
     assert!(text.ends_with('\n'), "log.csv ends inside a row");
     let reader = LogReader::open(log).expect("log.csv parses");
     let lines = text.matches('\n').count();
-    assert_eq!(reader.len() + 1, lines, "a row of another width was dropped");
+    assert_eq!(
+        reader.len() + 1,
+        lines,
+        "a row of another width was dropped"
+    );
     reader
 }
 
@@ -103,8 +140,8 @@ fn sigterm_stops_the_run_with_status_130_a_summary_and_a_complete_log() {
     let m = manifest(dir.path(), "");
     let mut child = spawn_run(&m, &log, &[]);
     wait_for_rows(&mut child, &log);
-    signal(&child, "TERM");
-    let out = child.wait_with_output().unwrap();
+    signal(&mut child, "TERM");
+    let out = child.output();
     let stderr = String::from_utf8_lossy(&out.stderr);
     // Before: SIGTERM killed tact at once (no summary, header incomplete); Ctrl-C exited 0.
     assert_eq!(out.status.code(), Some(130), "{}: {stderr}", out.status);
@@ -137,10 +174,13 @@ fn sigkill_leaves_a_log_of_whole_rows() {
         std::thread::sleep(Duration::from_millis(3));
     }
     let seen_before_kill = rows_on_disk(&log);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    signal(&mut child, "KILL");
+    child.child().wait().unwrap();
     let reader = assert_whole_rows(&log);
-    assert!(reader.len() >= seen_before_kill, "rows already on disk were lost");
+    assert!(
+        reader.len() >= seen_before_kill,
+        "rows already on disk were lost"
+    );
     // The rows are consecutive steps of 12 ms from the first.
     for (k, &t) in reader.time().iter().enumerate() {
         assert_eq!(t, (k + 1) as f64 * 0.012, "row {k}");
@@ -171,13 +211,13 @@ fn a_second_run_into_a_busy_log_directory_is_refused_at_once() {
     assert_eq!(second.status.code(), Some(1), "{err}");
     assert!(
         err.contains("is in use by another run")
-            && err.contains(&format!("(process {})", first.id())),
+            && err.contains(&format!("(process {})", first.child().id())),
         "{err}"
     );
     // At once: a 1 s run takes 84 steps, the refusal none; 60 s only guards a slow box.
     assert!(waited < Duration::from_secs(60));
-    signal(&first, "TERM");
-    let out = first.wait_with_output().unwrap();
+    signal(&mut first, "TERM");
+    let out = first.output();
     assert_eq!(out.status.code(), Some(130));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let reader = assert_whole_rows(&log);
@@ -209,7 +249,11 @@ fn an_existing_log_is_kept_unless_force() {
     );
     assert_eq!(std::fs::read(log.join("log.csv")).unwrap(), first);
     let out = run(&["--force", "--seed", "3"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // 0.12 s at 12 ms: 10 rows.
     assert_eq!(LogReader::open(&log).unwrap().len(), 10);
 }
@@ -222,7 +266,10 @@ fn a_full_disk_stops_the_run_with_an_error_not_a_panic() {
     // the first step, inside the control loop.
     for (extra, when) in [
         ("", "at open"),
-        ("\n[log]\ndatastore_prefixes = [\"pepper.\"]\n", "in the loop"),
+        (
+            "\n[log]\ndatastore_prefixes = [\"pepper.\"]\n",
+            "in the loop",
+        ),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let log = dir.path().join("log");

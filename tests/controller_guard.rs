@@ -9,11 +9,11 @@
 
 use std::path::{Path, PathBuf};
 // Links the Pepper module, which registers itself by name.
-use tact_pepper as _;
 use tact_framework::controller::{StepError, POSITION_TOLERANCE, VELOCITY_TOLERANCE};
 use tact_framework::fsm::Outcome;
 use tact_framework::log::LogReader;
 use tact_framework::runner::{Ending, Session, SessionOptions};
+use tact_pepper as _;
 
 fn pepper_fsm() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/pepper_fsm.toml")
@@ -95,7 +95,11 @@ fn assert_safe_stop(s: &Session, ending: &Ending, log: &Path) {
     let Ending::SafeStop(message) = ending else {
         panic!("the run ended with {ending:?}, not a safe stop");
     };
-    let failure = s.runner.controller.step_failure().expect("step_failure set");
+    let failure = s
+        .runner
+        .controller
+        .step_failure()
+        .expect("step_failure set");
     assert_eq!(&failure.to_string(), message);
     let fsm = s.runner.fsm.as_ref().expect("pepper_fsm has an FSM");
     let last = fsm.history().last().expect("a state ran");
@@ -169,7 +173,10 @@ fn a_non_finite_problem_is_dumped_and_logged() {
     s.runner.finish_log().unwrap();
     assert_safe_stop(&s, &ending, &log);
     assert!(
-        matches!(s.runner.controller.step_failure(), Some(StepError::Solver(_))),
+        matches!(
+            s.runner.controller.step_failure(),
+            Some(StepError::Solver(_))
+        ),
         "{:?}",
         s.runner.controller.step_failure()
     );

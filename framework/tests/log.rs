@@ -506,5 +506,8 @@ fn a_full_disk_is_an_error_naming_the_file() {
     let err = Logger::create(dir.path(), schema, json!({}))
         .expect_err("writing the header row fails")
         .to_string();
-    assert!(err.contains("log.csv") && err.contains("No space left on device"), "{err}");
+    assert!(
+        err.contains("log.csv") && err.contains("No space left on device"),
+        "{err}"
+    );
 }

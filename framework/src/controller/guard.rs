@@ -5,7 +5,10 @@
 //! 2. the solution satisfies every row and bound of the problem it was given, within
 //!    [`FEASIBILITY_TOLERANCE`] (or [`INACCURATE_FEASIBILITY_TOLERANCE`] when the backend
 //!    reports `SolvedInaccurate`) relative to the row's scale `max(1, |β|, Σⱼ |aⱼ xⱼ|)`,
-//!    where `β` is the bound the row is held to and `aⱼ xⱼ` its terms at the solution;
+//!    where `β` is the bound the row is held to and `aⱼ xⱼ` its terms at the solution,
+//!    plus [`ROUNDOFF`] times the cost's pull on the row, `Σⱼ |aⱼ| |gⱼ| / Hⱼⱼ` (the
+//!    unconstrained minimiser's size along each variable): a stiff task makes `g` huge,
+//!    and a solution found by cancelling terms of that size is only that precise;
 //! 3. the integrated configuration and velocity and the desired torques (τ_d = RNEA of
 //!    the chosen motion minus the contact forces) are finite;
 //! 4. each actuated joint's commanded position stays within its limits up to
@@ -32,6 +35,12 @@ pub const FEASIBILITY_TOLERANCE: f64 = 1e-6;
 /// Relative tolerance on rows and bounds at a solution reported `SolvedInaccurate`: the
 /// order of clarabel's reduced feasibility tolerance (1e-4) for its "almost solved".
 pub const INACCURATE_FEASIBILITY_TOLERANCE: f64 = 1e-4;
+
+/// Relative round-off allowed on the cost's pull `|gⱼ| / Hⱼⱼ` (1000 ε): what a few hundred
+/// floating-point operations on numbers of that size lose. With a posture stiffness of
+/// 1e10 the pull is ~10¹⁰ rad/s² and the active-set solution misses a bound by ~2·10⁻⁶
+/// rad/s² (a change of 2·10⁻⁸ rad/s in the next speed) from round-off alone.
+pub const ROUNDOFF: f64 = 1e3 * f64::EPSILON;
 
 /// How far a commanded joint position may pass a limit (rad, or m for a prismatic joint):
 /// the feasibility tolerance carried through one step's `½ a dt²` of the hard position
@@ -149,18 +158,36 @@ pub(super) enum RowKind {
 
 /// The worst violation relative to its tolerance, if any row or bound is missed by more
 /// than its tolerance.
-pub(super) fn worst_violation(p: &QpProblem, x: &DVector<f64>, status: QpStatus) -> Option<Violation> {
+pub(super) fn worst_violation(
+    p: &QpProblem,
+    x: &DVector<f64>,
+    status: QpStatus,
+) -> Option<Violation> {
     let rel = if status == QpStatus::SolvedInaccurate {
         INACCURATE_FEASIBILITY_TOLERANCE
     } else {
         FEASIBILITY_TOLERANCE
     };
+    // The cost's pull on each variable: |gⱼ| / Hⱼⱼ (0 where Hⱼⱼ is not positive).
+    let pull: Vec<f64> = (0..x.len())
+        .map(|j| {
+            let h = p.h[(j, j)];
+            if h > 0.0 {
+                p.g[j].abs() / h
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let row_pull = |m: &nalgebra::DMatrix<f64>, i: usize| -> f64 {
+        m.row(i).iter().zip(&pull).map(|(a, q)| a.abs() * q).sum()
+    };
     let mut worst: Option<(f64, Violation)> = None;
-    let mut consider = |kind: RowKind, value: f64, bound: f64, miss: f64, terms: f64| {
+    let mut consider = |kind: RowKind, value: f64, bound: f64, miss: f64, terms: f64, pull: f64| {
         if !(miss > 0.0) {
             return;
         }
-        let tolerance = rel * 1f64.max(bound.abs()).max(terms);
+        let tolerance = rel * 1f64.max(bound.abs()).max(terms) + ROUNDOFF * pull;
         let ratio = miss / tolerance;
         if ratio > 1.0 && worst.as_ref().is_none_or(|(r, _)| ratio > *r) {
             worst = Some((
@@ -177,22 +204,41 @@ pub(super) fn worst_violation(p: &QpProblem, x: &DVector<f64>, status: QpStatus)
     };
     // Σⱼ |aⱼ xⱼ| of each row: the magnitude the row's value is computed from.
     let terms = |m: &nalgebra::DMatrix<f64>, i: usize| -> f64 {
-        m.row(i).iter().zip(x.iter()).map(|(a, v)| (a * v).abs()).sum()
+        m.row(i)
+            .iter()
+            .zip(x.iter())
+            .map(|(a, v)| (a * v).abs())
+            .sum()
     };
     for i in 0..p.num_eq() {
         let value = p.a_eq.row(i).dot(&x.transpose());
         let b = p.b_eq[i];
-        consider(RowKind::Equality(i), value, b, (value - b).abs(), terms(&p.a_eq, i));
+        let (t, q) = (terms(&p.a_eq, i), row_pull(&p.a_eq, i));
+        consider(RowKind::Equality(i), value, b, (value - b).abs(), t, q);
     }
     for i in 0..p.num_ineq() {
         let value = p.c.row(i).dot(&x.transpose());
-        let t = terms(&p.c, i);
-        consider(RowKind::RowLower(i), value, p.l[i], p.l[i] - value, t);
-        consider(RowKind::RowUpper(i), value, p.u[i], value - p.u[i], t);
+        let (t, q) = (terms(&p.c, i), row_pull(&p.c, i));
+        consider(RowKind::RowLower(i), value, p.l[i], p.l[i] - value, t, q);
+        consider(RowKind::RowUpper(i), value, p.u[i], value - p.u[i], t, q);
     }
     for i in 0..x.len() {
-        consider(RowKind::BoundLower(i), x[i], p.lb[i], p.lb[i] - x[i], 0.0);
-        consider(RowKind::BoundUpper(i), x[i], p.ub[i], x[i] - p.ub[i], 0.0);
+        consider(
+            RowKind::BoundLower(i),
+            x[i],
+            p.lb[i],
+            p.lb[i] - x[i],
+            0.0,
+            pull[i],
+        );
+        consider(
+            RowKind::BoundUpper(i),
+            x[i],
+            p.ub[i],
+            x[i] - p.ub[i],
+            0.0,
+            pull[i],
+        );
     }
     worst.map(|(_, v)| v)
 }

@@ -405,7 +405,9 @@ impl RunLogger {
         let dump = match ctl.last_problem() {
             Some(p) if !self.dump_written => {
                 let path = self.dir.join(QP_FAILURE_FILE);
-                let json = p.to_json_string().unwrap_or_else(|e| lossy_json(p, &e.to_string()));
+                let json = p
+                    .to_json_string()
+                    .unwrap_or_else(|e| lossy_json(p, &e.to_string()));
                 std::fs::write(&path, json).map_err(|e| LogError::io(&path, e))?;
                 self.dump_written = true;
                 "; the problem is in qp_failure.json"
