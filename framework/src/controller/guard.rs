@@ -184,7 +184,9 @@ pub(super) fn worst_violation(
     };
     let mut worst: Option<(f64, Violation)> = None;
     let mut consider = |kind: RowKind, value: f64, bound: f64, miss: f64, terms: f64, pull: f64| {
-        if !(miss > 0.0) {
+        // Met, or an infinite bound on the side it cannot be missed from (NaN never
+        // reaches here: the solver validated the problem and `x` is finite).
+        if miss.is_nan() || miss <= 0.0 {
             return;
         }
         let tolerance = rel * 1f64.max(bound.abs()).max(terms) + ROUNDOFF * pull;

@@ -1,7 +1,7 @@
 //! [`DirLock`]: one writer per log directory.
 
 use super::LogError;
-use std::fs::{self, File, OpenOptions, TryLockError};
+use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -33,9 +33,9 @@ impl DirLock {
             .truncate(false)
             .open(&path)
             .map_err(|e| LogError::io(&path, e))?;
-        match file.try_lock() {
-            Ok(()) => {}
-            Err(TryLockError::WouldBlock) => {
+        match try_lock(&file) {
+            Ok(true) => {}
+            Ok(false) => {
                 let owner = fs::read_to_string(&path)
                     .ok()
                     .and_then(|s| s.trim().parse::<u32>().ok());
@@ -44,7 +44,7 @@ impl DirLock {
                     owner,
                 });
             }
-            Err(TryLockError::Error(e)) => return Err(LogError::io(&path, e)),
+            Err(e) => return Err(LogError::io(&path, e)),
         }
         // Only the holder writes the file, so the id read by a refused writer is the
         // holder's (or nothing, if read between these two calls).
@@ -58,4 +58,28 @@ impl DirLock {
     pub fn path(&self) -> &Path {
         &self.path
     }
+}
+
+/// Takes an exclusive `flock` on `file` without waiting: false when another holds it.
+/// (`File::try_lock` does the same but needs Rust 1.89, above the workspace's 1.85.)
+#[cfg(unix)]
+fn try_lock(file: &File) -> std::io::Result<bool> {
+    use std::os::fd::AsRawFd;
+    // SAFETY: `flock` only reads the descriptor, which `file` keeps open for the call.
+    let r = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+    if r == 0 {
+        return Ok(true);
+    }
+    let e = std::io::Error::last_os_error();
+    if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+        Ok(false)
+    } else {
+        Err(e)
+    }
+}
+
+/// No lock where `flock` does not exist: a second writer is not detected.
+#[cfg(not(unix))]
+fn try_lock(_file: &File) -> std::io::Result<bool> {
+    Ok(true)
 }
