@@ -83,7 +83,7 @@ fn bad_manifests_report_file_line_and_key() {
         (
             GOOD.replace("dt = 0.012", "dt = -1.0"),
             3,
-            "key `controller.dt`: must be a positive period",
+            "key `controller.dt`: the control period must be in [1e-4, 1] s, found -1",
         ),
         (
             GOOD.replace("[controller]", "[controler]"),
@@ -148,6 +148,64 @@ fn bad_manifests_report_file_line_and_key() {
             );
         }
     }
+}
+
+#[test]
+fn a_duplicate_log_key_is_found_among_many() {
+    // 20 000 keys, the last repeating the first: reported at the repeat. (The check was
+    // quadratic: 80 000 keys took 43 s; benches/manifest.rs in the framework times it.)
+    let dir = tempfile::tempdir().unwrap();
+    let mut keys: Vec<String> = (0..20_000).map(|i| format!("\"k.{i}\"")).collect();
+    keys.push("\"k.0\"".into());
+    let text = format!("{GOOD}\n[log]\ndatastore = [\n{}\n]\n", keys.join(",\n"));
+    let path = write(&dir, "log.toml", &text);
+    let out = tact()
+        .args(["manifest", "check"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    // GOOD's 19 lines, a blank line, `[log]` and `datastore = [`: the keys start on
+    // line 23, so the 20 001st is on line 20 023.
+    let at = format!(
+        "{}:20023:1: key `log.datastore[20000]`: \"k.0\" is listed twice",
+        path.display()
+    );
+    assert!(err.contains(&at), "{err}");
+}
+
+#[test]
+fn run_refuses_a_late_state_error_before_its_first_step() {
+    // phri_init with its last state's `timeout` misspelled in [fsm.configs.MoveAway]: it
+    // used to fail when MoveAway started, at t = 68.6 s, after both contacts with the
+    // person. Now `tact run` stops before the first step and writes no log.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root.join("examples/phri_init.toml"))
+        .unwrap()
+        .replace(
+            "threshold = 0.05\ntimeout = 30.0",
+            "threshold = 0.05\ntimout = 30.0",
+        )
+        .replace(
+            "\"contact_observer/",
+            &format!("\"{}/examples/contact_observer/", root.display()),
+        );
+    let path = write(&dir, "phri.toml", &text);
+    let log = dir.path().join("log");
+    let out = tact()
+        .args(["run", "--quiet", "--log"])
+        .arg(&log)
+        .arg(&path)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("key `fsm.configs.MoveAway.timout`: state `MoveAway`: unknown key; did you mean `timeout`?"),
+        "{err}"
+    );
+    assert!(!log.exists(), "a log was started");
 }
 
 #[test]

@@ -83,15 +83,28 @@ fn every_corpus_manifest_fails_at_its_expected_key() {
                 {
                     wrong.push(format!(
                         "{}: expected {}:{} `{}` containing {:?}\n    got {}:{}:{} `{}`: {}",
-                        e.file, e.line, e.column, e.key, e.message, m.file, m.line, m.column,
-                        m.key, m.message
+                        e.file,
+                        e.line,
+                        e.column,
+                        e.key,
+                        e.message,
+                        m.file,
+                        m.line,
+                        m.column,
+                        m.key,
+                        m.message
                     ));
                 }
             }
             Err(other) => wrong.push(format!("{}: not a manifest error: {other}", e.file)),
         }
     }
-    assert!(wrong.is_empty(), "{} of the corpus:\n{}", wrong.len(), wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "{} of the corpus:\n{}",
+        wrong.len(),
+        wrong.join("\n")
+    );
 }
 
 #[test]

@@ -79,8 +79,8 @@ use crate::config::{Config, ConfigError};
 use crate::contact::{Contact, ContactKind, ContactSide};
 use crate::controller::Controller;
 use crate::fsm::{closest_name, Fsm, FsmConfig, StateError, StateErrorKind, StateFactory};
-use crate::observers::ObserverError;
 use crate::model::RootJoint;
+use crate::observers::ObserverError;
 use crate::qp::{ActiveSetSolver, ClarabelSolver};
 use crate::robot::{robot_module_names, Robot};
 use crate::tasks::{constraint_from_config, task_from_config};
@@ -354,7 +354,15 @@ impl Manifest {
         } else if e.key.is_empty() {
             prefix.to_string()
         } else {
-            format!("{prefix}.{}", e.key)
+            // A sub-table named in the owner (`constraint 'c' `environment[5]``) holds the
+            // key when it is there.
+            let sub: Vec<&str> = e.owner.split('`').skip(1).step_by(2).collect();
+            let nested = format!("{prefix}.{}.{}", sub.join("."), e.key);
+            if !sub.is_empty() && self.has_key(&nested) {
+                nested
+            } else {
+                format!("{prefix}.{}", e.key)
+            }
         };
         self.error(&key, format!("{} ({})", e.message, e.owner))
     }
@@ -586,7 +594,7 @@ impl Manifest {
                 }
                 _ => String::new(),
             };
-            return Err(self.error(&key, e.to_string()));
+            return Err(self.entry_error(&key, e.to_string()));
         }
         let log = self.log_spec()?;
         let fsm = self.build_fsm(factory)?;
@@ -907,6 +915,11 @@ impl Manifest {
                         },
                     ..
                 } => format!("states.{r}.base"),
+                // The definition whose base closes the loop.
+                crate::fsm::FsmError::State {
+                    error: crate::fsm::FactoryError::Cycle { chain },
+                    ..
+                } if chain.len() >= 2 => format!("states.{}.base", chain[chain.len() - 2]),
                 other => match fsm_error_key(other) {
                     Some(k) => format!("fsm.{k}"),
                     None => "fsm".into(),
@@ -947,19 +960,36 @@ impl Manifest {
                     }
                 }
             } else if depth > 0 {
-                // A Meta's local definition: its bases are local too, or top-level.
+                // A definition whose base does not resolve, or a Meta's local definition
+                // (its bases are local too, or top-level).
+                if fsm.factory().definition(name).is_some() {
+                    next.push(format!("states.{name}"));
+                }
                 for s in &scopes {
-                    if let Some(Value::String(base)) = self.value(&format!("{s}.states.{name}.base")) {
+                    if let Some(Value::String(base)) =
+                        self.value(&format!("{s}.states.{name}.base"))
+                    {
                         next.push(format!("{s}.states.{base}"));
                         next.push(format!("states.{base}"));
                     }
                 }
             }
+            next.retain(|s| self.has_key(s));
+            let mut seen = HashSet::new();
+            next.retain(|s| seen.insert(s.clone()));
+            if next.is_empty() {
+                // Not configured in the file (an unknown sub-state name, a type used
+                // directly): the enclosing state's table is where to look.
+                break;
+            }
             scopes = next;
         }
-        let scopes: Vec<String> = scopes.into_iter().filter(|s| self.has_key(s)).collect();
         let (key, message) = match &e.kind {
             StateErrorKind::Config { key, message } => (Some(key.clone()), message.clone()),
+            // The state's own base does not resolve.
+            StateErrorKind::Fsm(f) if matches!(&**f, crate::fsm::FsmError::Factory(crate::fsm::FactoryError::Unknown { referrer: Some(r), .. }) if Some(&r.as_str()) == path.last()) => {
+                (Some("base".to_string()), f.to_string())
+            }
             StateErrorKind::Fsm(f) => (fsm_error_key(f), f.to_string()),
             other => (None, other.to_string()),
         };
@@ -1009,6 +1039,28 @@ impl Manifest {
         }
     }
 
+    /// An error about the entry at `prefix` (an observer, task or constraint), located at
+    /// the key the message names (``key `window` ``) or whose value it quotes, else at the
+    /// entry.
+    pub fn entry_error(&self, prefix: &str, message: String) -> ManifestError {
+        if let Some(k) = message
+            .split("key `")
+            .nth(1)
+            .and_then(|rest| rest.split('`').next())
+        {
+            let key = format!("{prefix}.{k}");
+            if self.has_key(&key) {
+                return self.error(&key, message);
+            }
+        }
+        if let Some(Value::Table(t)) = self.value(prefix) {
+            if let Some(k) = quoted_value_key(t, &message) {
+                return self.error(&format!("{prefix}.{k}"), message);
+            }
+        }
+        self.error(prefix, message)
+    }
+
     /// The value at key path `key`, if present.
     pub fn value(&self, key: &str) -> Option<&Value> {
         let mut value: Option<&Value> = None;
@@ -1043,7 +1095,8 @@ fn fsm_error_key(e: &crate::fsm::FsmError) -> Option<String> {
             FactoryError::BadDefinition { name, .. } | FactoryError::Duplicate(name) => {
                 Some(format!("states.{name}"))
             }
-            _ => Some("states".into()),
+            // An unknown name without a referrer: the message quotes it.
+            _ => None,
         },
     }
 }

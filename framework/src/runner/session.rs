@@ -96,7 +96,7 @@ impl Session {
         let mut observers = ObserverPipeline::new();
         for spec in &loaded.observers {
             let o = crate::plugin::make_observer(&spec.type_name, &spec.name, &spec.config)
-                .map_err(|e| manifest.error(&spec.key, e.to_string()))?;
+                .map_err(|e| manifest.entry_error(&spec.key, e.to_string()))?;
             observers
                 .push(o)
                 .map_err(|e| manifest.error(&format!("{}.name", spec.key), e.to_string()))?;
@@ -106,11 +106,13 @@ impl Session {
         // them again before the first step, so this leaves nothing behind that matters),
         // then every state, built as the FSM builds it on entry.
         if let Err(e) = observers.reset(&mut loaded.controller) {
-            return Err(match loaded.observers.iter().find(|s| s.name == e.observer) {
-                Some(spec) => manifest.observer_error(spec, &e),
-                None => manifest.error("observers", e.to_string()),
-            }
-            .into());
+            return Err(
+                match loaded.observers.iter().find(|s| s.name == e.observer) {
+                    Some(spec) => manifest.observer_error(spec, &e),
+                    None => manifest.error("observers", e.to_string()),
+                }
+                .into(),
+            );
         }
         if let Some(fsm) = &loaded.fsm {
             fsm.validate(&loaded.controller)

@@ -493,9 +493,8 @@ impl ContactObserver {
             })?;
             // Relative to the manifest's directory, as every path of a manifest.
             let file = tact_framework::manifest::resolve_path(path);
-            let models = loader(&file).map_err(|e| {
-                c.error("models", format!("cannot load '{}': {e}", file.display()))
-            })?;
+            let models = loader(&file)
+                .map_err(|e| c.error("models", format!("cannot load '{}': {e}", file.display())))?;
             o.models = models;
         }
         Ok(o)
