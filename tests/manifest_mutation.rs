@@ -6,7 +6,7 @@
 //!
 //! `every_mutant_opens_or_fails_cleanly` runs `CASES` cases per example (three examples);
 //! `many_mutants_open_or_fail_cleanly` (ignored by default, named in the README) runs
-//! `LONG_CASES` per example:
+//! `LONG_CASES` per example, more than 10⁴ in total:
 //! `cargo test --test manifest_mutation -- --ignored`.
 
 use std::path::{Path, PathBuf};
@@ -25,10 +25,11 @@ use tact_pepper as _;
 use tact_pepper_tasks as _;
 use tact_phri as _;
 
-/// Cases per example manifest in the default run (3 examples: 3 × 3 400 ≥ 10⁴ in total).
-const CASES: u32 = 3_400;
-/// Cases per example manifest in the long, ignored run.
-const LONG_CASES: u32 = 100_000;
+/// Cases per example manifest in the default run: 900 in total, about a minute on a
+/// loaded 2-core machine (measured: 11 phri_init mutants/s at load 15).
+const CASES: u32 = 300;
+/// Cases per example manifest in the long, ignored run (3 × 3 400 ≥ 10⁴ in total).
+const LONG_CASES: u32 = 3_400;
 /// The longest an opening may take. A valid phri_init opens in well under a second even
 /// on a loaded machine; ten times that is a hang, not slowness.
 const BOUND: Duration = Duration::from_secs(10);

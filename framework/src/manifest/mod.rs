@@ -576,7 +576,20 @@ impl Manifest {
         // A dry update finds names that only tasks and constraints can check (robots,
         // frames, joints) before anything runs.
         let mut controller = controller;
-        if let Err(e) = controller.check() {
+        // A geometry library can panic on absurd but finite input (a shape at 1e300 m):
+        // that is a manifest error, not a crash of `check` or `run`.
+        let checked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| controller.check()))
+            .map_err(|p| {
+                self.error(
+                    "constraints",
+                    format!(
+                        "checking the tasks and constraints against the robots panicked ({}): \
+                         look for absurd positions, sizes or gains",
+                        crate::plugin::panic_message(p.as_ref())
+                    ),
+                )
+            })?;
+        if let Err(e) = checked {
             let key = match &e {
                 crate::controller::StepError::Update(u) => {
                     let section = if u.kind == "task" {
@@ -1101,8 +1114,9 @@ fn fsm_error_key(e: &crate::fsm::FsmError) -> Option<String> {
     }
 }
 
-/// The key path (within `t`) of the longest string value that `message` quotes ('x', `x`
-/// or "x"): errors that name a wrong robot, joint or frame by value point at its key.
+/// The key path (within `t`) of the string value that `message` quotes ('x', `x` or "x")
+/// last: errors that name a wrong robot, joint or frame by value point at its key, and
+/// name the faulty value after its context ("robot 'pepper' has no frame 'x'").
 fn quoted_value_key(t: &Table, message: &str) -> Option<String> {
     fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, String)>) {
         match v {
@@ -1131,12 +1145,16 @@ fn quoted_value_key(t: &Table, message: &str) -> Option<String> {
     walk("", &Value::Table(t.clone()), &mut leaves);
     leaves
         .into_iter()
-        .filter(|(_, s)| {
+        // An entry's own name is quoted by every message about it.
+        .filter(|(k, _)| k != "name")
+        .filter_map(|(k, s)| {
             ['\'', '`', '"']
                 .iter()
-                .any(|q| message.contains(&format!("{q}{s}{q}")))
+                .filter_map(|q| message.rfind(&format!("{q}{s}{q}")))
+                .max()
+                .map(|at| (k, at))
         })
-        .max_by_key(|(_, s)| s.len())
+        .max_by_key(|&(_, at)| at)
         .map(|(k, _)| k)
 }
 
