@@ -5,8 +5,8 @@
 //! The files are single edits of the example manifests (generate.py writes them). Those
 //! marked "escaped" in expected.tsv passed `tact manifest check` before load-time
 //! validation built every state and resolved every observer: they failed only once
-//! `tact run` reached the state (phri-config-MoveAway-typo at t = 68.6 s per issue 14, after both
-//! contacts with the person) or never failed at all.
+//! `tact run` reached the state (phri-config-MoveAway-typo at t = 68.6 s per issue 14,
+//! after both contacts with the person) or never failed at all.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
