@@ -5,8 +5,8 @@
 //! The files are single edits of the example manifests (generate.py writes them). Those
 //! marked "escaped" in expected.tsv passed `tact manifest check` before load-time
 //! validation built every state and resolved every observer: they failed only once
-//! `tact run` reached the state (phri-config-MoveAway-typo at t = 68.6 s, after both
-//! contacts with the person) or never failed at all.
+//! `tact run` reached the state (phri-config-MoveAway-typo at t = 68.6 s per issue 14,
+//! after both contacts with the person) or never failed at all.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -83,15 +83,28 @@ fn every_corpus_manifest_fails_at_its_expected_key() {
                 {
                     wrong.push(format!(
                         "{}: expected {}:{} `{}` containing {:?}\n    got {}:{}:{} `{}`: {}",
-                        e.file, e.line, e.column, e.key, e.message, m.file, m.line, m.column,
-                        m.key, m.message
+                        e.file,
+                        e.line,
+                        e.column,
+                        e.key,
+                        e.message,
+                        m.file,
+                        m.line,
+                        m.column,
+                        m.key,
+                        m.message
                     ));
                 }
             }
             Err(other) => wrong.push(format!("{}: not a manifest error: {other}", e.file)),
         }
     }
-    assert!(wrong.is_empty(), "{} of the corpus:\n{}", wrong.len(), wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "{} of the corpus:\n{}",
+        wrong.len(),
+        wrong.join("\n")
+    );
 }
 
 #[test]

@@ -79,8 +79,8 @@ use crate::config::{Config, ConfigError};
 use crate::contact::{Contact, ContactKind, ContactSide};
 use crate::controller::Controller;
 use crate::fsm::{closest_name, Fsm, FsmConfig, StateError, StateErrorKind, StateFactory};
-use crate::observers::ObserverError;
 use crate::model::RootJoint;
+use crate::observers::ObserverError;
 use crate::qp::{ActiveSetSolver, ClarabelSolver};
 use crate::robot::{robot_module_names, Robot};
 use crate::tasks::{constraint_from_config, task_from_config};
@@ -354,7 +354,15 @@ impl Manifest {
         } else if e.key.is_empty() {
             prefix.to_string()
         } else {
-            format!("{prefix}.{}", e.key)
+            // A sub-table named in the owner (`constraint 'c' `environment[5]``) holds the
+            // key when it is there.
+            let sub: Vec<&str> = e.owner.split('`').skip(1).step_by(2).collect();
+            let nested = format!("{prefix}.{}.{}", sub.join("."), e.key);
+            if !sub.is_empty() && self.has_key(&nested) {
+                nested
+            } else {
+                format!("{prefix}.{}", e.key)
+            }
         };
         self.error(&key, format!("{} ({})", e.message, e.owner))
     }
@@ -568,7 +576,20 @@ impl Manifest {
         // A dry update finds names that only tasks and constraints can check (robots,
         // frames, joints) before anything runs.
         let mut controller = controller;
-        if let Err(e) = controller.check() {
+        // A geometry library can panic on absurd but finite input (a shape at 1e300 m):
+        // that is a manifest error, not a crash of `check` or `run`.
+        let checked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| controller.check()))
+            .map_err(|p| {
+                self.error(
+                    "constraints",
+                    format!(
+                        "checking the tasks and constraints against the robots panicked ({}): \
+                         look for absurd positions, sizes or gains",
+                        crate::plugin::panic_message(p.as_ref())
+                    ),
+                )
+            })?;
+        if let Err(e) = checked {
             let key = match &e {
                 crate::controller::StepError::Update(u) => {
                     let section = if u.kind == "task" {
@@ -586,7 +607,7 @@ impl Manifest {
                 }
                 _ => String::new(),
             };
-            return Err(self.error(&key, e.to_string()));
+            return Err(self.entry_error(&key, e.to_string()));
         }
         let log = self.log_spec()?;
         let fsm = self.build_fsm(factory)?;
@@ -907,6 +928,11 @@ impl Manifest {
                         },
                     ..
                 } => format!("states.{r}.base"),
+                // The definition whose base closes the loop.
+                crate::fsm::FsmError::State {
+                    error: crate::fsm::FactoryError::Cycle { chain },
+                    ..
+                } if chain.len() >= 2 => format!("states.{}.base", chain[chain.len() - 2]),
                 other => match fsm_error_key(other) {
                     Some(k) => format!("fsm.{k}"),
                     None => "fsm".into(),
@@ -947,19 +973,36 @@ impl Manifest {
                     }
                 }
             } else if depth > 0 {
-                // A Meta's local definition: its bases are local too, or top-level.
+                // A definition whose base does not resolve, or a Meta's local definition
+                // (its bases are local too, or top-level).
+                if fsm.factory().definition(name).is_some() {
+                    next.push(format!("states.{name}"));
+                }
                 for s in &scopes {
-                    if let Some(Value::String(base)) = self.value(&format!("{s}.states.{name}.base")) {
+                    if let Some(Value::String(base)) =
+                        self.value(&format!("{s}.states.{name}.base"))
+                    {
                         next.push(format!("{s}.states.{base}"));
                         next.push(format!("states.{base}"));
                     }
                 }
             }
+            next.retain(|s| self.has_key(s));
+            let mut seen = HashSet::new();
+            next.retain(|s| seen.insert(s.clone()));
+            if next.is_empty() {
+                // Not configured in the file (an unknown sub-state name, a type used
+                // directly): the enclosing state's table is where to look.
+                break;
+            }
             scopes = next;
         }
-        let scopes: Vec<String> = scopes.into_iter().filter(|s| self.has_key(s)).collect();
         let (key, message) = match &e.kind {
             StateErrorKind::Config { key, message } => (Some(key.clone()), message.clone()),
+            // The state's own base does not resolve.
+            StateErrorKind::Fsm(f) if matches!(&**f, crate::fsm::FsmError::Factory(crate::fsm::FactoryError::Unknown { referrer: Some(r), .. }) if Some(&r.as_str()) == path.last()) => {
+                (Some("base".to_string()), f.to_string())
+            }
             StateErrorKind::Fsm(f) => (fsm_error_key(f), f.to_string()),
             other => (None, other.to_string()),
         };
@@ -1009,6 +1052,28 @@ impl Manifest {
         }
     }
 
+    /// An error about the entry at `prefix` (an observer, task or constraint), located at
+    /// the key the message names (``key `window` ``) or whose value it quotes, else at the
+    /// entry.
+    pub fn entry_error(&self, prefix: &str, message: String) -> ManifestError {
+        if let Some(k) = message
+            .split("key `")
+            .nth(1)
+            .and_then(|rest| rest.split('`').next())
+        {
+            let key = format!("{prefix}.{k}");
+            if self.has_key(&key) {
+                return self.error(&key, message);
+            }
+        }
+        if let Some(Value::Table(t)) = self.value(prefix) {
+            if let Some(k) = quoted_value_key(t, &message) {
+                return self.error(&format!("{prefix}.{k}"), message);
+            }
+        }
+        self.error(prefix, message)
+    }
+
     /// The value at key path `key`, if present.
     pub fn value(&self, key: &str) -> Option<&Value> {
         let mut value: Option<&Value> = None;
@@ -1043,13 +1108,15 @@ fn fsm_error_key(e: &crate::fsm::FsmError) -> Option<String> {
             FactoryError::BadDefinition { name, .. } | FactoryError::Duplicate(name) => {
                 Some(format!("states.{name}"))
             }
-            _ => Some("states".into()),
+            // An unknown name without a referrer: the message quotes it.
+            _ => None,
         },
     }
 }
 
-/// The key path (within `t`) of the longest string value that `message` quotes ('x', `x`
-/// or "x"): errors that name a wrong robot, joint or frame by value point at its key.
+/// The key path (within `t`) of the string value that `message` quotes ('x', `x` or "x")
+/// last: errors that name a wrong robot, joint or frame by value point at its key, and
+/// name the faulty value after its context ("robot 'pepper' has no frame 'x'").
 fn quoted_value_key(t: &Table, message: &str) -> Option<String> {
     fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, String)>) {
         match v {
@@ -1078,12 +1145,16 @@ fn quoted_value_key(t: &Table, message: &str) -> Option<String> {
     walk("", &Value::Table(t.clone()), &mut leaves);
     leaves
         .into_iter()
-        .filter(|(_, s)| {
+        // An entry's own name is quoted by every message about it.
+        .filter(|(k, _)| k != "name")
+        .filter_map(|(k, s)| {
             ['\'', '`', '"']
                 .iter()
-                .any(|q| message.contains(&format!("{q}{s}{q}")))
+                .filter_map(|q| message.rfind(&format!("{q}{s}{q}")))
+                .max()
+                .map(|at| (k, at))
         })
-        .max_by_key(|(_, s)| s.len())
+        .max_by_key(|&(_, at)| at)
         .map(|(k, _)| k)
 }
 
