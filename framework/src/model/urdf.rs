@@ -872,8 +872,8 @@ fn build(reader: &Reader, robot: &RobotDesc, root: RootJoint) -> Result<Model, M
 
     // Coordinates for the independent joints, in tree order.
     let mut joint_body: HashMap<&str, usize> = HashMap::with_capacity(n);
-    for b in 1..n {
-        if let Some(ji) = body_joint[b] {
+    for (b, ji) in body_joint.iter().enumerate().skip(1) {
+        if let Some(ji) = *ji {
             joint_body.insert(robot.joints[ji].name, b);
         }
         if model.joints[b].mimic.is_none() {
@@ -989,8 +989,8 @@ fn resolve_mimics(
             state[b] = State::Done(master, multiplier, offset);
         }
     }
-    for b in 1..n {
-        let State::Done(master, multiplier, offset) = state[b] else {
+    for (b, resolved) in state.iter().enumerate().skip(1) {
+        let State::Done(master, multiplier, offset) = *resolved else {
             continue;
         };
         let same_kind = matches!(
