@@ -1,8 +1,10 @@
-//! Plugins end to end: a third-party state built as a shared library from
+//! Plugins end to end: a third-party plugin built as a shared library from
 //! examples/third_party_state/ and loaded by the already-built `tact` binary (no
-//! recompilation of the core), ABI refusal of a library with a stale stamp
-//! (tests/fixtures/bad_abi_plugin/), the bundled names, and a plugin state running — and
-//! panicking — inside an FSM in this process.
+//! recompilation of the core), whose state, observer and constraint use tact's datastore,
+//! devices and QP (checked in the run's log); ABI refusal of a library with a stale stamp
+//! (tests/fixtures/bad_abi_plugin/); refusal of files that are no complete library
+//! (tests/fixtures/plugins/, and damaged copies of the example); the bundled names; and
+//! a plugin state running — and panicking — inside an FSM in this process.
 //!
 //! Building the example compiles tact-framework once more, in release mode, in the
 //! example's own target directory: the slow part of this file, done once per run.
@@ -14,6 +16,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{Fsm, FsmConfig, FsmStatus};
+use tact_framework::log::LogReader;
 use tact_framework::plugin;
 use tact_framework::robot::{find_robot_module, Robot};
 
@@ -143,11 +146,15 @@ fn a_third_party_state_is_loaded_without_recompiling_tact() {
     let (list, stderr) = list_ok(&["plugins", "list", "--plugin", lib_str]);
     has(&list, "states", "Waver", lib_str);
     has(&list, "states", "Crash", lib_str);
+    has(&list, "observers", "JointAngle", lib_str);
+    has(&list, "constraints", "joint_speed_cap", lib_str);
     // Bundled names are still there.
     has(&list, "robots", "pepper", "tact-pepper");
     // The plugin logged through the host's logger while registering.
     assert!(
-        stderr.contains(&format!("[info] {lib_str}: registered states Waver, Crash")),
+        stderr.contains(&format!(
+            "[info] {lib_str}: registered states Waver, Crash, observer JointAngle, constraint joint_speed_cap"
+        )),
         "{stderr}"
     );
 }
@@ -287,19 +294,145 @@ fn a_plugin_state_drives_the_robot_and_its_panics_name_the_plugin() {
 }
 
 #[test]
-fn tact_run_executes_the_third_party_state() {
+fn tact_run_logs_what_the_plugin_reads_and_publishes_through_the_datastore() {
     example_plugin();
+    let out_dir = tempfile::tempdir().unwrap();
+    let log_dir = out_dir.path().join("wave");
     let out = tact(&[
         "run",
         "--quiet",
         "--json",
         "--kinematic",
         "examples/third_party_state.toml",
+        "--log",
+        log_dir.to_str().unwrap(),
     ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    // tact's own `Say` runs after the plugin filled the datastore: with per-copy hash
+    // seeds it failed with "no entry `pepper.devices`; did you mean `pepper.devices`?".
     assert_eq!(s["ending"], "FSM finished with output 'OK'", "{s}");
     assert_eq!(s["states"][0]["name"], "Wave");
     assert_eq!(s["states"][0]["output"], "OK");
+    assert_eq!(s["states"][1]["name"], "Thanks", "{s}");
+
+    let log = LogReader::open(&log_dir).expect("the run wrote a log");
+    let column = |name: &str| {
+        log.numbers(name)
+            .unwrap_or_else(|| panic!("no numeric column `{name}`"))
+            .to_vec()
+    };
+
+    // The plugin's `JointAngle` publishes the measured shoulder angle (which the log writes
+    // as `pepper.q.*`) in degrees, an f64 that tact's logger reads from the datastore: the
+    // same number, converted the same way, on every row. With per-copy hash seeds tact
+    // never found the plugin's entry and logged NaN.
+    let q = column("pepper.q.RShoulderPitch");
+    let deg = column("wave.shoulder_deg");
+    for (k, (q, d)) in q.iter().zip(&deg).enumerate() {
+        assert_eq!(*d, q.to_degrees(), "row {k}: logged {d}°, encoder {q} rad");
+    }
+    // The arm did wave: the speed cap below allows 0.25 rad/s × 0.75 s = 10.7° per swing;
+    // at least half of that shows the waving reached the log.
+    let spread =
+        deg.iter().cloned().fold(f64::MIN, f64::max) - deg.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(spread > 5.0, "the shoulder moved {spread}°");
+
+    // `Waver` counts its finished swings (insert at start, get_mut per swing): 3 waves of
+    // 2 swings; NaN before the state starts, never decreasing, 6 at the end.
+    let swings = column("Wave.swings");
+    let counted: Vec<f64> = swings.iter().copied().filter(|x| !x.is_nan()).collect();
+    assert!(counted.windows(2).all(|w| w[0] <= w[1]), "{counted:?}");
+    assert_eq!(counted.first(), Some(&0.0));
+    assert_eq!(counted.last(), Some(&6.0));
+
+    // The plugin's `joint_speed_cap` constraint holds the shoulder's commanded speed to
+    // ±0.25 rad/s (the manifest's max_speed), and binds: the posture task alone asks for
+    // more.
+    let speed = column("pepper.qdot_d.RShoulderPitch");
+    let fastest = speed.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(
+        fastest <= 0.25 + 1e-9,
+        "shoulder speed reached {fastest} rad/s"
+    );
+    assert!(
+        fastest > 0.25 - 1e-6,
+        "the cap never bound: {fastest} rad/s"
+    );
+
+    // tact's `Say` found the device set in the datastore after the plugin's inserts.
+    let events = log
+        .texts("event.devices")
+        .expect("an event.devices column")
+        .join("\n");
+    assert!(events.contains("say \"Thank you.\""), "{events}");
+}
+
+/// `tact plugins list --plugin <path>`: fails with exit code 1 (not a signal) and a message
+/// naming `path` and what is wrong with it.
+fn refused(path: &Path, what: &str) {
+    let out = tact(&["plugins", "list", "--plugin", path.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // A signal (SIGBUS inside dlopen) leaves no exit code.
+    assert_eq!(out.status.code(), Some(1), "{}: {stderr}", path.display());
+    let shown = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    assert!(
+        stderr.contains(&format!("plugin `{}`", shown.display())) && stderr.contains(what),
+        "{}: expected \"{what}\" in:\n{stderr}",
+        path.display()
+    );
+}
+
+#[test]
+fn broken_plugin_files_are_refused_with_what_is_wrong() {
+    let lib = std::fs::read(example_plugin()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let fixtures = root().join("tests/fixtures/plugins");
+    refused(
+        &fixtures.join("libempty.so"),
+        "is not a loadable shared library: the file is empty (0 bytes)",
+    );
+    refused(
+        &fixtures.join("libREADME.so"),
+        "it is not an ELF shared library (no ELF magic number",
+    );
+    refused(&fixtures, "it is a directory, not a shared library file");
+    refused(
+        &dir.path().join("libmissing.so"),
+        "No such file or directory",
+    );
+    // Truncated copies (an interrupted copy or build): the first page, and the first half.
+    // Both crashed tact with SIGBUS inside dlopen.
+    for cut in [4096, lib.len() / 2] {
+        refused(
+            &write(&format!("libcut{cut}.so"), &lib[..cut]),
+            &format!("the file is truncated: loadable segment"),
+        );
+    }
+    // The same library claiming to be for AArch64 (e_machine, the u16 at byte 18, = 183),
+    // or for x86-64 (62) when this is an AArch64 build.
+    let mut foreign = lib.clone();
+    let other: u16 = if cfg!(target_arch = "aarch64") {
+        62
+    } else {
+        183
+    };
+    foreign[18..20].copy_from_slice(&other.to_le_bytes());
+    refused(
+        &write("libforeign.so", &foreign),
+        &format!(
+            "it is built for {}",
+            if other == 62 {
+                "x86-64 (ELF machine 62)"
+            } else {
+                "AArch64 (ELF machine 183)"
+            }
+        ),
+    );
 }

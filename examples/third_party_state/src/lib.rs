@@ -1,19 +1,37 @@
-//! An example third-party tact plugin: the `Waver` FSM state, exported from a `cdylib`.
+//! An example third-party tact plugin, exported from a `cdylib`: one thing of each kind a
+//! plugin can add, each using tact's controller and datastore across the library boundary.
 //!
-//! `Waver` swings one joint of a robot back and forth around its current angle, `waves`
-//! times, with a posture task of its own, then outputs `"OK"`. Manifest config:
-//! - `joint` (required): the joint to swing, e.g. `RShoulderPitch`;
-//! - `robot`: the robot (default: the controller's first robot);
-//! - `amplitude` (rad, default 0.3), `waves` (default 2), `period` (s per back-and-forth,
-//!   default 1.0), `stiffness` (default 10), `weight` (default 1000).
+//! - `Waver` (FSM state) swings one joint of a robot back and forth around its current
+//!   angle, `waves` times, with a posture task of its own, then outputs `"OK"`.
+//!   Config: `joint` (required), `robot` (default: the controller's first robot),
+//!   `amplitude` (rad, default 0.3), `waves` (default 2), `period` (s per back-and-forth,
+//!   default 1.0), `stiffness` (default 10), `weight` (default 1000). It counts the swings it has
+//!   finished in the datastore, as an `f64` under `<state name>.swings`.
+//! - `JointAngle` (observer) publishes one joint's measured angle (what the interface read
+//!   from the encoders) in degrees, as an `f64` under `key` (default
+//!   `<robot>.<joint>.angle_deg`), for `[log] datastore` to log. Config: `robot`, `joint`
+//!   (both required), `key`.
+//! - `joint_speed_cap` (constraint) keeps one joint's speed after each step within
+//!   `±max_speed` (rad/s). Config: `robot`, `joint`, `max_speed` (all required).
+//! - `Crash` (FSM state) panics in `run` (config `message`): tact's own tests use it to
+//!   check that a panic inside a plugin is reported as an error naming the state and the
+//!   plugin, not a process abort.
 //!
-//! The crate also exports `Crash`, a state whose `run` panics (config `message`): tact's
-//! own tests use it to check that a panic inside a plugin is reported as an error naming
-//! the state and the plugin, not a process abort.
+//! Everything a plugin shares with tact goes through types of tact-framework: the
+//! controller's robots, the datastore (`insert`, `get_mut`), tasks and constraints added
+//! to the controller. The plugin guide in tact's README says what keeps that sound (same
+//! compiler, same framework, tact's `Cargo.lock`) and what does not cross: a value tact
+//! stored in the datastore can be read here only if its type is the standard library's
+//! (`f64`, `bool`, `String`, `Vec<f64>`…); `DVector`s and tact's `DeviceSet` have another
+//! `TypeId` in this library's copies of nalgebra and the framework.
 
+use tact_framework::config::{Config, ConfigError};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{pause_steps, State, StateConfig, StateError, StateSpec};
+use tact_framework::observers::{Observer, ObserverError};
 use tact_framework::plugin::{self, Registrar};
+use tact_framework::qp::constraint::{Constraint, ConstraintRows};
+use tact_framework::qp::task::{QpContext, UpdateError};
 use tact_framework::tasks::PostureTask;
 use toml::Table;
 
@@ -34,6 +52,8 @@ pub struct Waver {
     done_swings: u64,
     /// Whether the current swing goes to the upper side.
     up: bool,
+    /// The datastore key of the swing count, `<name>.swings`.
+    swings_key: String,
 }
 
 impl Waver {
@@ -51,6 +71,7 @@ impl Waver {
             steps: 0,
             done_swings: 0,
             up: true,
+            swings_key: format!("{name}.swings"),
         }
     }
 
@@ -139,6 +160,7 @@ impl State<Controller> for Waver {
         ctl.add_task(Box::new(task), None)
             .map_err(|e| fail(e.to_string()))?;
         self.retarget(ctl, self.centre + self.amplitude)?;
+        ctl.datastore.insert(self.swings_key.clone(), 0.0_f64);
         // Goes through the host's logger: this library's own copy of the framework has
         // no logger of its own.
         plugin::info(&format!(
@@ -158,6 +180,10 @@ impl State<Controller> for Waver {
         }
         self.steps = 0;
         self.done_swings += 1;
+        // `get_mut` updates the entry in place: no allocation on the control path.
+        if let Ok(count) = ctl.datastore.get_mut::<f64>(&self.swings_key) {
+            *count = self.done_swings as f64;
+        }
         if self.done_swings >= self.swings {
             return Ok(Some("OK".to_string()));
         }
@@ -205,6 +231,142 @@ impl State<Controller> for Crash {
     fn teardown(&mut self, _: &mut Controller) {}
 }
 
+/// Publishes one joint's measured angle in degrees; see the crate docs.
+pub struct JointAngle {
+    name: String,
+    robot: String,
+    joint: String,
+    /// Where the angle goes.
+    key: String,
+    /// The joint's coordinate in the configuration, found at `reset`.
+    q_index: usize,
+}
+
+impl JointAngle {
+    /// Builds the observer from its `[[observers]]` table.
+    fn from_config(name: &str, config: &Table) -> Result<Box<dyn Observer>, ConfigError> {
+        let c = Config::new(format!("observer '{name}'"), config);
+        c.check_keys(&["type", "name", "robot", "joint", "key"])?;
+        let robot = c.str("robot")?.to_string();
+        let joint = c.str("joint")?.to_string();
+        let key = match c.opt_str("key")? {
+            Some(k) => k.to_string(),
+            None => format!("{robot}.{joint}.angle_deg"),
+        };
+        Ok(Box::new(JointAngle {
+            name: name.to_string(),
+            robot,
+            joint,
+            key,
+            q_index: 0,
+        }))
+    }
+}
+
+impl Observer for JointAngle {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn type_name(&self) -> &'static str {
+        "JointAngle"
+    }
+
+    fn reset(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
+        let fail = |m: String| ObserverError::new(&self.name, m);
+        let r = ctl.robot(&self.robot).map_err(|e| fail(e.to_string()))?;
+        let body = r.joint(&self.joint).ok_or_else(|| {
+            fail(format!(
+                "robot '{}' has no joint '{}'",
+                self.robot, self.joint
+            ))
+        })?;
+        self.q_index = r.model.joints[body].q_index;
+        self.run(ctl)
+    }
+
+    fn run(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
+        // The measured configuration, which the built-in `Encoder` observer also copies to
+        // `<robot>.encoders.q`: that `DVector` is tact's, and cannot be downcast here.
+        let r = ctl
+            .robot(&self.robot)
+            .map_err(|e| ObserverError::new(&self.name, e.to_string()))?;
+        let degrees = r.q_measured[self.q_index].to_degrees();
+        // In place after the first step; `insert` only creates the entry.
+        match ctl.datastore.get_mut::<f64>(&self.key) {
+            Ok(v) => *v = degrees,
+            Err(_) => {
+                ctl.datastore.insert(self.key.clone(), degrees);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Keeps one joint's speed after the step within `±max_speed`; see the crate docs.
+pub struct JointSpeedCap {
+    name: String,
+    robot: String,
+    joint: String,
+    max_speed: f64,
+}
+
+impl JointSpeedCap {
+    /// Builds the constraint from its `[[constraints]]` table.
+    fn from_config(name: &str, config: &Table) -> Result<Box<dyn Constraint>, ConfigError> {
+        let c = Config::new(format!("constraint '{name}'"), config);
+        c.check_keys(&["type", "robot", "joint", "max_speed"])?;
+        let max_speed = c.f64("max_speed")?;
+        if !(max_speed.is_finite() && max_speed > 0.0) {
+            return Err(c.error(
+                "max_speed",
+                format!("must be a finite speed > 0 rad/s, got {max_speed}"),
+            ));
+        }
+        Ok(Box::new(JointSpeedCap {
+            name: name.to_string(),
+            robot: c.str("robot")?.to_string(),
+            joint: c.str("joint")?.to_string(),
+            max_speed,
+        }))
+    }
+}
+
+impl Constraint for JointSpeedCap {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn type_name(&self) -> &'static str {
+        "joint_speed_cap"
+    }
+
+    fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
+        let fail = |m: String| UpdateError::constraint(&self.name, m);
+        let r = ctx
+            .robot_index(&self.robot)
+            .ok_or_else(|| fail(format!("no robot named '{}'", self.robot)))?;
+        let robot = &ctx.robots[r];
+        let body = robot.joint(&self.joint).ok_or_else(|| {
+            fail(format!(
+                "robot '{}' has no joint '{}'",
+                self.robot, self.joint
+            ))
+        })?;
+        let v_index = robot.model.joints[body].v_index;
+        let speed = robot.v[v_index];
+        // The next speed is q̇ + dt q̈: bound the joint's acceleration variable so that it
+        // stays within ±max_speed.
+        let column = ctx.layout.robot(r).start + v_index;
+        rows.bound(
+            column,
+            (-self.max_speed - speed) / ctx.dt,
+            (self.max_speed - speed) / ctx.dt,
+        );
+        Ok(())
+    }
+}
+
 fn waver(spec: &StateSpec<Controller>) -> Result<Box<dyn State<Controller>>, StateError> {
     Ok(Box::new(Waver::new(&spec.name)))
 }
@@ -220,7 +382,9 @@ fn crash(spec: &StateSpec<Controller>) -> Result<Box<dyn State<Controller>>, Sta
 fn register(registrar: &mut Registrar) {
     registrar.state("Waver", waver);
     registrar.state("Crash", crash);
-    plugin::info("registered states Waver, Crash");
+    registrar.observer("JointAngle", JointAngle::from_config);
+    registrar.constraint("joint_speed_cap", JointSpeedCap::from_config);
+    plugin::info("registered states Waver, Crash, observer JointAngle, constraint joint_speed_cap");
 }
 
 tact_framework::export_plugin!(register);
