@@ -412,7 +412,7 @@ fn broken_plugin_files_are_refused_with_what_is_wrong() {
     for cut in [4096, lib.len() / 2] {
         refused(
             &write(&format!("libcut{cut}.so"), &lib[..cut]),
-            &format!("the file is truncated: loadable segment"),
+            "the file is truncated: loadable segment",
         );
     }
     // The same library claiming to be for AArch64 (e_machine, the u16 at byte 18, = 183),

@@ -28,10 +28,13 @@
 //!
 //! A plugin library carries its own copy of tact-framework and of the standard library.
 //! Consequences, handled here: log lines go through the host's [`HostLogger`]; a panic
-//! in a plugin state or observer is caught inside the plugin (see `guard`); and `TypeId`s
-//! differ between the copies, so a plugin must not downcast objects the host created
-//! (`Any` downcasts of a host-made task fail). Devices avoid `TypeId` for that reason (see
-//! [`crate::devices`]).
+//! in a plugin state or observer is caught inside the plugin (see `guard`); the datastore
+//! hashes its keys with a fixed seed, not a per-copy static one, so both copies find the
+//! same entries; and `TypeId`s of non-std types differ between the copies, so a plugin
+//! must not downcast objects the host created (`Any` downcasts of a host-made task, or of
+//! a host-made `DVector` or `DeviceSet` in the datastore, fail; `f64`, `bool`, `String`
+//! and other std types cross, std being one build on both sides). Inside a device set the
+//! devices are told apart by enum variant, not `TypeId` (see [`crate::devices`]).
 //!
 //! Libraries are never unloaded: registrations hold function pointers and vtables into
 //! them, so they live for the whole process.
