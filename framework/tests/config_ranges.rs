@@ -164,7 +164,7 @@ fn a_configured_posture_target_outside_the_joint_limits_fails_at_the_first_step(
     let t = table("type = \"posture\"\nrobot = \"arm\"\ntarget = { j0 = 100.0 }");
     let (task, completion) = task_from_config("arm_posture", &t).unwrap();
     ctl.add_task(task, completion).unwrap();
-    let e = ctl.step().err().expect("the step refuses the target");
+    let e = ctl.step().expect_err("the step refuses the target");
     let text = e.to_string();
     assert!(
         text.contains("target.j0") && text.contains("[-10, 10]"),
