@@ -123,29 +123,41 @@ fn assert_safe_stop(s: &Session, ending: &Ending, log: &Path) {
 }
 
 #[test]
-fn stiffness_1e18_safe_stops_before_any_command_beyond_the_velocity_limits() {
+fn stiffness_1e18_never_commands_beyond_the_velocity_limits() {
     // Measured before the guard: commanded speeds reach 1.69× the URDF limit, and the
-    // run ends "duration elapsed".
+    // run ends "duration elapsed". Since the active-set solver keeps its iterate on the
+    // active constraints (iterative refinement), the QP's own joint-limit rows hold at
+    // this stiffness and the run completes inside the limits; should a solve drift again,
+    // the guard must turn it into a safe stop naming the joint. Either way no row of the
+    // log is beyond a limit.
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("log");
     let mut s = session(&log, 1e18);
     let ending = run(&mut s);
     s.runner.finish_log().unwrap();
     assert_log_inside_limits(&s, &log);
-    assert_safe_stop(&s, &ending, &log);
-    let failure = s.runner.controller.step_failure().unwrap();
-    assert!(
-        matches!(
-            failure,
-            StepError::Infeasible { .. } | StepError::JointLimit { .. }
-        ),
-        "{failure:?}"
-    );
-    // It names the joint whose acceleration or command is at fault.
-    assert!(
-        failure.to_string().contains("robot 'pepper' joint '"),
-        "{failure}"
-    );
+    match &ending {
+        Ending::SafeStop(_) => {
+            assert_safe_stop(&s, &ending, &log);
+            let failure = s.runner.controller.step_failure().unwrap();
+            assert!(
+                matches!(
+                    failure,
+                    StepError::Infeasible { .. } | StepError::JointLimit { .. }
+                ),
+                "{failure:?}"
+            );
+            // It names the joint whose acceleration or command is at fault.
+            assert!(
+                failure.to_string().contains("robot 'pepper' joint '"),
+                "{failure}"
+            );
+        }
+        Ending::Duration | Ending::FsmFinished(_) => {
+            assert!(s.runner.controller.step_failure().is_none());
+        }
+        other => panic!("unexpected ending {other:?}"),
+    }
 }
 
 #[test]
@@ -185,8 +197,12 @@ fn a_non_finite_problem_is_dumped_and_logged() {
     let dump: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(log.join("qp_failure.json")).unwrap())
             .expect("the dump is JSON");
-    let invalid = dump["invalid"].as_str().expect("the reason is in the dump");
-    assert!(invalid.contains("`g`"), "{invalid}");
+    // `tact qp replay` reads the dump (NaN entries are the format's "NaN" strings) and
+    // refuses it, naming the non-finite vector.
+    let text = std::fs::read_to_string(log.join("qp_failure.json")).unwrap();
+    let refused = tact_framework::qp::QpProblem::from_json_str(&text)
+        .expect_err("a NaN problem is refused on replay");
+    assert!(refused.to_string().contains("`g`"), "{refused}");
     assert!(
         dump["g"].as_array().unwrap().iter().any(|v| v == "NaN"),
         "no NaN entry in g: {}",

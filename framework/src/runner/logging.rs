@@ -37,7 +37,6 @@ use crate::log::{
 };
 use crate::manifest::LogSpec;
 use crate::model::RootJoint;
-use crate::qp::QpProblem;
 use std::path::{Path, PathBuf};
 
 /// The longest stretch of controller time (s) whose rows may be in memory only.
@@ -397,17 +396,17 @@ impl RunLogger {
 
     /// Marks `event.qp_failure` with `message` for the next row (call it before
     /// [`RunLogger::record`] of the failure's cycle) and writes the step's problem, if one
-    /// was assembled, to `qp_failure.json` beside the log (the first failure's only). A
-    /// problem with NaN or ±∞ entries, which the JSON format cannot carry, is written with
-    /// those entries as the strings `"NaN"`, `"inf"`, `"-inf"` and the reason under
-    /// `"invalid"`.
+    /// was assembled, to `qp_failure.json` beside the log (the first failure's only). NaN
+    /// and ±∞ entries are written as the strings `"NaN"`, `"inf"`, `"-inf"` (the dump
+    /// format's own rule), so `tact qp replay` reads the dump back and names the entry.
     pub fn record_failure(&mut self, ctl: &Controller, message: &str) -> Result<(), LogError> {
         let dump = match ctl.last_problem() {
             Some(p) if !self.dump_written => {
                 let path = self.dir.join(QP_FAILURE_FILE);
+                // Only inconsistent sizes fail to serialise, which assembly never builds.
                 let json = p
                     .to_json_string()
-                    .unwrap_or_else(|e| lossy_json(p, &e.to_string()));
+                    .map_err(|e| LogError::io(&path, std::io::Error::other(e.to_string())))?;
                 std::fs::write(&path, json).map_err(|e| LogError::io(&path, e))?;
                 self.dump_written = true;
                 "; the problem is in qp_failure.json"
@@ -444,51 +443,6 @@ impl RunLogger {
             None => Ok(()),
         }
     }
-}
-
-/// `p` in the dump format, with non-finite entries as strings and `why` under `invalid`.
-fn lossy_json(p: &QpProblem, why: &str) -> String {
-    use serde_json::Value;
-    let num = |x: f64| {
-        if x.is_finite() {
-            serde_json::json!(x)
-        } else if x.is_nan() {
-            Value::from("NaN")
-        } else if x > 0.0 {
-            Value::from("inf")
-        } else {
-            Value::from("-inf")
-        }
-    };
-    let vector = |v: &nalgebra::DVector<f64>| Value::Array(v.iter().map(|&x| num(x)).collect());
-    // A bound on its own side of infinity is `null`, as in the format.
-    let side = |v: &nalgebra::DVector<f64>, absent: f64| {
-        Value::Array(
-            v.iter()
-                .map(|&x| if x == absent { Value::Null } else { num(x) })
-                .collect(),
-        )
-    };
-    let matrix = |m: &nalgebra::DMatrix<f64>| {
-        Value::Array(
-            (0..m.nrows())
-                .map(|i| Value::Array(m.row(i).iter().map(|&x| num(x)).collect()))
-                .collect(),
-        )
-    };
-    serde_json::json!({
-        "invalid": why,
-        "H": matrix(&p.h),
-        "g": vector(&p.g),
-        "A_eq": matrix(&p.a_eq),
-        "b_eq": vector(&p.b_eq),
-        "C": matrix(&p.c),
-        "l": side(&p.l, f64::NEG_INFINITY),
-        "u": side(&p.u, f64::INFINITY),
-        "lb": side(&p.lb, f64::NEG_INFINITY),
-        "ub": side(&p.ub, f64::INFINITY),
-    })
-    .to_string()
 }
 
 impl Drop for RunLogger {

@@ -53,6 +53,11 @@ struct Trace {
 /// Opens the manifest at `path`, or its text with the `edits` replacements (written next to
 /// it for the time of the opening).
 fn open(path: &Path, edits: &[(&str, &str)]) -> Session {
+    try_open(path, edits).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`open`], returning the error a manifest is refused with.
+fn try_open(path: &Path, edits: &[(&str, &str)]) -> Result<Session, String> {
     let path = match edits {
         [] => path.to_path_buf(),
         _ => {
@@ -83,7 +88,7 @@ fn open(path: &Path, edits: &[(&str, &str)]) -> Session {
     if !edits.is_empty() {
         let _ = std::fs::remove_file(&path);
     }
-    opened.unwrap_or_else(|e| panic!("{e}"))
+    opened.map_err(|e| e.to_string())
 }
 
 /// Runs the manifest at `path` with `edits` (see [`open`]) and records `joints` of robot
@@ -532,13 +537,18 @@ task = \"pepper_posture\"
 
 #[test]
 fn misconfigured_compliance_fails_naming_the_key() {
-    // A state key error ends the run at the state's start, naming state and key.
-    let tr = stop_at_back(&[("mode = \"stop\"", "mode = \"halt\"")]);
-    let msg = format!("{:?}", tr.summary.ending);
+    // A state key error is found when the manifest is opened (every state is configured
+    // and validated then), naming the state, the key and the place in the file.
+    let refused = |edit: (&str, &str)| match try_open(&example("stop_at_back.toml"), &[edit]) {
+        Ok(_) => panic!("{edit:?} was accepted"),
+        Err(e) => e,
+    };
+    let msg = refused(("mode = \"stop\"", "mode = \"halt\""));
     assert!(
         msg.contains("Approach") && msg.contains("mode") && msg.contains("halt"),
         "{msg}"
     );
+    // A gain of a joint the robot lacks is found when the state starts.
     let tr = stop_at_back(&[("LElbowRoll = [0.0, 0.0] }", "LElbowRol = [0.0, 0.0] }")]);
     let msg = format!("{:?}", tr.summary.ending);
     assert!(

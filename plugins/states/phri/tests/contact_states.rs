@@ -368,7 +368,12 @@ fn state_error(state: &str, observer: bool) -> String {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bad.toml");
     std::fs::write(&path, text).unwrap();
-    let mut s = Session::open(&path, &SessionOptions::default()).unwrap();
+    // Most configuration errors are found when the manifest is opened (every state is
+    // configured and validated then); the rest when the state starts.
+    let mut s = match Session::open(&path, &SessionOptions::default()) {
+        Ok(s) => s,
+        Err(e) => return e.to_string(),
+    };
     while s.runner.cycle().unwrap() {}
     match s.runner.summary().ending {
         Ending::StateFailed(m) => m,

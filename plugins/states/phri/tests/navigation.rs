@@ -6,7 +6,7 @@ mod common;
 
 use common::{planar, scene, visit, wrap, yaw_of, BaseMotion, Run, SEATED, SEATED_Z};
 use nalgebra::Vector3;
-use tact_framework::runner::Ending;
+use tact_framework::runner::{Session, SessionOptions};
 use tact_framework::spatial::Transform;
 
 /// The person sits 1.2 m ahead of Pepper, facing −y: their right side, where the target
@@ -246,33 +246,32 @@ fn gives_up_when_the_person_does_not_reappear() {
 
 #[test]
 fn configuration_errors_name_the_state_and_key() {
-    let mut run = Run::open(&manifest("lost_timout = 0.5", ""), 1);
-    run.run(1.0, |_| {});
-    let msg = match run.session.runner.ending() {
-        Some(Ending::StateFailed(m)) => m.clone(),
-        other => panic!("expected a state failure, got {other:?}"),
+    // The error a manifest stops with: found when it is opened (every state is configured
+    // and validated then), else when the state starts.
+    let error = |text: String| -> String {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.toml");
+        std::fs::write(&path, text).unwrap();
+        let mut s = match Session::open(&path, &SessionOptions::default()) {
+            Ok(s) => s,
+            Err(e) => return e.to_string(),
+        };
+        while s.runner.cycle().unwrap() && s.runner.controller.time < 1.0 {}
+        format!("{:?}", s.runner.ending())
     };
-    eprintln!("{msg}");
+    let msg = error(manifest("lost_timout = 0.5", ""));
     assert!(
-        msg.contains("Navigate") && msg.contains("lost_timout") && msg.contains("lost_timeout")
+        msg.contains("Navigate") && msg.contains("lost_timout") && msg.contains("lost_timeout"),
+        "{msg}"
     );
-
-    let mut run = Run::open(&manifest("target_position = [0.1]", ""), 1);
-    run.run(1.0, |_| {});
-    let msg = format!("{:?}", run.session.runner.ending());
+    let msg = error(manifest("target_position = [0.1]", ""));
     assert!(
         msg.contains("target_position") && msg.contains("[x, y]"),
         "{msg}"
     );
-
-    let mut run = Run::open(&manifest("waypoints = [{ position = [1.0] }]", ""), 1);
-    run.run(1.0, |_| {});
-    let msg = format!("{:?}", run.session.runner.ending());
+    let msg = error(manifest("waypoints = [{ position = [1.0] }]", ""));
     assert!(msg.contains("waypoints[0].position"), "{msg}");
-
-    let mut run = Run::open(&manifest("camera_frame = \"eye\"", ""), 1);
-    run.run(1.0, |_| {});
-    let msg = format!("{:?}", run.session.runner.ending());
+    let msg = error(manifest("camera_frame = \"eye\"", ""));
     assert!(
         msg.contains("camera_frame") && msg.contains("'eye'"),
         "{msg}"
