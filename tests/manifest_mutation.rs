@@ -4,9 +4,9 @@
 //! of the document, and files truncated. Each case must return, `Ok` or a located error,
 //! within `BOUND`.
 //!
-//! `every_mutant_opens_or_fails_cleanly` runs `CASES` cases per example (three examples);
+//! One test per example runs `CASES` cases (3 × 3 400 ≥ 10⁴ per run, the tests in parallel);
 //! `many_mutants_open_or_fail_cleanly` (ignored by default, named in the README) runs
-//! `LONG_CASES` per example, more than 10⁴ in total:
+//! `LONG_CASES` per example, 10⁵ in total:
 //! `cargo test --test manifest_mutation -- --ignored`.
 
 use std::path::{Path, PathBuf};
@@ -25,11 +25,12 @@ use tact_pepper as _;
 use tact_pepper_tasks as _;
 use tact_phri as _;
 
-/// Cases per example manifest in the default run: 900 in total, about a minute on a
-/// loaded 2-core machine (measured: 11 phri_init mutants/s at load 15).
-const CASES: u32 = 300;
-/// Cases per example manifest in the long, ignored run (3 × 3 400 ≥ 10⁴ in total).
-const LONG_CASES: u32 = 3_400;
+/// Cases per example manifest in the default run: 10 200 in total, 78 s on an idle 2-core
+/// machine (measured; phri_init's mutants, which build Pepper, the person and the
+/// simulator, take most of it).
+const CASES: u32 = 3_400;
+/// Cases per example manifest in the long, ignored run (3 × 34 000, about 13 min).
+const LONG_CASES: u32 = 34_000;
 /// The longest an opening may take. A valid phri_init opens in well under a second even
 /// on a loaded machine; ten times that is a hang, not slowness.
 const BOUND: Duration = Duration::from_secs(10);
@@ -281,36 +282,46 @@ fn open_within_bound(dir: &Path, n: u64, text: String) -> Result<(), TestCaseErr
     }
 }
 
-fn run_cases(cases: u32) {
+fn run_cases(name: &str, cases: u32) {
     let dir = tempfile::tempdir().unwrap();
     let n = std::cell::Cell::new(0u64);
-    for name in EXAMPLES {
-        let base = example(name);
-        let mut runner = TestRunner::new(Config {
-            cases,
-            failure_persistence: None,
-            ..Config::default()
-        });
-        let strategy = (
-            prop::collection::vec((any::<usize>(), edit()), 1..=3),
-            prop::option::weighted(0.125, any::<usize>()),
-        );
-        runner
-            .run(&strategy, |(edits, cut)| {
-                n.set(n.get() + 1);
-                open_within_bound(dir.path(), n.get(), mutant(&base, &edits, cut))
-            })
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
-    }
+    let base = example(name);
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let strategy = (
+        prop::collection::vec((any::<usize>(), edit()), 1..=3),
+        prop::option::weighted(0.125, any::<usize>()),
+    );
+    runner
+        .run(&strategy, |(edits, cut)| {
+            n.set(n.get() + 1);
+            open_within_bound(dir.path(), n.get(), mutant(&base, &edits, cut))
+        })
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
 }
 
 #[test]
-fn every_mutant_opens_or_fails_cleanly() {
-    run_cases(CASES);
+fn phri_init_mutants_open_or_fail_cleanly() {
+    run_cases(EXAMPLES[0], CASES);
+}
+
+#[test]
+fn medicine_delivery_mutants_open_or_fail_cleanly() {
+    run_cases(EXAMPLES[1], CASES);
+}
+
+#[test]
+fn pepper_fsm_mutants_open_or_fail_cleanly() {
+    run_cases(EXAMPLES[2], CASES);
 }
 
 #[test]
 #[ignore = "long: LONG_CASES per example; run with --ignored"]
 fn many_mutants_open_or_fail_cleanly() {
-    run_cases(LONG_CASES);
+    for name in EXAMPLES {
+        run_cases(name, LONG_CASES);
+    }
 }
