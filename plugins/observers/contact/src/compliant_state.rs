@@ -146,23 +146,7 @@ impl CompliantPosture {
 
     /// The posture task the state retargets, checked to be a posture task of `robot`.
     fn task_name(&self, ctl: &Controller, robot: &str) -> Result<String, StateError> {
-        let task = self
-            .config
-            .opt_str("task")?
-            .map(str::to_string)
-            .unwrap_or_else(|| format!("{robot}_posture"));
-        let entry = ctl
-            .task_entry(&task)
-            .map_err(|e| self.config.error("task", e.to_string()))?;
-        let posture = entry.task.downcast_ref::<PostureTask>().ok_or_else(|| {
-            self.config.error(
-                "task",
-                format!(
-                    "task '{task}' is a {} task, not a posture task",
-                    entry.task.type_name()
-                ),
-            )
-        })?;
+        let (task, posture) = crate::motion::posture_task(&self.config, ctl, robot)?;
         if posture.robot() != robot {
             return Err(self.config.error(
                 "task",

@@ -540,23 +540,7 @@ impl State<Controller> for RandomJointMotion {
 
     fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
         let robot = self.robot_name(ctl)?;
-        let task = self
-            .config
-            .opt_str("task")?
-            .map(str::to_string)
-            .unwrap_or_else(|| format!("{robot}_posture"));
-        let entry = ctl
-            .task_entry(&task)
-            .map_err(|e| self.config.error("task", e.to_string()))?;
-        if entry.task.downcast_ref::<PostureTask>().is_none() {
-            return Err(self.config.error(
-                "task",
-                format!(
-                    "task '{task}' is a {} task, not a posture task",
-                    entry.task.type_name()
-                ),
-            ));
-        }
+        posture_task(&self.config, ctl, &robot)?;
         let r = ctl
             .robot(&robot)
             .map_err(|e| self.config.error("robot", e.to_string()))?;
@@ -616,6 +600,32 @@ impl State<Controller> for RandomJointMotion {
 tact_framework::register_state!(RandomJointMotion::TYPE_NAME, |spec| Ok(Box::new(
     RandomJointMotion::new(&spec.name)
 )));
+
+/// The posture task a state's `task` key names (default `<robot>_posture`), checked to be
+/// a posture task of the controller: its name and the task.
+pub(crate) fn posture_task<'c>(
+    config: &StateConfig,
+    ctl: &'c Controller,
+    robot: &str,
+) -> Result<(String, &'c PostureTask), StateError> {
+    let task = config
+        .opt_str("task")?
+        .map(str::to_string)
+        .unwrap_or_else(|| format!("{robot}_posture"));
+    let entry = ctl
+        .task_entry(&task)
+        .map_err(|e| config.error("task", e.to_string()))?;
+    let posture = entry.task.downcast_ref::<PostureTask>().ok_or_else(|| {
+        config.error(
+            "task",
+            format!(
+                "task '{task}' is a {} task, not a posture task",
+                entry.task.type_name()
+            ),
+        )
+    })?;
+    Ok((task, posture))
+}
 
 #[cfg(test)]
 mod tests {
