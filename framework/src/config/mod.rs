@@ -1,4 +1,9 @@
 //! Typed reads of TOML configuration tables, with errors that name the owner and the key.
+//!
+//! [`typed`] reads a whole table into a struct (the one way new code reads configuration);
+//! [`Config`] is the older key-by-key reader, kept until every type has moved.
+
+pub mod typed;
 
 use crate::fsm::closest_name;
 use nalgebra::{DVector, Vector3};
