@@ -38,6 +38,8 @@ pub struct BoundedSpeedConstraint {
     pub upper: [f64; 6],
     /// True: the twist is expressed in the frame's own axes; false: world axes.
     pub local: bool,
+    /// The point Jacobian (6 × nv), kept between steps.
+    jac: DMatrix<f64>,
 }
 
 impl BoundedSpeedConstraint {
@@ -50,6 +52,7 @@ impl BoundedSpeedConstraint {
             lower: limit.map(|x| -x),
             upper: limit,
             local: false,
+            jac: DMatrix::zeros(0, 0),
         }
     }
 
@@ -92,8 +95,11 @@ impl Constraint for BoundedSpeedConstraint {
                 (s.frame, s.surface.placement)
             }
         };
-        let mut j = DMatrix::zeros(6, robot.model.nv);
-        robot.point_jacobian(frame, &offset, &mut j);
+        if self.jac.shape() != (6, robot.model.nv) {
+            self.jac = DMatrix::zeros(6, robot.model.nv);
+        }
+        let j = &mut self.jac;
+        robot.point_jacobian(frame, &offset, j);
         let mut v = robot.point_velocity(frame, &offset);
         let mut b = robot.point_bias_acceleration(frame, &offset);
         if self.local {
@@ -107,10 +113,15 @@ impl Constraint for BoundedSpeedConstraint {
             let (l, a) = (rt * lin, rt * ang);
             v = Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z);
             b = Vector6::new(b_lin.x, b_lin.y, b_lin.z, b_ang.x, b_ang.y, b_ang.z);
-            let jl = rt * j.rows(0, 3);
-            let ja = rt * j.rows(3, 3);
-            j.rows_mut(0, 3).copy_from(&jl);
-            j.rows_mut(3, 3).copy_from(&ja);
+            // Rᵀ J, column by column in place.
+            for c in 0..j.ncols() {
+                let jl = rt * Vector3::new(j[(0, c)], j[(1, c)], j[(2, c)]);
+                let ja = rt * Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]);
+                for k in 0..3 {
+                    j[(k, c)] = jl[k];
+                    j[(k + 3, c)] = ja[k];
+                }
+            }
         }
         let cols = ctx.layout.robot(r);
         let dt = ctx.dt;

@@ -25,7 +25,7 @@ use crate::dynamics::{crba, nonlinear_effects, Data};
 use crate::model::RootJoint;
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::task::{QpContext, UpdateError};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// Equation of motion of one robot with contact forces, and torque limits.
 #[derive(Clone, Debug)]
@@ -40,6 +40,9 @@ pub struct DynamicsConstraint {
     /// the same for all).
     pub root_actuated: Option<Vec<bool>>,
     data: Option<Data>,
+    /// `τ = A x + c`: the last step's `A` (nv × n) and `c` (nv), kept between steps.
+    a: DMatrix<f64>,
+    c: DVector<f64>,
 }
 
 impl DynamicsConstraint {
@@ -52,6 +55,8 @@ impl DynamicsConstraint {
             infinite_torque: false,
             root_actuated: None,
             data: None,
+            a: DMatrix::zeros(0, 0),
+            c: DVector::zeros(0),
         }
     }
 
@@ -71,7 +76,7 @@ impl DynamicsConstraint {
     pub fn torque_rows(
         &mut self,
         ctx: &QpContext,
-    ) -> Result<(DMatrix<f64>, nalgebra::DVector<f64>), UpdateError> {
+    ) -> Result<(&DMatrix<f64>, &DVector<f64>), UpdateError> {
         let r = ctx.robot_index(&self.robot).ok_or_else(|| {
             UpdateError::constraint(&self.name, format!("no robot named '{}'", self.robot))
         })?;
@@ -82,11 +87,20 @@ impl DynamicsConstraint {
         if data.tau.len() != nv {
             *data = Data::new(model);
         }
-        let mut a = DMatrix::zeros(nv, ctx.layout.len());
+        if self.a.shape() != (nv, ctx.layout.len()) {
+            self.a = DMatrix::zeros(nv, ctx.layout.len());
+        } else {
+            self.a.fill(0.0);
+        }
+        if self.c.len() != nv {
+            self.c = DVector::zeros(nv);
+        }
+        let a = &mut self.a;
         let cols = ctx.layout.robot(r);
         a.view_mut((0, cols.start), (nv, nv))
             .copy_from(crba(model, data, &robot.q));
-        let c = nonlinear_effects(model, data, &robot.q, &robot.v).clone();
+        self.c
+            .copy_from(nonlinear_effects(model, data, &robot.q, &robot.v));
         for s in ctx.contacts {
             let per_point = s.generators_per_point();
             if per_point == 0 || s.force_columns.is_empty() {
@@ -101,15 +115,17 @@ impl DynamicsConstraint {
                 for (p, j) in jacs.iter().enumerate() {
                     for k in 0..per_point {
                         let col = s.force_columns.start + p * per_point + k;
-                        let jt_g = j.tr_mul(&s.generators[p * per_point + k]);
+                        let g = &s.generators[p * per_point + k];
                         for i in 0..nv {
-                            a[(i, col)] += sign * jt_g[i];
+                            // (Jᵀ g)_i, without a temporary vector.
+                            let jt_g = j[(0, i)] * g[0] + j[(1, i)] * g[1] + j[(2, i)] * g[2];
+                            a[(i, col)] += sign * jt_g;
                         }
                     }
                 }
             }
         }
-        Ok((a, c))
+        Ok((&self.a, &self.c))
     }
 }
 
@@ -123,13 +139,16 @@ impl Constraint for DynamicsConstraint {
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
-        let (a, c) = self.torque_rows(ctx)?;
+        self.torque_rows(ctx)?;
+        let (a, c) = (&self.a, &self.c);
         let r = ctx.robot_index(&self.robot).unwrap_or_default();
         let model = &ctx.robots[r].model;
         let root_nv = model.root_nv();
-        let actuated_root = match &self.root_actuated {
-            Some(v) if v.len() == root_nv => v.clone(),
-            Some(v) if v.len() == 1 => vec![v[0]; root_nv],
+        // Whether root coordinate i is actuated, without building a list each step.
+        let root_default = model.root() == RootJoint::Planar;
+        match &self.root_actuated {
+            Some(v) if v.len() == root_nv || v.len() == 1 => {}
+            None => {}
             Some(v) => {
                 return Err(UpdateError::constraint(
                     &self.name,
@@ -141,12 +160,21 @@ impl Constraint for DynamicsConstraint {
                     ),
                 ))
             }
-            None => vec![model.root() == RootJoint::Planar; root_nv],
+        }
+        let actuated = |i: usize| match &self.root_actuated {
+            Some(v) if v.len() == 1 => v[0],
+            Some(v) => v[i],
+            None => root_default,
         };
-        for (i, &actuated) in actuated_root.iter().enumerate() {
-            if !actuated {
-                rows.equality(-c[i])
-                    .copy_from_slice(a.row(i).transpose().as_slice());
+        // Row i of A, read along the row (A is column-major).
+        let copy_row = |dst: &mut [f64], i: usize| {
+            for (k, d) in dst.iter_mut().enumerate() {
+                *d = a[(i, k)];
+            }
+        };
+        for i in 0..root_nv {
+            if !actuated(i) {
+                copy_row(rows.equality(-c[i]), i);
             }
         }
         if !self.infinite_torque {
@@ -156,8 +184,7 @@ impl Constraint for DynamicsConstraint {
                     continue;
                 }
                 let i = j.v_index;
-                rows.inequality(-limit - c[i], limit - c[i])
-                    .copy_from_slice(a.row(i).transpose().as_slice());
+                copy_row(rows.inequality(-limit - c[i], limit - c[i]), i);
             }
         }
         for s in ctx.contacts {

@@ -157,11 +157,13 @@ pub(super) enum RowKind {
 }
 
 /// The worst violation relative to its tolerance, if any row or bound is missed by more
-/// than its tolerance.
+/// than its tolerance; `pull` is a scratch buffer (kept between steps so that the check
+/// allocates nothing).
 pub(super) fn worst_violation(
     p: &QpProblem,
     x: &DVector<f64>,
     status: QpStatus,
+    pull: &mut Vec<f64>,
 ) -> Option<Violation> {
     let rel = if status == QpStatus::SolvedInaccurate {
         INACCURATE_FEASIBILITY_TOLERANCE
@@ -169,18 +171,22 @@ pub(super) fn worst_violation(
         FEASIBILITY_TOLERANCE
     };
     // The cost's pull on each variable: |gⱼ| / Hⱼⱼ (0 where Hⱼⱼ is not positive).
-    let pull: Vec<f64> = (0..x.len())
-        .map(|j| {
-            let h = p.h[(j, j)];
-            if h > 0.0 {
-                p.g[j].abs() / h
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    pull.clear();
+    pull.extend((0..x.len()).map(|j| {
+        let h = p.h[(j, j)];
+        if h > 0.0 {
+            p.g[j].abs() / h
+        } else {
+            0.0
+        }
+    }));
+    let pull = &pull[..];
     let row_pull = |m: &nalgebra::DMatrix<f64>, i: usize| -> f64 {
-        m.row(i).iter().zip(&pull).map(|(a, q)| a.abs() * q).sum()
+        m.row(i).iter().zip(pull).map(|(a, q)| a.abs() * q).sum()
+    };
+    // Row i of m times x, without forming xᵀ (which would allocate).
+    let row_dot = |m: &nalgebra::DMatrix<f64>, i: usize| -> f64 {
+        m.row(i).iter().zip(x.iter()).map(|(a, v)| a * v).sum()
     };
     let mut worst: Option<(f64, Violation)> = None;
     let mut consider = |kind: RowKind, value: f64, bound: f64, miss: f64, terms: f64, pull: f64| {
@@ -213,13 +219,13 @@ pub(super) fn worst_violation(
             .sum()
     };
     for i in 0..p.num_eq() {
-        let value = p.a_eq.row(i).dot(&x.transpose());
+        let value = row_dot(&p.a_eq, i);
         let b = p.b_eq[i];
         let (t, q) = (terms(&p.a_eq, i), row_pull(&p.a_eq, i));
         consider(RowKind::Equality(i), value, b, (value - b).abs(), t, q);
     }
     for i in 0..p.num_ineq() {
-        let value = p.c.row(i).dot(&x.transpose());
+        let value = row_dot(&p.c, i);
         let (t, q) = (terms(&p.c, i), row_pull(&p.c, i));
         consider(RowKind::RowLower(i), value, p.l[i], p.l[i] - value, t, q);
         consider(RowKind::RowUpper(i), value, p.u[i], value - p.u[i], t, q);

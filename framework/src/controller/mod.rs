@@ -27,7 +27,7 @@ use crate::qp::completion::{Completion, CompletionInput};
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::layout::VariableLayout;
 use crate::qp::task::{Task, TaskRows};
-use crate::qp::{ActiveSetSolver, QpProblem, QpSolver};
+use crate::qp::{ActiveSetSolver, QpProblem, QpSolution, QpSolver};
 use crate::robot::Robot;
 use std::fmt;
 
@@ -90,9 +90,20 @@ pub struct Controller {
     layout: VariableLayout,
     cost: CostAccumulator,
     rows: ConstraintRows,
-    last_problem: Option<QpProblem>,
+    /// This step's QP, its buffers reused from step to step.
+    problem: QpProblem,
+    /// False when the last step failed before assembling a problem.
+    has_problem: bool,
+    solution: QpSolution,
+    /// Force variables of each contact this step.
+    force_counts: Vec<usize>,
+    /// Each robot's checked next command.
+    next: Vec<step::NextState>,
+    /// Scratch of the feasibility check.
+    pull: Vec<f64>,
     timings: StepTimings,
-    last_active: Vec<String>,
+    /// Indices of the constraints with an active row at the last solution.
+    last_active: Vec<usize>,
     failure: Option<StepError>,
     /// Typed values shared by states and observers.
     pub datastore: DataStore,
@@ -162,7 +173,12 @@ impl Controller {
             layout: VariableLayout::default(),
             cost: CostAccumulator::new(0),
             rows: ConstraintRows::new(0),
-            last_problem: None,
+            problem: QpProblem::new(nalgebra::DMatrix::zeros(0, 0), nalgebra::DVector::zeros(0)),
+            has_problem: false,
+            solution: QpSolution::empty(),
+            force_counts: Vec::new(),
+            next: Vec::new(),
+            pull: Vec::new(),
             timings: StepTimings::default(),
             last_active: Vec::new(),
             failure: None,
@@ -360,7 +376,7 @@ impl Controller {
 
     /// The last QP assembled (for dumps and `tact qp replay`).
     pub fn last_problem(&self) -> Option<&QpProblem> {
-        self.last_problem.as_ref()
+        self.has_problem.then_some(&self.problem)
     }
 
     /// Why the last step was refused, if it was: set by a failed step (the robots then
@@ -377,8 +393,10 @@ impl Controller {
     }
 
     /// Names of the constraints with an active row at the last solution.
-    pub fn active_constraints(&self) -> &[String] {
-        &self.last_active
+    pub fn active_constraints(&self) -> impl Iterator<Item = &str> + '_ {
+        self.last_active
+            .iter()
+            .map(|&i| self.constraints[i].name())
     }
 
     /// The variable layout of the last step.

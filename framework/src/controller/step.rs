@@ -1,11 +1,12 @@
 //! `Controller::step`: update, assemble, solve, integrate.
 
 use super::{guard, Controller};
-use crate::contact::{force_count, update_states, ContactError};
+use crate::contact::{force_count, update_states, ContactError, ContactState};
 use crate::dynamics;
 use crate::qp::layout::VariableLayout;
 use crate::qp::task::{QpContext, UpdateError};
 use crate::qp::{ConstraintId, QpError, QpStatus};
+use nalgebra::DVector;
 use std::time::Instant;
 use thiserror::Error;
 
@@ -16,6 +17,8 @@ pub struct StepTimings {
     pub build_us: f64,
     /// The QP solve.
     pub solve_us: f64,
+    /// The checks of the solution, the integration and the desired torques.
+    pub integrate_us: f64,
     /// The whole step.
     pub total_us: f64,
 }
@@ -147,37 +150,55 @@ impl Controller {
     }
 
     fn step_inner(&mut self, t0: Instant) -> Result<StepReport, StepError> {
-        let (problem, layout) = match self.build_problem() {
-            Ok(built) => built,
-            Err(e) => {
-                // No problem was assembled this step: a dump of the previous one would
-                // blame the wrong QP.
-                self.last_problem = None;
-                return Err(e);
-            }
-        };
+        if let Err(e) = self.build_problem() {
+            // No problem was assembled this step: a dump of the previous one would blame
+            // the wrong QP.
+            self.has_problem = false;
+            return Err(e);
+        }
         let t_build = t0.elapsed().as_secs_f64() * 1e6;
-        self.solve_and_integrate(problem, layout, t_build)
+        self.solve_and_integrate(t_build)
     }
 
-    /// Kinematics, contact states, task and constraint updates, and the assembled QP.
-    fn build_problem(&mut self) -> Result<(crate::qp::QpProblem, VariableLayout), StepError> {
+    /// The variable layout for this step's robots and contact force counts (in
+    /// `self.force_counts`), rebuilt only when a size changed.
+    fn refresh_layout(&mut self) {
+        let l = &self.layout;
+        let same = l.num_robots() == self.robots.len()
+            && self
+                .robots
+                .iter()
+                .enumerate()
+                .all(|(i, r)| l.robot(i).len() == r.model.nv)
+            && l.num_contacts() == self.force_counts.len()
+            && self
+                .force_counts
+                .iter()
+                .enumerate()
+                .all(|(c, &n)| l.contact(c).len() == n);
+        if !same {
+            let robot_nv: Vec<usize> = self.robots.iter().map(|r| r.model.nv).collect();
+            self.layout = VariableLayout::new(&robot_nv, &self.force_counts);
+        }
+    }
+
+    /// Kinematics, contact states, task and constraint updates, and the assembled QP (in
+    /// `self.problem`, its buffers reused).
+    fn build_problem(&mut self) -> Result<(), StepError> {
         for r in &mut self.robots {
             r.update_kinematics();
         }
         // Variable layout: robots' accelerations, then each contact's force weights.
-        let robot_nv: Vec<usize> = self.robots.iter().map(|r| r.model.nv).collect();
-        let forces = self
-            .contacts
-            .iter()
-            .map(|c| force_count(c, &self.robots))
-            .collect::<Result<Vec<_>, _>>()?;
-        let layout = VariableLayout::new(&robot_nv, &forces);
-        let n = layout.len();
+        self.force_counts.clear();
+        for c in &self.contacts {
+            self.force_counts.push(force_count(c, &self.robots)?);
+        }
+        self.refresh_layout();
+        let n = self.layout.len();
         update_states(
             &self.contacts,
             &self.robots,
-            &layout,
+            &self.layout,
             &mut self.contact_states,
         )?;
 
@@ -185,21 +206,14 @@ impl Controller {
         self.rows.clear(n);
         let ctx = QpContext {
             robots: &self.robots,
-            layout: &layout,
+            layout: &self.layout,
             dt: self.dt,
             time: self.time,
             contacts: &self.contact_states,
         };
         for entry in &mut self.tasks {
             entry.rows.reshape(entry.task.dim(), n);
-            entry.rows.error.fill(0.0);
-            entry.rows.speed.fill(0.0);
-            entry.rows.bias.fill(0.0);
-            entry.rows.jacobian.fill(0.0);
-            entry.rows.reference_velocity.fill(0.0);
-            entry.rows.reference_acceleration.fill(0.0);
-            entry.rows.columns = 0..n;
-            entry.rows.selection = None;
+            entry.rows.clear();
             entry.task.update(&ctx, &mut entry.rows)?;
             self.cost.add_task(&entry.rows, entry.task.gains());
         }
@@ -208,34 +222,31 @@ impl Controller {
             self.rows.set_owner(i);
             c.update(&ctx, &mut self.rows)?;
         }
-        Ok((self.cost.problem(&self.rows), layout))
+        self.cost.fill(&self.rows, &mut self.problem);
+        self.has_problem = true;
+        Ok(())
     }
 
-    fn solve_and_integrate(
-        &mut self,
-        problem: crate::qp::QpProblem,
-        layout: VariableLayout,
-        t_build: f64,
-    ) -> Result<StepReport, StepError> {
+    fn solve_and_integrate(&mut self, t_build: f64) -> Result<StepReport, StepError> {
         let t1 = Instant::now();
-        let solution = self.solver.solve(&problem);
+        let solved = self.solver.solve_into(&self.problem, &mut self.solution);
         let solve_us = t1.elapsed().as_secs_f64() * 1e6;
         self.timings.build_us = t_build;
         self.timings.solve_us = solve_us;
-        self.layout = layout;
-        let result = self.accept(&problem, solution);
-        self.last_problem = Some(problem);
-        result
+        let t2 = Instant::now();
+        let result = self.accept(solved);
+        self.timings.integrate_us = t2.elapsed().as_secs_f64() * 1e6;
+        result.map(|mut r| {
+            r.timings = self.timings;
+            r
+        })
     }
 
     /// Checks the solution (see [`super::guard`]) and, only if every check passes, moves
     /// the robots to the integrated state with the desired torques.
-    fn accept(
-        &mut self,
-        problem: &crate::qp::QpProblem,
-        solution: Result<crate::qp::QpSolution, QpError>,
-    ) -> Result<StepReport, StepError> {
-        let solution = solution?;
+    fn accept(&mut self, solved: Result<(), QpError>) -> Result<StepReport, StepError> {
+        solved?;
+        let solution = &self.solution;
         if !solution.status.is_solved() {
             return Err(StepError::NotSolved {
                 status: solution.status,
@@ -244,48 +255,53 @@ impl Controller {
         }
         let x = &solution.x;
         guard::non_finite_solution(x, &self.robots, &self.layout, &self.contact_states)?;
-        if let Some(v) = guard::worst_violation(problem, x, solution.status) {
+        if let Some(v) = guard::worst_violation(&self.problem, x, solution.status, &mut self.pull)
+        {
             return Err(self.infeasible(v));
         }
         // The contact forces of this solution, for the desired torques; forgotten again
         // if the command is refused, so no rejected force is reported.
         crate::contact::record_solution(&mut self.contact_states, x);
         // Check everything before changing any robot, so a failure leaves no half-step.
-        let mut next = Vec::with_capacity(self.robots.len());
+        self.next.resize_with(self.robots.len(), NextState::default);
+        let dt = self.dt;
         for ri in 0..self.robots.len() {
             let r = &mut self.robots[ri];
-            let a = x.rows(self.layout.robot(ri).start, r.model.nv).into_owned();
+            let next = &mut self.next[ri];
+            next.size(r.model.nq, r.model.nv);
+            next.a
+                .copy_from(&x.rows(self.layout.robot(ri).start, r.model.nv));
             // q ← q ⊕ (v dt + ½ a dt²), v ← v + a dt (mc_rtc's integration).
-            let dq = &r.v * self.dt + &a * (0.5 * self.dt * self.dt);
-            let q = r.model.integrate(&r.q, &dq, 1.0);
-            let v = &r.v + &a * self.dt;
+            for k in 0..r.model.nv {
+                next.dq[k] = r.v[k] * dt + next.a[k] * (0.5 * dt * dt);
+                next.v[k] = r.v[k] + next.a[k] * dt;
+            }
+            r.model.integrate_into(&r.q, &next.dq, 1.0, &mut next.q);
             // Desired torques: inverse dynamics of the chosen motion at the current state,
             // minus what the contact forces provide: τ = M a + c − Σ Jᵀ f (the `dynamics`
             // constraint's equation; the contacts' Jacobians are of this same state).
-            let tau = dynamics::rnea(&r.model, &mut r.data, &r.q, &r.v, &a).clone();
-            let contact =
-                crate::contact::generalized_contact_forces(&self.contact_states, ri, r.model.nv);
-            let tau = tau - contact;
-            if let Err(e) = guard::check_command(r, &q, &v, &tau) {
+            next.tau
+                .copy_from(dynamics::rnea(&r.model, &mut r.data, &r.q, &r.v, &next.a));
+            subtract_contact_forces(&self.contact_states, ri, &mut next.contact, &mut next.tau);
+            if let Err(e) = guard::check_command(r, &next.q, &next.v, &next.tau) {
                 for s in &mut self.contact_states {
                     s.lambda.clear();
                     s.forces.clear();
                 }
                 return Err(e);
             }
-            next.push((q, v, a, tau));
         }
-        self.record_active(&solution.active_set);
-        for (r, (q, v, a, tau)) in self.robots.iter_mut().zip(next) {
-            r.tau.copy_from(&tau);
-            r.q = q;
-            r.v = v;
-            r.a = a;
+        self.record_active();
+        for (r, next) in self.robots.iter_mut().zip(&self.next) {
+            r.tau.copy_from(&next.tau);
+            r.q.copy_from(&next.q);
+            r.v.copy_from(&next.v);
+            r.a.copy_from(&next.a);
             r.invalidate();
         }
         Ok(StepReport {
-            iterations: solution.iterations,
-            objective: solution.objective,
+            iterations: self.solution.iterations,
+            objective: self.solution.objective,
             timings: self.timings,
         })
     }
@@ -340,9 +356,11 @@ impl Controller {
         }
     }
 
-    fn record_active(&mut self, active: &[crate::qp::ActiveConstraint]) {
+    /// The constraints owning an active row or bound of the last solution, in order of
+    /// first appearance (indices into the constraints, so nothing is allocated).
+    fn record_active(&mut self) {
         self.last_active.clear();
-        for a in active {
+        for a in &self.solution.active_set {
             let owner = match a.id {
                 ConstraintId::Equality(i) => Some(self.rows.eq_owner[i]),
                 ConstraintId::RowLower(i) | ConstraintId::RowUpper(i) => {
@@ -353,13 +371,75 @@ impl Controller {
                 }
             };
             if let Some(o) = owner {
-                if let Some(c) = self.constraints.get(o.0) {
-                    let name = c.name().to_string();
-                    if !self.last_active.contains(&name) {
-                        self.last_active.push(name);
+                if o.0 < self.constraints.len() && !self.last_active.contains(&o.0) {
+                    self.last_active.push(o.0);
+                }
+            }
+        }
+    }
+}
+
+/// One robot's next command, checked before any robot moves (kept between steps).
+#[derive(Debug, Default)]
+pub(super) struct NextState {
+    q: DVector<f64>,
+    v: DVector<f64>,
+    a: DVector<f64>,
+    dq: DVector<f64>,
+    tau: DVector<f64>,
+    /// `Σ Jᵀ f` of the contact forces on the robot.
+    contact: DVector<f64>,
+}
+
+impl NextState {
+    /// Resizes for a robot with `nq` coordinates and `nv` velocities, if it changed.
+    fn size(&mut self, nq: usize, nv: usize) {
+        if self.q.len() != nq {
+            self.q = DVector::zeros(nq);
+        }
+        for b in [
+            &mut self.v,
+            &mut self.a,
+            &mut self.dq,
+            &mut self.tau,
+            &mut self.contact,
+        ] {
+            if b.len() != nv {
+                *b = DVector::zeros(nv);
+            }
+        }
+    }
+}
+
+/// `tau −= Σ Jᵀ f` of the recorded contact forces on robot `robot` (the sum, in `contact`,
+/// is [`crate::contact::generalized_contact_forces`] computed in place).
+fn subtract_contact_forces(
+    states: &[ContactState],
+    robot: usize,
+    contact: &mut DVector<f64>,
+    tau: &mut DVector<f64>,
+) {
+    contact.fill(0.0);
+    for s in states {
+        if s.forces.is_empty() {
+            continue;
+        }
+        for (side, sign) in [(&s.first_jacobians, 1.0), (&s.second_jacobians, -1.0)] {
+            if let Some((r, jacs)) = side {
+                if *r != robot {
+                    continue;
+                }
+                for (j, f) in jacs.iter().zip(&s.forces) {
+                    for c in 0..contact.len() {
+                        let mut jf = 0.0;
+                        for k in 0..f.len() {
+                            jf += j[(k, c)] * f[k];
+                        }
+                        contact[c] += jf * sign;
                     }
                 }
             }
         }
     }
+    *tau -= &*contact;
 }

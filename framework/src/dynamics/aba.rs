@@ -108,6 +108,8 @@ pub fn aba<'d>(
     v: &DVector<f64>,
     tau: &DVector<f64>,
 ) -> &'d DVector<f64> {
+    // τ has the size of a velocity, so it is checked in `a`'s place.
+    super::check_sizes("aba", model, data, q, Some(v), Some(tau));
     if model.has_mimic {
         cholesky_forward_dynamics(model, data, q, v, tau);
     } else {

@@ -1,13 +1,12 @@
 //! Kinetic and potential energy.
 
-use super::{forward_kinematics_full, Data};
+use super::{forward_kinematics_bias, Data};
 use crate::model::Model;
 use nalgebra::DVector;
 
 /// Kinetic energy `½ vᵀ M v`, from the body twists.
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) -> f64 {
-    let zero = DVector::zeros(model.nv);
-    forward_kinematics_full(model, data, q, v, &zero);
+    forward_kinematics_bias(model, data, q, v);
     (0..model.nbodies())
         .map(|i| model.inertias[i].kinetic_energy(&data.v[i]))
         .sum()

@@ -1,6 +1,6 @@
 //! Forward kinematics, frame placements and velocities, Jacobians and J̇q̇.
 
-use super::{joint_motion, joint_placement, subspace, tree_dofs, Data};
+use super::{check_sizes, joint_motion, joint_placement, subspace, tree_dofs, Data};
 use crate::model::Model;
 use crate::spatial::{Motion, Transform};
 use nalgebra::{DMatrix, DVector, Vector6};
@@ -11,6 +11,7 @@ pub fn forward_kinematics<'d>(
     data: &'d mut Data,
     q: &DVector<f64>,
 ) -> &'d [Transform] {
+    check_sizes("forward_kinematics", model, data, q, None, None);
     for i in 0..model.nbodies() {
         let li = joint_placement(model, i, q);
         data.li_mi[i] = li;
@@ -33,11 +34,29 @@ pub fn forward_kinematics_full(
     v: &DVector<f64>,
     a: &DVector<f64>,
 ) {
+    check_sizes("forward_kinematics_full", model, data, q, Some(v), Some(a));
+    kinematics_impl(model, data, q, v, Some(a));
+}
+
+/// [`forward_kinematics_full`] with `a = 0`: `data.a` then holds the bias accelerations
+/// (what [`frame_bias_acceleration`] reads), and no zero vector is needed.
+pub fn forward_kinematics_bias(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) {
+    check_sizes("forward_kinematics_bias", model, data, q, Some(v), None);
+    kinematics_impl(model, data, q, v, None);
+}
+
+fn kinematics_impl(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    a: Option<&DVector<f64>>,
+) {
     for i in 0..model.nbodies() {
         let li = joint_placement(model, i, q);
         data.li_mi[i] = li;
         let vj = joint_motion(model, i, v);
-        let aj = joint_motion(model, i, a);
+        let aj = a.map_or(Motion::zero(), |a| joint_motion(model, i, a));
         let p = model.parents[i];
         if p == usize::MAX {
             data.o_mi[i] = li;

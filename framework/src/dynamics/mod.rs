@@ -3,6 +3,13 @@
 //!
 //! Every algorithm is a free function `(model, data, q, v, a, …)` that writes its result into
 //! a [`Data`] sized once for the model, and returns a reference to it; none allocates.
+//!
+//! # Contract
+//! `data` must be `Data::new(model)` (or a clone of one) and `q` of size `model.nq`, `v` and
+//! `a` of size `model.nv`. The algorithms that take `q` check this at entry (as Pinocchio's
+//! argument checks do) and panic with a message naming the function, the argument, and the
+//! expected and found sizes: a wrong size is a programming error, not a runtime condition,
+//! and indexing past the end deep inside a recursion would say much less.
 //! Body quantities (`v`, `a`, `f`) are expressed in the body frame; Jacobians returned to
 //! users are *world-aligned at the frame origin*: linear rows (velocity of the frame origin
 //! in world axes) first, then angular rows (angular velocity in world axes).
@@ -24,8 +31,8 @@ pub use com::{center_of_mass, com_jacobian};
 pub use crba::{crba, WorldInertia};
 pub use energy::{kinetic_energy, potential_energy};
 pub use kinematics::{
-    compute_joint_jacobians, forward_kinematics, forward_kinematics_full, frame_bias_acceleration,
-    frame_jacobian, frame_placement, frame_velocity,
+    compute_joint_jacobians, forward_kinematics, forward_kinematics_bias, forward_kinematics_full,
+    frame_bias_acceleration, frame_jacobian, frame_placement, frame_velocity,
 };
 pub use rnea::{gravity, nonlinear_effects, rnea, rnea_with_external};
 
@@ -149,6 +156,52 @@ impl Data {
             mimic_deposit,
             pending_force: vec![Force::zero(); n],
             aba: aba::Workspace::new(model),
+        }
+    }
+}
+
+/// The size checks at the entry of the algorithms (see the module's contract): panics
+/// naming `function`, the argument and both sizes when `data` was not made for `model` or
+/// `q`, `v`, `a` (when given) have the wrong length.
+#[inline]
+#[track_caller]
+pub(crate) fn check_sizes(
+    function: &str,
+    model: &Model,
+    data: &Data,
+    q: &DVector<f64>,
+    v: Option<&DVector<f64>>,
+    a: Option<&DVector<f64>>,
+) {
+    let n = model.nbodies();
+    if data.li_mi.len() != n || data.tau.len() != model.nv {
+        panic!(
+            "{function}: `data` is sized for {} bodies and nv = {}, but model '{}' has {n} \
+             bodies and nv = {} (make it with Data::new(model))",
+            data.li_mi.len(),
+            data.tau.len(),
+            model.name,
+            model.nv
+        );
+    }
+    if q.len() != model.nq {
+        panic!(
+            "{function}: `q` has {} entries, model '{}' expects nq = {}",
+            q.len(),
+            model.name,
+            model.nq
+        );
+    }
+    for (arg, x) in [("v", v), ("a", a)] {
+        if let Some(x) = x {
+            if x.len() != model.nv {
+                panic!(
+                    "{function}: `{arg}` has {} entries, model '{}' expects nv = {}",
+                    x.len(),
+                    model.name,
+                    model.nv
+                );
+            }
         }
     }
 }

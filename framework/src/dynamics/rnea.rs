@@ -1,6 +1,6 @@
 //! Inverse dynamics by the recursive Newton–Euler algorithm (Featherstone, ch. 5).
 
-use super::{add_joint_torque, joint_motion, joint_placement, Data};
+use super::{add_joint_torque, check_sizes, joint_motion, joint_placement, Data};
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 use nalgebra::DVector;
@@ -13,6 +13,7 @@ pub fn rnea<'d>(
     v: &DVector<f64>,
     a: &DVector<f64>,
 ) -> &'d DVector<f64> {
+    check_sizes("rnea", model, data, q, Some(v), Some(a));
     rnea_impl(model, data, q, Some(v), Some(a), None);
     &data.tau
 }
@@ -26,7 +27,13 @@ pub fn rnea_with_external<'d>(
     a: &DVector<f64>,
     fext: &[Force],
 ) -> &'d DVector<f64> {
-    assert_eq!(fext.len(), model.nbodies(), "one external force per body");
+    check_sizes("rnea_with_external", model, data, q, Some(v), Some(a));
+    assert_eq!(
+        fext.len(),
+        model.nbodies(),
+        "rnea_with_external: `fext` needs one force per body of model '{}'",
+        model.name
+    );
     rnea_impl(model, data, q, Some(v), Some(a), Some(fext));
     &data.tau
 }
@@ -95,6 +102,7 @@ pub fn nonlinear_effects<'d>(
     q: &DVector<f64>,
     v: &DVector<f64>,
 ) -> &'d DVector<f64> {
+    check_sizes("nonlinear_effects", model, data, q, Some(v), None);
     rnea_impl(model, data, q, Some(v), None, None);
     data.nle.copy_from(&data.tau);
     &data.nle
@@ -104,9 +112,11 @@ pub fn nonlinear_effects<'d>(
 ///
 /// A pass of its own: with no velocity and no joint acceleration every body's spatial
 /// acceleration is the world's upward one with no angular part, so the forward pass only
-/// rotates a 3-vector and a body's force is `(m a, m c × a)`. It fills `data.li_mi` and
-/// `data.f` (not `o_mi`, `v`, `a_gf`) and costs about half of [`rnea`].
+/// rotates a 3-vector and a body's force is `(m a, m c × a)`. It fills `data.li_mi`,
+/// `data.a_gf` (the linear part only; the angular part is zero), `data.f` and `data.tau`,
+/// leaves `o_mi` and `v` as they were, and costs about half of [`rnea`].
 pub fn gravity<'d>(model: &Model, data: &'d mut Data, q: &DVector<f64>) -> &'d DVector<f64> {
+    check_sizes("gravity", model, data, q, None, None);
     let up = -model.gravity;
     for i in 0..model.nbodies() {
         let li = joint_placement(model, i, q);

@@ -155,6 +155,33 @@ impl Model {
     /// The configuration reached from `q` moving with constant velocity `v` for time `dt`.
     pub fn integrate(&self, q: &DVector<f64>, v: &DVector<f64>, dt: f64) -> DVector<f64> {
         let mut out = q.clone();
+        self.integrate_into(q, v, dt, &mut out);
+        out
+    }
+
+    /// [`Model::integrate`] into `out` (size nq), allocating nothing.
+    ///
+    /// # Panics
+    /// If `q` or `out` is not of size nq, or `v` not of size nv.
+    pub fn integrate_into(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        dt: f64,
+        out: &mut DVector<f64>,
+    ) {
+        assert!(
+            q.len() == self.nq && out.len() == self.nq && v.len() == self.nv,
+            "Model::integrate of '{}': q has {} entries and out {} (expected nq = {}), v {} \
+             (expected nv = {})",
+            self.name,
+            q.len(),
+            out.len(),
+            self.nq,
+            v.len(),
+            self.nv
+        );
+        out.copy_from(q);
         match self.root() {
             RootJoint::FreeFlyer => {
                 let lin = Vector3::new(v[0], v[1], v[2]) * dt;
@@ -197,7 +224,6 @@ impl Model {
         for k in 0..(self.nq - r) {
             out[r + k] = q[r + k] + v[rv + k] * dt;
         }
-        out
     }
 
     /// The velocity that takes `q0` to `q1` in unit time (inverse of [`Model::integrate`]).

@@ -757,13 +757,15 @@ impl ActiveSetSolver {
         }
     }
 
-    /// One full solve; `warm` lists the inequality slots active in the previous solve.
+    /// One full solve into `out` (its buffers reused); `warm` lists the inequality slots
+    /// active in the previous solve.
     fn run(
         &mut self,
         p: &QpProblem,
         warm: Option<&[usize]>,
         deadline: Option<Instant>,
-    ) -> QpSolution {
+        out: &mut QpSolution,
+    ) {
         self.prepare(p);
         let (n, m_eq, m) = (self.ws.n, self.ws.m_eq, self.ws.m);
         let total = m_eq + 2 * m + 2 * n;
@@ -781,13 +783,12 @@ impl ActiveSetSolver {
                     "`H` is not positive semidefinite: Cholesky pivot {pivot2} of H + {delta:e}·I \
                      is {value2:e} (pivot {pivot} of H was {value:e})"
                 ));
-                return QpSolution {
-                    status: QpStatus::NonConvex,
-                    x: DVector::zeros(n),
-                    objective: 0.0,
-                    iterations: 0,
-                    active_set: Vec::new(),
-                };
+                out.status = QpStatus::NonConvex;
+                out.x = DVector::zeros(n);
+                out.objective = 0.0;
+                out.iterations = 0;
+                out.active_set.clear();
+                return;
             }
             self.regularization_used = delta;
         }
@@ -951,7 +952,11 @@ impl ActiveSetSolver {
         }
         self.ws.cand = cand;
 
-        let x = DVector::from_column_slice(&self.ws.x);
+        if out.x.len() != n {
+            out.x = DVector::zeros(n);
+        }
+        out.x.as_mut_slice().copy_from_slice(&self.ws.x);
+        let x = &out.x;
         if status == QpStatus::Solved && x.iter().any(|v| !v.is_finite()) {
             status = QpStatus::NumericalError;
             self.diagnostic = Some("the iterate became non-finite".into());
@@ -970,7 +975,7 @@ impl ActiveSetSolver {
             }
         }
         if status == QpStatus::Solved && self.regularization_used > 0.0 {
-            status = self.check_regularised(p, &x);
+            status = self.check_regularised(p, x);
         }
         match status {
             QpStatus::IterationLimit => {
@@ -984,15 +989,10 @@ impl ActiveSetSolver {
             }
             _ => {}
         }
-        let objective = p.objective(&x);
-        let active_set = self.report_active();
-        QpSolution {
-            status,
-            x,
-            objective,
-            iterations: iter,
-            active_set,
-        }
+        out.objective = p.objective(&out.x);
+        out.status = status;
+        out.iterations = iter;
+        self.report_active(&mut out.active_set);
     }
 
     /// The largest `|nᵀx − β| / ‖n‖` over the active constraints.
@@ -1129,11 +1129,12 @@ impl ActiveSetSolver {
         }
     }
 
-    /// The active set in the problem's terms, with the documented multiplier signs.
-    fn report_active(&self) -> Vec<ActiveConstraint> {
+    /// The active set in the problem's terms, with the documented multiplier signs, into
+    /// `out` (cleared first; its allocation kept).
+    fn report_active(&self, out: &mut Vec<ActiveConstraint>) {
         let ws = &self.ws;
         let (m_eq, m) = (ws.m_eq, ws.m);
-        let mut out = Vec::with_capacity(ws.act.len());
+        out.clear();
         for (pos, &k) in ws.act.iter().enumerate() {
             let mult = ws.u[pos];
             if k < m_eq {
@@ -1181,7 +1182,6 @@ impl ActiveSetSolver {
                 multiplier: 0.0,
             });
         }
-        out
     }
 }
 
@@ -1313,6 +1313,12 @@ impl QpSolver for ActiveSetSolver {
     }
 
     fn solve(&mut self, p: &QpProblem) -> Result<QpSolution, QpError> {
+        let mut out = QpSolution::empty();
+        self.solve_into(p, &mut out)?;
+        Ok(out)
+    }
+
+    fn solve_into(&mut self, p: &QpProblem, out: &mut QpSolution) -> Result<(), QpError> {
         self.diagnostic = None;
         p.validate()?;
         let dims = (p.num_vars(), p.num_eq(), p.num_ineq());
@@ -1321,11 +1327,11 @@ impl QpSolver for ActiveSetSolver {
             self.warm = None;
             self.last_was_warm = false;
             self.regularization_used = 0.0;
-            let sol = solve_without_variables(p, self.settings.feas_tol);
-            if sol.status == QpStatus::Infeasible {
+            *out = solve_without_variables(p, self.settings.feas_tol);
+            if out.status == QpStatus::Infeasible {
                 self.diagnostic = Some("no variables, and a row does not hold at x = []".into());
             }
-            return Ok(sol);
+            return Ok(());
         }
         let deadline = self.settings.time_limit.map(|t| Instant::now() + t);
         // Take the previous active list out of `self` (no copy) while the solve runs.
@@ -1335,20 +1341,20 @@ impl QpSolver for ActiveSetSolver {
         };
         let use_warm =
             self.warm.as_ref().is_some_and(|w| w.dims == dims) && self.settings.warm_start;
-        let mut sol = self.run(p, use_warm.then_some(&warm_list[..]), deadline);
+        self.run(p, use_warm.then_some(&warm_list[..]), deadline, out);
         self.last_was_warm = use_warm;
         if use_warm
             && matches!(
-                sol.status,
+                out.status,
                 QpStatus::IterationLimit | QpStatus::NumericalError
             )
         {
             // The warm start led somewhere bad: start again from scratch (same deadline).
             self.diagnostic = None;
-            sol = self.run(p, None, deadline);
+            self.run(p, None, deadline, out);
             self.last_was_warm = false;
         }
-        if sol.status == QpStatus::Solved {
+        if out.status == QpStatus::Solved {
             warm_list.clear();
             let ws = &self.ws;
             warm_list.extend(ws.act.iter().copied().filter(|&k| ws.kind[k] == Kind::Ineq));
@@ -1359,7 +1365,7 @@ impl QpSolver for ActiveSetSolver {
         } else {
             self.warm = None;
         }
-        Ok(sol)
+        Ok(())
     }
 
     fn diagnostic(&self) -> Option<&str> {

@@ -61,7 +61,8 @@ impl CostAccumulator {
         }
         let cols = rows.columns.clone();
         // H += Jᵀ (w W) J and g −= Jᵀ (w W) r over the touched columns only.
-        if self.scratch.len() != dim {
+        // Sized for the largest task seen (tasks of several sizes share them).
+        if self.scratch.len() < dim {
             self.scratch = DVector::zeros(dim);
             self.targets = DVector::zeros(dim);
         }
@@ -92,16 +93,54 @@ impl CostAccumulator {
 
     /// The QP with this cost and the constraint rows.
     pub fn problem(&self, rows: &ConstraintRows) -> QpProblem {
+        let mut p = QpProblem::new(DMatrix::zeros(0, 0), DVector::zeros(0));
+        self.fill(rows, &mut p);
+        p
+    }
+
+    /// Writes the QP with this cost and the constraint rows into `p`, reusing its buffers
+    /// (a part is reallocated only when its size changed).
+    pub fn fill(&self, rows: &ConstraintRows, p: &mut QpProblem) {
         let n = self.g.len();
-        let a_eq = DMatrix::from_row_slice(rows.num_eq(), n, &rows.eq);
-        let c = DMatrix::from_row_slice(rows.num_ineq(), n, &rows.ineq);
-        QpProblem::new(self.h.clone(), self.g.clone())
-            .with_equalities(a_eq, DVector::from_column_slice(&rows.b_eq))
-            .with_inequalities(
-                c,
-                DVector::from_column_slice(&rows.l),
-                DVector::from_column_slice(&rows.u),
-            )
-            .with_bounds(rows.lb.clone(), rows.ub.clone())
+        copy_matrix(&mut p.h, &self.h);
+        copy_vector(&mut p.g, self.g.as_slice());
+        // The rows are stored row-major, the problem's matrices column-major.
+        transpose_into(&mut p.a_eq, rows.num_eq(), n, &rows.eq);
+        copy_vector(&mut p.b_eq, &rows.b_eq);
+        transpose_into(&mut p.c, rows.num_ineq(), n, &rows.ineq);
+        copy_vector(&mut p.l, &rows.l);
+        copy_vector(&mut p.u, &rows.u);
+        copy_vector(&mut p.lb, rows.lb.as_slice());
+        copy_vector(&mut p.ub, rows.ub.as_slice());
+    }
+}
+
+fn copy_matrix(dst: &mut DMatrix<f64>, src: &DMatrix<f64>) {
+    if dst.shape() != src.shape() {
+        *dst = src.clone();
+    } else {
+        dst.copy_from(src);
+    }
+}
+
+fn copy_vector(dst: &mut DVector<f64>, src: &[f64]) {
+    if dst.len() != src.len() {
+        *dst = DVector::from_column_slice(src);
+    } else {
+        dst.as_mut_slice().copy_from_slice(src);
+    }
+}
+
+/// `dst` ← the `rows × n` matrix stored row-major in `src`.
+fn transpose_into(dst: &mut DMatrix<f64>, rows: usize, n: usize, src: &[f64]) {
+    if dst.shape() != (rows, n) {
+        *dst = DMatrix::zeros(rows, n);
+    }
+    let d = dst.as_mut_slice();
+    for i in 0..rows {
+        let row = &src[i * n..(i + 1) * n];
+        for (j, &v) in row.iter().enumerate() {
+            d[i + j * rows] = v;
+        }
     }
 }

@@ -156,7 +156,16 @@ impl QpProblem {
 
     /// The objective ½xᵀHx + gᵀx at `x`.
     pub fn objective(&self, x: &DVector<f64>) -> f64 {
-        0.5 * x.dot(&(&self.h * x)) + self.g.dot(x)
+        // Column by column (H is column-major), so that it allocates nothing.
+        let n = x.len();
+        let h = self.h.as_slice();
+        let mut quad = 0.0;
+        for j in 0..n {
+            let col = &h[j * n..(j + 1) * n];
+            let hx: f64 = col.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+            quad += x[j] * hx;
+        }
+        0.5 * quad + self.g.dot(x)
     }
 
     /// The largest constraint violation at `x` (0 when `x` is feasible), in the units of the rows.

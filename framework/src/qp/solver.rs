@@ -135,6 +135,20 @@ pub struct QpSolution {
     pub active_set: Vec<ActiveConstraint>,
 }
 
+impl QpSolution {
+    /// A solution of no variables with status `NumericalError`: a buffer for
+    /// [`QpSolver::solve_into`] to fill.
+    pub fn empty() -> Self {
+        QpSolution {
+            status: QpStatus::NumericalError,
+            x: DVector::zeros(0),
+            objective: 0.0,
+            iterations: 0,
+            active_set: Vec::new(),
+        }
+    }
+}
+
 /// Why a solver refused a problem (as opposed to a solve that ended badly, see [`QpStatus`]).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum QpError {
@@ -158,6 +172,14 @@ pub trait QpSolver {
 
     /// Solves `p`; may use state from the previous solve as a warm start.
     fn solve(&mut self, p: &QpProblem) -> Result<QpSolution, QpError>;
+
+    /// Solves `p` into `out`, reusing its buffers: a backend that overrides this solves a
+    /// problem of unchanged size without allocating (the active-set solver does; the
+    /// default, used by clarabel, allocates a fresh solution).
+    fn solve_into(&mut self, p: &QpProblem, out: &mut QpSolution) -> Result<(), QpError> {
+        *out = self.solve(p)?;
+        Ok(())
+    }
 
     /// Forgets warm-start state, so the next solve is a cold start.
     fn reset(&mut self);

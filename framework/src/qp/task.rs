@@ -138,6 +138,8 @@ pub struct TaskRows {
     pub reference_acceleration: DVector<f64>,
     /// How the rows enter the cost.
     pub objective: Objective,
+    /// The selection buffer of the previous step, kept for [`TaskRows::select`].
+    spare_selection: Vec<usize>,
 }
 
 impl TaskRows {
@@ -153,13 +155,40 @@ impl TaskRows {
             reference_velocity: DVector::zeros(dim),
             reference_acceleration: DVector::zeros(dim),
             objective: Objective::Servo,
+            spare_selection: Vec::new(),
         }
+    }
+
+    /// Zeroes every buffer and forgets the selection (keeping its allocation), before a
+    /// task's update.
+    pub fn clear(&mut self) {
+        self.error.fill(0.0);
+        self.speed.fill(0.0);
+        self.bias.fill(0.0);
+        self.jacobian.fill(0.0);
+        self.reference_velocity.fill(0.0);
+        self.reference_acceleration.fill(0.0);
+        self.columns = 0..self.jacobian.ncols();
+        if let Some(mut s) = self.selection.take() {
+            s.clear();
+            self.spare_selection = s;
+        }
+    }
+
+    /// Sets an empty selection (see [`TaskRows::selection`]) and returns it to fill; it
+    /// reuses the previous step's buffer, so filling it allocates nothing.
+    pub fn select(&mut self) -> &mut Vec<usize> {
+        let mut s = std::mem::take(&mut self.spare_selection);
+        s.clear();
+        self.selection.insert(s)
     }
 
     /// Resizes (and zeroes) for `dim` rows over `n` variables if the shape changed.
     pub fn reshape(&mut self, dim: usize, n: usize) {
         if self.jacobian.shape() != (dim, n) {
+            let spare = std::mem::take(&mut self.spare_selection);
             *self = TaskRows::new(dim, n);
+            self.spare_selection = spare;
         }
     }
 

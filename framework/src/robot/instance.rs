@@ -244,8 +244,7 @@ impl Robot {
     /// Computes this step's kinematics of the control state: placements, twists, bias
     /// accelerations (`data.a` with q̈ = 0), joint Jacobian columns and centre of mass.
     pub fn update_kinematics(&mut self) {
-        let zero = DVector::zeros(self.model.nv);
-        dynamics::forward_kinematics_full(&self.model, &mut self.data, &self.q, &self.v, &zero);
+        dynamics::forward_kinematics_bias(&self.model, &mut self.data, &self.q, &self.v);
         dynamics::compute_joint_jacobians(&self.model, &mut self.data);
         dynamics::com_jacobian(&self.model, &mut self.data);
         self.kinematics_fresh = true;

@@ -373,7 +373,7 @@ impl RunLogger {
         }
         let state = fsm.and_then(|f| f.current_state()).unwrap_or("");
         log.set_text(self.fsm_state, state);
-        let active = ctl.active_constraints().join(" ");
+        let active = ctl.active_constraints().collect::<Vec<_>>().join(" ");
         if active != self.last_active {
             log.set_text(self.active, &active);
             self.last_active = active;

@@ -14,6 +14,8 @@ pub struct CoMTask {
     joints: JointSelection,
     gains: TaskGains,
     jac: DMatrix<f64>,
+    /// The joint selection's column mask, kept between steps.
+    mask: Vec<bool>,
 }
 
 impl CoMTask {
@@ -27,6 +29,7 @@ impl CoMTask {
             joints: JointSelection::default(),
             gains: TaskGains::new(3, 5.0, 100.0),
             jac: DMatrix::zeros(0, 0),
+            mask: Vec::new(),
         }
     }
 
@@ -131,9 +134,12 @@ impl Task for CoMTask {
         rows.error.copy_from(&(target - com));
         rows.speed.copy_from(&(jcom * v));
         rows.bias.copy_from(&com_bias(robot));
-        let mask = self.joints.mask(robot, &self.name)?;
-        self.jac = DMatrix::from_iterator(3, jcom.ncols(), jcom.iter().copied());
-        apply_mask(&mut self.jac, 0, &mask);
+        let masked = self.joints.mask_into(robot, &self.name, &mut self.mask)?;
+        if self.jac.shape() != (3, jcom.ncols()) {
+            self.jac = DMatrix::zeros(3, jcom.ncols());
+        }
+        self.jac.copy_from(jcom);
+        apply_mask(&mut self.jac, 0, masked.then_some(&self.mask[..]));
         rows.jacobian
             .view_mut((0, cols.start), (3, cols.len()))
             .copy_from(&self.jac);

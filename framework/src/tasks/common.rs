@@ -111,10 +111,23 @@ pub(crate) struct JointSelection {
 impl JointSelection {
     /// Per velocity column of `robot`: true if the task may use it (`None`: all may).
     pub fn mask(&self, robot: &Robot, task: &str) -> Result<Option<Vec<bool>>, UpdateError> {
+        let mut mask = Vec::new();
+        Ok(self.mask_into(robot, task, &mut mask)?.then_some(mask))
+    }
+
+    /// [`JointSelection::mask`] into `mask` (its allocation kept between steps); false when
+    /// every column may be used (`mask` is then not written).
+    pub fn mask_into(
+        &self,
+        robot: &Robot,
+        task: &str,
+        mask: &mut Vec<bool>,
+    ) -> Result<bool, UpdateError> {
         let Some(names) = &self.names else {
-            return Ok(None);
+            return Ok(false);
         };
-        let mut mask = vec![false; robot.model.nv];
+        mask.clear();
+        mask.resize(robot.model.nv, false);
         for n in names {
             let b = robot.joint(n).ok_or_else(|| {
                 UpdateError::task(task, format!("robot '{}' has no joint '{n}'", robot.name))
@@ -130,12 +143,12 @@ impl JointSelection {
                 *m = true;
             }
         }
-        Ok(Some(mask))
+        Ok(true)
     }
 }
 
 /// Zeroes the columns `offset + k` of `jac` for every `k` with `mask[k] == false`.
-pub(crate) fn apply_mask(jac: &mut DMatrix<f64>, offset: usize, mask: &Option<Vec<bool>>) {
+pub(crate) fn apply_mask(jac: &mut DMatrix<f64>, offset: usize, mask: Option<&[bool]>) {
     if let Some(mask) = mask {
         for (k, &on) in mask.iter().enumerate() {
             if !on {

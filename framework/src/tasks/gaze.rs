@@ -132,7 +132,7 @@ impl Task for GazeTask {
         let (frame, offset) = self.camera.resolve(robot, &self.offset, &self.name)?;
         let cam = point_kinematics(robot, frame, &offset, &mut self.jac);
         let mask = self.joints.mask(robot, &self.name)?;
-        apply_mask(&mut self.jac, 0, &mask);
+        apply_mask(&mut self.jac, 0, mask.as_deref());
         let world = match self.point {
             Some(GazePoint::World(p)) => p,
             Some(GazePoint::Camera(p)) => {

@@ -116,7 +116,7 @@ impl Task for PbvsTask {
         };
         let s = point_kinematics(robot, frame, &offset, &mut self.jac);
         let mask = self.joints.mask(robot, &self.name)?;
-        apply_mask(&mut self.jac, 0, &mask);
+        apply_mask(&mut self.jac, 0, mask.as_deref());
 
         let rst = s.pose.rotation.transpose();
         let (v, w) = (

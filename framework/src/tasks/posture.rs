@@ -261,14 +261,17 @@ impl Task for PostureTask {
         let robot = &ctx.robots[r];
         let offset = ctx.layout.robot(r).start;
         rows.reshape(self.joints.len(), ctx.layout.len());
-        let mut selection = Vec::with_capacity(self.joints.len());
         for (k, &b) in self.joints.iter().enumerate() {
             let j = &robot.model.joints[b];
             rows.error[k] = self.target[k] - robot.q[j.q_index];
             rows.speed[k] = robot.v[j.v_index];
-            selection.push(offset + j.v_index);
         }
-        rows.selection = Some(selection);
+        let selection = rows.select();
+        selection.extend(
+            self.joints
+                .iter()
+                .map(|&b| offset + robot.model.joints[b].v_index),
+        );
         Ok(())
     }
 

@@ -35,6 +35,8 @@ pub struct RelativeTransformTask {
     gains: TaskGains,
     jac_a: DMatrix<f64>,
     jac_b: DMatrix<f64>,
+    /// The four 3-row Jacobian blocks and a scratch block, kept between steps.
+    blocks: [nalgebra::Matrix3xX<f64>; 5],
 }
 
 impl RelativeTransformTask {
@@ -61,6 +63,7 @@ impl RelativeTransformTask {
             gains: TaskGains::new(6, 2.0, 1000.0),
             jac_a: DMatrix::zeros(0, 0),
             jac_b: DMatrix::zeros(0, 0),
+            blocks: std::array::from_fn(|_| nalgebra::Matrix3xX::zeros(0)),
         }
     }
 
@@ -129,9 +132,9 @@ impl Task for RelativeTransformTask {
         let a = point_kinematics(robot_a, fa, &oa, &mut self.jac_a);
         let b = point_kinematics(robot_b, fb, &ob, &mut self.jac_b);
         let mask = self.joints.mask(robot_a, &self.name)?;
-        apply_mask(&mut self.jac_a, 0, &mask);
+        apply_mask(&mut self.jac_a, 0, mask.as_deref());
         if ra == rb {
-            apply_mask(&mut self.jac_b, 0, &mask);
+            apply_mask(&mut self.jac_b, 0, mask.as_deref());
         }
 
         let rbt = b.pose.rotation.transpose();
@@ -165,19 +168,30 @@ impl Task for RelativeTransformTask {
 
         let (ca, cb) = (ctx.layout.robot(ra), ctx.layout.robot(rb));
         let lrb = o.l * rbt;
-        let ja_lin = rbt * self.jac_a.rows(0, 3);
-        let ja_ang = lrb * self.jac_a.rows(3, 3);
-        let jb_lin = rbt * (skew(&d) * self.jac_b.rows(3, 3) - self.jac_b.rows(0, 3));
-        let jb_ang = -(lrb * self.jac_b.rows(3, 3));
+        let (na, nb) = (self.jac_a.ncols(), self.jac_b.ncols());
+        for (k, block) in self.blocks.iter_mut().enumerate() {
+            let n = if k < 2 { na } else { nb };
+            if block.ncols() != n {
+                *block = nalgebra::Matrix3xX::zeros(n);
+            }
+        }
+        let [ja_lin, ja_ang, jb_lin, jb_ang, scratch] = &mut self.blocks;
+        // Products into the kept blocks (gemm with β = 0), so that nothing is allocated.
+        ja_lin.gemm(1.0, &rbt, &self.jac_a.rows(0, 3), 0.0);
+        ja_ang.gemm(1.0, &lrb, &self.jac_a.rows(3, 3), 0.0);
+        scratch.gemm(1.0, &skew(&d), &self.jac_b.rows(3, 3), 0.0);
+        *scratch -= self.jac_b.rows(0, 3);
+        jb_lin.gemm(1.0, &rbt, &*scratch, 0.0);
+        jb_ang.gemm(-1.0, &lrb, &self.jac_b.rows(3, 3), 0.0);
         // Add, not copy: on one robot both blocks share the same columns.
         let mut add = |row: usize, start: usize, m: &nalgebra::Matrix3xX<f64>| {
             let mut dst = rows.jacobian.view_mut((row, start), m.shape());
             dst += m;
         };
-        add(0, ca.start, &ja_lin);
-        add(3, ca.start, &ja_ang);
-        add(0, cb.start, &jb_lin);
-        add(3, cb.start, &jb_ang);
+        add(0, ca.start, ja_lin);
+        add(3, ca.start, ja_ang);
+        add(0, cb.start, jb_lin);
+        add(3, cb.start, jb_ang);
         rows.columns = ca.start.min(cb.start)..ca.end.max(cb.end);
         Ok(())
     }

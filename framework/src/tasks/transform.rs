@@ -66,7 +66,7 @@ impl FrameTarget {
         let (frame, offset) = self.frame.resolve(robot, &self.offset, task)?;
         let point = point_kinematics(robot, frame, &offset, &mut self.jac);
         let mask = self.joints.mask(robot, task)?;
-        apply_mask(&mut self.jac, 0, &mask);
+        apply_mask(&mut self.jac, 0, mask.as_deref());
         self.target_position.get_or_insert(point.pose.translation);
         self.target_rotation.get_or_insert(point.pose.rotation);
         Ok(FrameState { robot: r, point })
@@ -127,10 +127,10 @@ impl FrameTarget {
             rows.error.rows_mut(row, 3).copy_from(&o.error);
             rows.speed.rows_mut(row, 3).copy_from(&o.speed);
             rows.bias.rows_mut(row, 3).copy_from(&o.bias);
-            let j = o.l * self.jac.rows(3, 3);
+            // L J_ω straight into the rows (gemm with β = 0: no temporary).
             rows.jacobian
                 .view_mut((row, cols.start), (3, nv))
-                .copy_from(&j);
+                .gemm(1.0, &o.l, &self.jac.rows(3, 3), 0.0);
         }
         rows.columns = cols;
         Ok(())

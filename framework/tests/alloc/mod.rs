@@ -26,15 +26,15 @@ fn note(size: usize) {
     }
     let _ = COUNT.try_with(|c| c.set(c.get() + 1));
     let _ = BYTES.try_with(|b| b.set(b.get() + size));
+    // Disarmed while the environment is read and the backtrace (both allocate) is taken.
+    let _ = ARMED.try_with(|a| a.set(false));
     if std::env::var_os("TACT_ALLOC_TRACE").is_some() {
-        // Disarmed while the backtrace (which allocates) is taken and printed.
-        let _ = ARMED.try_with(|a| a.set(false));
         eprintln!(
             "allocation of {size} bytes:\n{}",
             std::backtrace::Backtrace::force_capture()
         );
-        let _ = ARMED.try_with(|a| a.set(true));
     }
+    let _ = ARMED.try_with(|a| a.set(true));
 }
 
 unsafe impl GlobalAlloc for Counting {
