@@ -76,7 +76,12 @@ impl Interface for KinematicInterface {
 
     fn write(&mut self, ctl: &mut Controller) -> Result<(), InterfaceError> {
         for r in &ctl.robots {
-            if joint_targets(r).is_none() {
+            // The check `joint_targets` makes, without building the list each cycle.
+            let finite = r
+                .reference_joints
+                .iter()
+                .all(|&b| r.q[r.model.joints[b].q_index].is_finite());
+            if !finite {
                 return Err(InterfaceError {
                     interface: self.name().into(),
                     message: format!("robot '{}' has a non-finite joint target", r.name),

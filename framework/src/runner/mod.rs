@@ -1,8 +1,12 @@
 //! Running a controller: the control loop of DESIGN.md around [`Controller::step`].
 //!
-//! Each cycle: the interface writes sensor readings into the robots → the FSM runs the
-//! active state(s) → the QP step → the interface sends the commands and advances the
-//! plant → the logger records the step. A failed QP step (no solution, or one the
+//! Each cycle: the interface writes sensor readings into the robots → the observers
+//! estimate → the FSM runs the active state(s) → the QP step (build, solve, integrate: see
+//! [`Controller::step`]) → the interface sends the commands (a simulator advances its
+//! plant here) → the logger records the step. Each phase is timed ([`Phase`]); the
+//! summary has their medians and p99. After the first cycle, a cycle inside an FSM state
+//! allocates nothing in the runner, the controller and the log writer (entering a state
+//! builds it, which may allocate; so may a state's own `run` and an observer). A failed QP step (no solution, or one the
 //! controller refuses: see [`crate::controller::guard`]) holds the robots (zero velocity,
 //! last configuration) and ends the run as a safe stop: the failure row of the log carries
 //! `event.qp_failure`, the problem is dumped to `qp_failure.json` in the log directory
@@ -14,8 +18,10 @@
 
 mod logging;
 mod session;
+mod timing;
 
 pub use logging::RunLogger;
+pub use timing::{Phase, PhaseTimes, PhaseTiming, Samples};
 pub use session::{state_factory, Session, SessionError, SessionOptions};
 
 use crate::controller::{Controller, StepError};
@@ -25,6 +31,7 @@ use crate::interface::{Interface, InterfaceError};
 use crate::log::LogError;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 use thiserror::Error;
 
 /// A run could not go on.
@@ -91,6 +98,25 @@ pub struct RunSummary {
     pub step_us: (f64, f64),
     /// Median and p99 time of the FSM's run each cycle (µs); zero without an FSM.
     pub fsm_us: (f64, f64),
+    /// Median and p99 of every timed phase of the cycles, in cycle order.
+    pub phases: Vec<PhaseTiming>,
+}
+
+/// Records the time since `t` for `phase`, and moves `t` on to now.
+fn lap(times: &mut PhaseTimes, phase: Phase, t: &mut Instant) {
+    let now = Instant::now();
+    times.push(phase, (now - *t).as_secs_f64() * 1e6);
+    *t = now;
+}
+
+/// The device set stored under `key`, if there is one (looked up without building the
+/// missing-key error, which would allocate every cycle for a robot without devices).
+fn device_set<'c>(c: &'c mut Controller, key: &str) -> Option<&'c mut DeviceSet> {
+    if c.datastore.contains_type::<DeviceSet>(key) {
+        c.datastore.get_mut::<DeviceSet>(key).ok()
+    } else {
+        None
+    }
 }
 
 /// A controller, its FSM and its interface, run step by step.
@@ -109,24 +135,13 @@ pub struct Runner {
     started: bool,
     ending: Option<Ending>,
     qp_failures: Vec<(f64, String)>,
-    step_times: Vec<f64>,
-    fsm_times: Vec<f64>,
+    /// The QP step's total time per cycle.
+    step_times: Samples,
+    times: PhaseTimes,
+    /// This cycle's device command events, for the log (kept between cycles).
+    events: Vec<String>,
     /// Datastore keys of the robots' device sets, computed once at start.
     device_keys: Vec<String>,
-}
-
-/// The median and 99th percentile of `samples`.
-fn median_p99(samples: &[f64]) -> (f64, f64) {
-    let mut times = samples.to_vec();
-    times.sort_by(f64::total_cmp);
-    let pick = |q: f64| {
-        if times.is_empty() {
-            0.0
-        } else {
-            times[((times.len() - 1) as f64 * q).round() as usize]
-        }
-    };
-    (pick(0.5), pick(0.99))
 }
 
 impl Runner {
@@ -148,8 +163,9 @@ impl Runner {
             started: false,
             ending: None,
             qp_failures: Vec::new(),
-            step_times: Vec::new(),
-            fsm_times: Vec::new(),
+            step_times: Samples::default(),
+            times: PhaseTimes::default(),
+            events: Vec::new(),
             device_keys: Vec::new(),
         }
     }
@@ -180,19 +196,22 @@ impl Runner {
                 .collect();
             self.started = true;
         }
+        let t_cycle = Instant::now();
+        let mut t = Instant::now();
         self.interface.read(&mut self.controller)?;
         // Commands the FSM gives this cycle carry this cycle's time.
         let now = self.controller.time;
         for key in &self.device_keys {
-            if let Ok(set) = self.controller.datastore.get_mut::<DeviceSet>(key) {
+            if let Some(set) = device_set(&mut self.controller, key) {
                 set.set_time(now);
             }
         }
+        lap(&mut self.times, Phase::Read, &mut t);
         self.observers.run(&mut self.controller)?;
+        lap(&mut self.times, Phase::Observers, &mut t);
         if let Some(fsm) = &mut self.fsm {
-            let t0 = std::time::Instant::now();
             let result = fsm.run(&mut self.controller);
-            self.fsm_times.push(t0.elapsed().as_secs_f64() * 1e6);
+            lap(&mut self.times, Phase::Fsm, &mut t);
             match result {
                 Ok(FsmStatus::Done(output)) => {
                     self.ending = Some(Ending::FsmFinished(output));
@@ -208,9 +227,16 @@ impl Runner {
         let stepped = self.ending.is_none();
         if stepped {
             match self.controller.step() {
-                Ok(report) => self.step_times.push(report.timings.total_us),
+                Ok(report) => {
+                    let st = report.timings;
+                    self.step_times.push(st.total_us);
+                    self.times.push(Phase::Build, st.build_us);
+                    self.times.push(Phase::Solve, st.solve_us);
+                    self.times.push(Phase::Integrate, st.integrate_us);
+                }
                 Err(e) => step_error = Some(e),
             }
+            t = Instant::now();
         }
         if let Some(e) = &step_error {
             let msg = e.to_string();
@@ -219,22 +245,29 @@ impl Runner {
         }
         // Device commands of this cycle, for the log (the mailboxes keep them for the
         // interface).
-        let mut events = Vec::new();
+        self.events.clear();
         for key in &self.device_keys {
-            if let Ok(set) = self.controller.datastore.get_mut::<DeviceSet>(key) {
-                events.extend(set.drain_events().into_iter().map(|e| e.to_string()));
+            if let Some(set) = device_set(&mut self.controller, key) {
+                self.events
+                    .extend(set.drain_events().into_iter().map(|e| e.to_string()));
             }
         }
         // The interface always gets the (possibly held) command: never a stale one.
         self.interface.write(&mut self.controller)?;
+        lap(&mut self.times, Phase::Write, &mut t);
         if let Some(log) = &mut self.logger {
             if let Some(e) = &step_error {
                 // Before the row, so that the failure row carries the event.
                 log.record_failure(&self.controller, &e.to_string())?;
             }
-            if stepped || !events.is_empty() {
-                log.record(&self.controller, self.fsm.as_ref(), &events)?;
+            if stepped || !self.events.is_empty() {
+                log.record(&self.controller, self.fsm.as_ref(), &self.events)?;
             }
+            lap(&mut self.times, Phase::Log, &mut t);
+        }
+        if stepped && step_error.is_none() {
+            self.times
+                .push(Phase::Cycle, t_cycle.elapsed().as_secs_f64() * 1e6);
         }
         if step_error.is_some() {
             if let Some(fsm) = &mut self.fsm {
@@ -311,9 +344,15 @@ impl Runner {
             states,
             qp_failures: self.qp_failures.clone(),
             log_dir,
-            step_us: median_p99(&self.step_times),
-            fsm_us: median_p99(&self.fsm_times),
+            step_us: self.step_times.median_p99(),
+            fsm_us: self.times.get(Phase::Fsm).median_p99(),
+            phases: self.times.summary(),
         }
+    }
+
+    /// The phase timings so far.
+    pub fn phase_times(&self) -> &PhaseTimes {
+        &self.times
     }
 
     /// Flushes and closes the log.
