@@ -163,6 +163,15 @@ fn print_summary(s: &RunSummary, wall: f64) {
         "QP step: median {:.0} µs, p99 {:.0} µs; FSM: median {:.1} µs, p99 {:.1} µs",
         s.step_us.0, s.step_us.1, s.fsm_us.0, s.fsm_us.1
     );
+    if !s.phases.is_empty() {
+        println!("cycle phases (µs, median / p99):");
+        for p in &s.phases {
+            println!(
+                "  {:<10} {:>9.1} / {:>9.1}",
+                p.phase, p.median_us, p.p99_us
+            );
+        }
+    }
     if let Some(d) = &s.log_dir {
         println!("log: {}", d.display());
     }
@@ -184,6 +193,9 @@ pub fn summary_json(s: &RunSummary, wall: f64) -> serde_json::Value {
         "step_us_p99": s.step_us.1,
         "fsm_us_median": s.fsm_us.0,
         "fsm_us_p99": s.fsm_us.1,
+        "phases": s.phases.iter().map(|p| serde_json::json!({
+            "phase": p.phase, "median_us": p.median_us, "p99_us": p.p99_us, "samples": p.samples,
+        })).collect::<Vec<_>>(),
         "log": s.log_dir.as_ref().map(|d| d.display().to_string()),
     })
 }

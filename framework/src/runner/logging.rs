@@ -45,6 +45,10 @@ pub const FLUSH_PERIOD: f64 = 0.5;
 /// File name of the failed problem's dump inside a log directory.
 pub const QP_FAILURE_FILE: &str = "qp_failure.json";
 
+/// The file of the run's per-phase timings (median, p99), beside the log, written when the
+/// run ends.
+pub const TIMING_SUMMARY_FILE: &str = "timing_summary.json";
+
 struct RobotColumns {
     q_d: NumRange,
     q: NumRange,
@@ -105,10 +109,13 @@ pub struct RunLogger {
     build: NumId,
     solve: NumId,
     total: NumId,
+    integrate: NumId,
     qp_failure: TextId,
     devices: TextId,
     scratch: Vec<f64>,
     last_active: String,
+    /// This row's active-constraint or device-event text, built here (kept between rows).
+    text: String,
     dump_written: bool,
     /// Time of the last row written out to the files.
     flushed_at: f64,
@@ -239,6 +246,7 @@ impl RunLogger {
         let build = timing.number("timing.build_us", "µs")?;
         let solve = timing.number("timing.solve_us", "µs")?;
         let total = timing.number("timing.total_us", "µs")?;
+        let integrate = timing.number("timing.integrate_us", "µs")?;
         let timing_log = Logger::create(dir.as_ref().join("timings"), timing, metadata.clone())?;
         let (log, pending) = if spec.datastore_prefixes.is_empty() {
             (Some(Logger::create(&dir, s, metadata)?), None)
@@ -263,10 +271,12 @@ impl RunLogger {
             build,
             solve,
             total,
+            integrate,
             qp_failure,
             devices,
             scratch: Vec::new(),
             last_active: String::new(),
+            text: String::new(),
             dump_written: false,
             flushed_at: 0.0,
             _lock: lock,
@@ -317,7 +327,14 @@ impl RunLogger {
             return Ok(());
         };
         if !device_events.is_empty() {
-            log.set_text(self.devices, &device_events.join("; "));
+            self.text.clear();
+            for (i, e) in device_events.iter().enumerate() {
+                if i > 0 {
+                    self.text.push_str("; ");
+                }
+                self.text.push_str(e);
+            }
+            log.set_text(self.devices, &self.text);
         }
         for (cols, r) in self.robots.iter().zip(&ctl.robots) {
             let fill = |buf: &mut Vec<f64>, f: &dyn Fn(&crate::model::Joint) -> f64| {
@@ -373,16 +390,23 @@ impl RunLogger {
         }
         let state = fsm.and_then(|f| f.current_state()).unwrap_or("");
         log.set_text(self.fsm_state, state);
-        let active = ctl.active_constraints().collect::<Vec<_>>().join(" ");
-        if active != self.last_active {
-            log.set_text(self.active, &active);
-            self.last_active = active;
+        self.text.clear();
+        for (i, name) in ctl.active_constraints().enumerate() {
+            if i > 0 {
+                self.text.push(' ');
+            }
+            self.text.push_str(name);
+        }
+        if self.text != self.last_active {
+            log.set_text(self.active, &self.text);
+            std::mem::swap(&mut self.text, &mut self.last_active);
         }
         let t = ctl.timings();
         if let Some(timing) = self.timing_log.as_mut() {
             timing.set(self.build, t.build_us);
             timing.set(self.solve, t.solve_us);
             timing.set(self.total, t.total_us);
+            timing.set(self.integrate, t.integrate_us);
             timing.record(now)?;
         }
         log.record(now)?;
@@ -418,6 +442,23 @@ impl RunLogger {
         self.logger(Some(&ctl.datastore))?
             .set_text(id, &format!("QP failed: {message}{dump}"));
         Ok(())
+    }
+
+    /// Writes the run's phase timings (median, p99 and sample count per phase, µs) to
+    /// [`TIMING_SUMMARY_FILE`] in the log directory.
+    pub fn write_timing_summary(&self, phases: &[super::PhaseTiming]) -> Result<(), LogError> {
+        let path = self.dir.join(TIMING_SUMMARY_FILE);
+        let json = serde_json::json!({
+            "phases": phases.iter().map(|p| serde_json::json!({
+                "phase": p.phase,
+                "median_us": p.median_us,
+                "p99_us": p.p99_us,
+                "samples": p.samples,
+            })).collect::<Vec<_>>(),
+        });
+        let text = serde_json::to_string_pretty(&json)
+            .map_err(|e| LogError::io(&path, std::io::Error::other(e.to_string())))?;
+        std::fs::write(&path, text).map_err(|e| LogError::io(&path, e))
     }
 
     /// Flushes buffered rows.

@@ -20,7 +20,7 @@ mod logging;
 mod session;
 mod timing;
 
-pub use logging::RunLogger;
+pub use logging::{RunLogger, TIMING_SUMMARY_FILE};
 pub use timing::{Phase, PhaseTimes, PhaseTiming, Samples};
 pub use session::{state_factory, Session, SessionError, SessionOptions};
 
@@ -333,8 +333,12 @@ impl Runner {
                     .collect()
             })
             .unwrap_or_default();
+        let phases = self.times.summary();
         let log_dir = self.logger.as_mut().map(|l| {
             let _ = l.flush();
+            // The summary is best-effort here (a summary is also taken mid-run); the log
+            // rows themselves report write errors.
+            let _ = l.write_timing_summary(&phases);
             l.dir()
         });
         RunSummary {
@@ -346,7 +350,7 @@ impl Runner {
             log_dir,
             step_us: self.step_times.median_p99(),
             fsm_us: self.times.get(Phase::Fsm).median_p99(),
-            phases: self.times.summary(),
+            phases,
         }
     }
 
