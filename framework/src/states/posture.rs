@@ -140,13 +140,14 @@ impl PostureState {
         })
     }
 
-    fn robot_name(&self, ctl: &Controller) -> Result<String, StateError> {
+    /// The robot's name, borrowed (the state's `run` asks every cycle).
+    fn robot_name<'a>(&'a self, ctl: &'a Controller) -> Result<&'a str, StateError> {
         match self.config.opt_str("robot")? {
-            Some(r) => Ok(r.to_string()),
+            Some(r) => Ok(r),
             None => ctl
                 .robots
                 .first()
-                .map(|r| r.name.clone())
+                .map(|r| r.name.as_str())
                 .ok_or_else(|| StateError::failed(&self.name, "the controller has no robot")),
         }
     }
@@ -192,7 +193,7 @@ impl State<Controller> for PostureState {
 
     fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
         let robot = self.robot_name(ctl)?;
-        if self.max_error(ctl, &robot)? <= self.threshold {
+        if self.max_error(ctl, robot)? <= self.threshold {
             return Ok(Some("OK".into()));
         }
         Ok(None)

@@ -109,14 +109,9 @@ pub(crate) struct JointSelection {
 }
 
 impl JointSelection {
-    /// Per velocity column of `robot`: true if the task may use it (`None`: all may).
-    pub fn mask(&self, robot: &Robot, task: &str) -> Result<Option<Vec<bool>>, UpdateError> {
-        let mut mask = Vec::new();
-        Ok(self.mask_into(robot, task, &mut mask)?.then_some(mask))
-    }
-
-    /// [`JointSelection::mask`] into `mask` (its allocation kept between steps); false when
-    /// every column may be used (`mask` is then not written).
+    /// Per velocity column of `robot`, into `mask` (its allocation kept between steps):
+    /// true if the task may use it. Returns false when every column may be used (`mask` is
+    /// then not written).
     pub fn mask_into(
         &self,
         robot: &Robot,

@@ -42,6 +42,8 @@ pub struct GazeTask {
     reference: Vector2<f64>,
     gains: TaskGains,
     jac: DMatrix<f64>,
+    /// The joint selection's column mask, kept between steps.
+    mask: Vec<bool>,
 }
 
 impl GazeTask {
@@ -58,6 +60,7 @@ impl GazeTask {
             reference: Vector2::zeros(),
             gains: TaskGains::new(2, 2.0, 500.0),
             jac: DMatrix::zeros(0, 0),
+            mask: Vec::new(),
         }
     }
 
@@ -131,8 +134,8 @@ impl Task for GazeTask {
         let robot = &ctx.robots[r];
         let (frame, offset) = self.camera.resolve(robot, &self.offset, &self.name)?;
         let cam = point_kinematics(robot, frame, &offset, &mut self.jac);
-        let mask = self.joints.mask(robot, &self.name)?;
-        apply_mask(&mut self.jac, 0, mask.as_deref());
+        let masked = self.joints.mask_into(robot, &self.name, &mut self.mask)?;
+        apply_mask(&mut self.jac, 0, masked.then_some(&self.mask[..]));
         let world = match self.point {
             Some(GazePoint::World(p)) => p,
             Some(GazePoint::Camera(p)) => {

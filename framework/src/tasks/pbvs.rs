@@ -33,6 +33,8 @@ pub struct PbvsTask {
     measurement: Option<Transform>,
     gains: TaskGains,
     jac: DMatrix<f64>,
+    /// The joint selection's column mask, kept between steps.
+    mask: Vec<bool>,
 }
 
 impl PbvsTask {
@@ -48,6 +50,7 @@ impl PbvsTask {
             measurement: None,
             gains: TaskGains::new(6, 2.0, 500.0),
             jac: DMatrix::zeros(0, 0),
+            mask: Vec::new(),
         }
     }
 
@@ -115,8 +118,8 @@ impl Task for PbvsTask {
             return Ok(());
         };
         let s = point_kinematics(robot, frame, &offset, &mut self.jac);
-        let mask = self.joints.mask(robot, &self.name)?;
-        apply_mask(&mut self.jac, 0, mask.as_deref());
+        let masked = self.joints.mask_into(robot, &self.name, &mut self.mask)?;
+        apply_mask(&mut self.jac, 0, masked.then_some(&self.mask[..]));
 
         let rst = s.pose.rotation.transpose();
         let (v, w) = (

@@ -37,6 +37,8 @@ pub struct RelativeTransformTask {
     jac_b: DMatrix<f64>,
     /// The four 3-row Jacobian blocks and a scratch block, kept between steps.
     blocks: [nalgebra::Matrix3xX<f64>; 5],
+    /// The joint selection's column mask, kept between steps.
+    mask: Vec<bool>,
 }
 
 impl RelativeTransformTask {
@@ -64,6 +66,7 @@ impl RelativeTransformTask {
             jac_a: DMatrix::zeros(0, 0),
             jac_b: DMatrix::zeros(0, 0),
             blocks: std::array::from_fn(|_| nalgebra::Matrix3xX::zeros(0)),
+            mask: Vec::new(),
         }
     }
 
@@ -131,10 +134,11 @@ impl Task for RelativeTransformTask {
             .resolve(robot_b, &self.relative_offset, &self.name)?;
         let a = point_kinematics(robot_a, fa, &oa, &mut self.jac_a);
         let b = point_kinematics(robot_b, fb, &ob, &mut self.jac_b);
-        let mask = self.joints.mask(robot_a, &self.name)?;
-        apply_mask(&mut self.jac_a, 0, mask.as_deref());
+        let masked = self.joints.mask_into(robot_a, &self.name, &mut self.mask)?;
+        let mask = masked.then_some(&self.mask[..]);
+        apply_mask(&mut self.jac_a, 0, mask);
         if ra == rb {
-            apply_mask(&mut self.jac_b, 0, mask.as_deref());
+            apply_mask(&mut self.jac_b, 0, mask);
         }
 
         let rbt = b.pose.rotation.transpose();

@@ -37,6 +37,8 @@ pub(crate) struct FrameTarget {
     pub target_position: Option<Vector3<f64>>,
     pub target_rotation: Option<Matrix3<f64>>,
     jac: DMatrix<f64>,
+    /// The joint selection's column mask, kept between steps.
+    mask: Vec<bool>,
 }
 
 /// What [`FrameTarget::kinematics`] computed: robot index and point kinematics.
@@ -55,6 +57,7 @@ impl FrameTarget {
             target_position: None,
             target_rotation: None,
             jac: DMatrix::zeros(0, 0),
+            mask: Vec::new(),
         }
     }
 
@@ -65,8 +68,8 @@ impl FrameTarget {
         let robot = &ctx.robots[r];
         let (frame, offset) = self.frame.resolve(robot, &self.offset, task)?;
         let point = point_kinematics(robot, frame, &offset, &mut self.jac);
-        let mask = self.joints.mask(robot, task)?;
-        apply_mask(&mut self.jac, 0, mask.as_deref());
+        let masked = self.joints.mask_into(robot, task, &mut self.mask)?;
+        apply_mask(&mut self.jac, 0, masked.then_some(&self.mask[..]));
         self.target_position.get_or_insert(point.pose.translation);
         self.target_rotation.get_or_insert(point.pose.rotation);
         Ok(FrameState { robot: r, point })

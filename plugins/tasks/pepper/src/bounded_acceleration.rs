@@ -190,7 +190,12 @@ impl Constraint for BoundedAccelerationConstraint {
 
 /// The rows `lo ≤ n·a ≤ hi` (direction `n`) that keep ‖a‖ ≤ a_max and ‖v + a dt‖ ≤ v_max
 /// for the linear base velocity `v`.
-fn norm_rows(v: [f64; 2], l: &BaseLimits, dt: f64) -> Vec<([f64; 2], f64, f64)> {
+/// One row of the polygon: direction n and the interval of n·a.
+type NormRow = ([f64; 2], f64, f64);
+
+/// The rows, in a fixed array (the directions and at most one braking row) so that the
+/// step allocates nothing.
+fn norm_rows(v: [f64; 2], l: &BaseLimits, dt: f64) -> impl Iterator<Item = NormRow> {
     // Inradius of the 16-gon whose circumradius is the limit.
     let inner = (std::f64::consts::PI / (2 * NORM_DIRECTIONS) as f64).cos();
     let (a_max, v_max) = (
@@ -203,25 +208,26 @@ fn norm_rows(v: [f64; 2], l: &BaseLimits, dt: f64) -> Vec<([f64; 2], f64, f64)> 
     });
     let dot = |n: [f64; 2], x: [f64; 2]| n[0] * x[0] + n[1] * x[1];
     let reachable = dirs.clone().all(|n| dot(n, v).abs() <= v_max + a_max * dt);
-    let mut out: Vec<_> = dirs
-        .map(|n| {
-            let (lo, hi) = if reachable {
-                acceleration_interval(dot(n, v), a_max, v_max, dt)
-            } else {
-                (-a_max, a_max)
-            };
-            (n, lo, hi)
-        })
-        .collect();
+    let mut out = [([0.0; 2], 0.0, 0.0); NORM_DIRECTIONS + 1];
+    for (slot, n) in out.iter_mut().zip(dirs) {
+        let (lo, hi) = if reachable {
+            acceleration_interval(dot(n, v), a_max, v_max, dt)
+        } else {
+            (-a_max, a_max)
+        };
+        *slot = (n, lo, hi);
+    }
+    let mut len = NORM_DIRECTIONS;
     if !reachable {
         // Too fast to be back inside in one step (a state set from outside): brake along the
         // velocity. a = −a_max v̂ meets every row, so the set stays feasible.
         let speed = v[0].hypot(v[1]);
         let u = [v[0] / speed, v[1] / speed];
         let decel = a_max.min((speed - v_max) / dt);
-        out.push((u, -a_max, -decel));
+        out[len] = (u, -a_max, -decel);
+        len += 1;
     }
-    out
+    out.into_iter().take(len)
 }
 
 /// Builds the constraint from TOML: `robot`, `linear` (`"norm"` or `"per_axis"`, default
