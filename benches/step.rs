@@ -1,44 +1,61 @@
-//! Per-step cost of the controller on the built-in scenarios of `tact bench step`: Pepper
-//! alone (planar base: base, CoM-relative-to-base, hands, gaze, posture; joint limits,
-//! self-collision, base bounds, as far as those types are registered) and Pepper with a
-//! human model in one QP. Run with `cargo bench --bench step`.
+//! Per-cycle cost of the controller on the benchmark manifests of `tact bench step`:
+//! examples/bench/pepper.toml (Pepper alone, kinematic feedback), examples/bench/mqp.toml
+//! (Pepper and a human model in one QP) and examples/phri_init.toml (the pHRI scenario on
+//! the simulator, physics and tracking included). Run with `cargo bench --bench step`.
 //!
-//! Each iteration is one `Controller::step` with its targets moved one period along, the
-//! solver warm-started from the previous step as in control.
+//! Each iteration is one `Runner::cycle`, the solver warm-started from the previous step as
+//! in control; a run that ends (its FSM finishes) is reopened, untimed.
 
-use tact_pepper_tasks::scenario::{Scenario, ScenarioKind};
+use std::path::Path;
+use tact_framework::runner::{Session, SessionOptions};
 
-// Named so that the robot modules' registrations are linked into the benchmark.
+// Named so that the plugins' registrations are linked into the benchmark.
+use tact_contact_observer as _;
 use tact_human as _;
 use tact_pepper as _;
+use tact_pepper_tasks as _;
+use tact_phri as _;
 
 fn main() {
     divan::main();
 }
 
-fn run(bencher: divan::Bencher, kind: ScenarioKind) {
-    let mut sc = Scenario::build(kind).expect("the scenario builds");
-    for note in &sc.notes {
-        eprintln!("{}: {note}", kind.as_str());
-    }
+fn open(manifest: &str) -> Session {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(manifest);
+    let mut s = Session::open(&path, &SessionOptions::default())
+        .unwrap_or_else(|e| panic!("{manifest}: {e}"));
+    s.runner.duration = None;
     // Settle the warm start and the caches before timing.
     for _ in 0..50 {
-        let _ = sc.advance();
+        s.runner.cycle().unwrap_or_else(|e| panic!("{manifest}: {e}"));
     }
+    s
+}
+
+fn run(bencher: divan::Bencher, manifest: &str) {
+    let mut s = open(manifest);
     bencher.bench_local(|| {
-        // A failed step holds the robot and the next one goes on; it is timed the same.
-        let _ = divan::black_box(sc.advance());
+        let go_on = s.runner.cycle().unwrap_or_else(|e| panic!("{manifest}: {e}"));
+        if !go_on {
+            s = open(manifest);
+        }
     });
 }
 
 /// Pepper alone.
 #[divan::bench]
 fn pepper(bencher: divan::Bencher) {
-    run(bencher, ScenarioKind::Pepper);
+    run(bencher, "examples/bench/pepper.toml");
 }
 
 /// Pepper and a human model in one QP.
 #[divan::bench]
 fn mqp(bencher: divan::Bencher) {
-    run(bencher, ScenarioKind::Mqp);
+    run(bencher, "examples/bench/mqp.toml");
+}
+
+/// The pHRI scenario on the simulator.
+#[divan::bench]
+fn phri_init(bencher: divan::Bencher) {
+    run(bencher, "examples/phri_init.toml");
 }

@@ -1,82 +1,77 @@
-//! `tact bench …`: timing of whole control steps.
+//! `tact bench …`: timing of whole control cycles.
 //!
 //! # Command
 //!
 //! ```text
-//! tact bench step [MANIFEST] [--steps N] [--solver active-set|clarabel]
-//!                 [--scenario pepper|mqp] [--warmup N]
+//! tact bench step [MANIFEST] [--steps N] [--warmup N] [--solver active-set|clarabel]
+//!                 [--seed S]
 //! ```
 //!
-//! Runs `N` control steps (default 2000, after `--warmup` steps, default 50, that are not
-//! timed) of a built-in scenario in kinematic feedback — no physics, just
-//! `Controller::step` integrating its own state — with slowly moving targets, and prints
-//! one JSON object with the per-step times (µs, from `Controller::timings`):
+//! Opens `MANIFEST` (default `examples/bench/pepper.toml`) as `tact run` does, with the
+//! manifest's own interface (the simulator, with its physics and its person tracker, for a
+//! simulated scenario such as examples/phri_init.toml), runs `--warmup` cycles (default 50)
+//! untimed, then times `N` cycles (default 2000) and prints one JSON object:
 //!
 //! ```json
-//! {"scenario": "pepper", "solver": "active-set", "dt": 0.012, "steps": 2000,
-//!  "warmup": 50, "failed_steps": 0,
+//! {"manifest": "examples/bench/pepper.toml", "interface": "kinematic",
+//!  "solver": "active-set", "dt": 0.012, "steps": 2000, "warmup": 50,
+//!  "ended": null, "states": ["ArmsForward", "ArmsBack"],
 //!  "robots": [{"name": "pepper", "nv": 20}],
-//!  "tasks": [{"name": "base", "type": "base_target"}, ...],
-//!  "constraints": ["joint_limits", "base_limits"],
-//!  "notes": ["task 'gaze' left out: task type 'gaze' is not registered"],
-//!  "nvars": 20, "ncons": {"equalities": 0, "inequalities": 0, "bounded_vars": 20},
+//!  "tasks": ["base", "com", ...], "constraints": ["joint_limits", ...],
+//!  "nvars": 20, "ncons": {"equalities": 0, "inequalities": 31, "bounded_vars": 20},
 //!  "build_us": {"median": 30.1, "p99": 41.0, "max": 90.2},
 //!  "solve_us": {"median": 20.3, "p99": 35.9, "max": 60.0},
-//!  "total_us": {"median": 52.0, "p99": 80.7, "max": 150.3}}
+//!  "total_us": {"median": 52.0, "p99": 80.7, "max": 150.3},
+//!  "cycle_us": {"median": 60.2, "p99": 95.1, "max": 170.0},
+//!  "phases": [{"phase": "read", "median_us": 0.4, "p99_us": 0.9, "samples": 2000}, ...]}
 //! ```
 //!
 //! `build_us` covers kinematics, task and constraint updates and assembly; `solve_us`
-//! the QP solve; `total_us` the whole step (build + solve + integration + inverse
-//! dynamics). The solver is warm-started across steps as in control. `notes` says which
-//! parts of the scenario were left out because their type is not registered (or refused
-//! the scenario's configuration); the scenarios are described in
-//! `tact_pepper_tasks::scenario`. `--scenario mqp` adds a human model to the same QP.
+//! the QP solve; `total_us` the whole QP step (build + solve + checks, integration and
+//! inverse dynamics); `cycle_us` the whole cycle (interface, observers, FSM, step; a
+//! simulator's physics is in the interface's `write`). `phases` splits the cycle (see
+//! `tact_framework::runner::Phase`). The solver is warm-started across steps as in
+//! control. `states` lists the FSM states the timed cycles ran in.
 //!
-//! With `MANIFEST`, the manifest's controller and FSM are timed on kinematic feedback
-//! (`cycle_us` adds the FSM and the interface to the QP step);
-//! giving one now is an error.
+//! A bench must time the scenario it names: if the run ends during the bench (the FSM
+//! finishes, a state fails, a QP step fails), the JSON is printed with `ended` saying
+//! why and how many cycles were timed, and the command fails; give fewer `--steps` or a
+//! manifest whose FSM does not end.
 
 use crate::cli::qp::SolverChoice;
-use anyhow::Result;
-use clap::{Args, Subcommand, ValueEnum};
+use anyhow::{bail, Result};
+use clap::{Args, Subcommand};
 use serde_json::json;
-use std::path::PathBuf;
-use tact_pepper_tasks::scenario::{last_problem_size, Scenario, ScenarioKind};
+use std::path::{Path, PathBuf};
+use tact_framework::runner::{Ending, Session, SessionOptions};
 
 /// `tact bench` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
-    /// Time whole control steps of a scenario (median and p99 of build, solve, total).
+    /// Time whole control cycles of a manifest (median and p99 of every phase).
     Step(StepArgs),
 }
 
-/// The built-in scenarios.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ScenarioChoice {
-    /// Pepper alone (planar base).
-    Pepper,
-    /// Pepper and a human model in one QP.
-    Mqp,
-}
+/// The manifest timed when none is given.
+pub const DEFAULT_MANIFEST: &str = "examples/bench/pepper.toml";
 
 /// Arguments of `tact bench step`.
 #[derive(Debug, Args)]
 pub struct StepArgs {
-    /// A controller manifest to time instead of the built-in scenario (kinematic feedback;
-    /// stops early if its FSM finishes).
+    /// The controller manifest to time (default examples/bench/pepper.toml).
     pub manifest: Option<PathBuf>,
-    /// Timed steps.
+    /// Timed cycles.
     #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u32).range(1..))]
     pub steps: u32,
-    /// Untimed steps run first (caches, warm start).
+    /// Untimed cycles run first (caches, warm start).
     #[arg(long, default_value_t = 50)]
     pub warmup: u32,
     /// The QP solver.
     #[arg(long, value_enum, default_value = "active-set")]
     pub solver: SolverChoice,
-    /// The built-in scenario.
-    #[arg(long, value_enum, default_value = "pepper")]
-    pub scenario: ScenarioChoice,
+    /// Simulator seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// Runs a `tact bench` subcommand.
@@ -96,111 +91,117 @@ fn summary(v: &mut [f64]) -> serde_json::Value {
     json!({"median": rank(0.5), "p99": rank(0.99), "max": v[v.len() - 1]})
 }
 
-/// Times a manifest's control cycles on kinematic feedback (no physics): the FSM and the
-/// QP step, as a real-time loop would run them.
-fn manifest_step(path: &std::path::Path, args: &StepArgs) -> Result<()> {
-    let options = tact_framework::runner::SessionOptions {
-        kinematic: true,
-        ..Default::default()
-    };
-    let mut session = tact_framework::runner::Session::open(path, &options)?;
-    session.runner.duration = None;
-    session.runner.controller.set_solver(args.solver.make());
-    let (mut build, mut solve, mut total, mut cycle) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut steps = 0u32;
-    for i in 0..(args.warmup + args.steps) {
-        let t0 = std::time::Instant::now();
-        let go_on = session.runner.cycle()?;
-        let dt = t0.elapsed().as_secs_f64() * 1e6;
-        if i >= args.warmup {
-            let t = session.runner.controller.timings();
-            build.push(t.build_us);
-            solve.push(t.solve_us);
-            total.push(t.total_us);
-            cycle.push(dt);
-            steps += 1;
-        }
-        if !go_on {
-            break;
-        }
+/// The default manifest: from the current directory if it is there (a checkout), else
+/// from the source tree the binary was built from.
+fn default_manifest() -> PathBuf {
+    let here = PathBuf::from(DEFAULT_MANIFEST);
+    if here.exists() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_MANIFEST)
     }
-    let ctl = &session.runner.controller;
-    let out = json!({
-        "manifest": path.display().to_string(),
-        "solver": ctl.solver_name(),
-        "dt": ctl.dt,
-        "steps": steps,
-        "warmup": args.warmup,
-        "ended": session.runner.ending().map(|e| format!("{e:?}")),
-        "tasks": ctl.task_names(),
-        "constraints": ctl.constraint_names(),
-        "build_us": summary(&mut build),
-        "solve_us": summary(&mut solve),
-        "total_us": summary(&mut total),
-        "cycle_us": summary(&mut cycle),
-    });
-    println!("{out}");
-    Ok(())
+}
+
+fn ending_text(e: &Ending) -> String {
+    match e {
+        Ending::FsmFinished(o) => format!("the FSM finished with output '{o}'"),
+        Ending::Duration => "the duration elapsed".into(),
+        Ending::Interrupted => "interrupted".into(),
+        Ending::SafeStop(m) => format!("safe stop after a QP failure: {m}"),
+        Ending::StateFailed(m) => format!("a state failed: {m}"),
+    }
 }
 
 fn step(args: &StepArgs) -> Result<()> {
-    if let Some(m) = &args.manifest {
-        return manifest_step(m, args);
-    }
-    let kind = match args.scenario {
-        ScenarioChoice::Pepper => ScenarioKind::Pepper,
-        ScenarioChoice::Mqp => ScenarioKind::Mqp,
+    let path = args.manifest.clone().unwrap_or_else(default_manifest);
+    let options = SessionOptions {
+        seed: args.seed,
+        ..Default::default()
     };
-    let mut sc = Scenario::build(kind)?;
-    sc.controller.set_solver(args.solver.make());
-    let mut failed = 0u32;
-    let mut first_error = None;
-    for _ in 0..args.warmup {
-        if let Err(e) = sc.advance() {
-            failed += 1;
-            first_error.get_or_insert_with(|| e.to_string());
-        }
-    }
+    let mut session = Session::open(&path, &options)?;
+    let runner = &mut session.runner;
+    // The bench decides how long it runs; the end of the FSM is checked below.
+    runner.duration = None;
+    runner.controller.set_solver(args.solver.make());
+    let state = |r: &tact_framework::runner::Runner| {
+        r.fsm
+            .as_ref()
+            .and_then(|f| f.current_state())
+            .map(str::to_string)
+    };
     let n = args.steps as usize;
-    let (mut build, mut solve, mut total) = (
+    let (mut build, mut solve, mut total, mut cycle) = (
+        Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
-    for _ in 0..n {
-        if let Err(e) = sc.advance() {
-            failed += 1;
-            first_error.get_or_insert_with(|| e.to_string());
+    let mut states: Vec<String> = Vec::new();
+    let mut ended = None;
+    for i in 0..(args.warmup + args.steps) {
+        if i == args.warmup {
+            runner.reset_phase_times();
         }
-        let t = sc.controller.timings();
-        build.push(t.build_us);
-        solve.push(t.solve_us);
-        total.push(t.total_us);
+        let t0 = std::time::Instant::now();
+        let go_on = runner.cycle()?;
+        let dt = t0.elapsed().as_secs_f64() * 1e6;
+        if i >= args.warmup && go_on {
+            let t = runner.controller.timings();
+            build.push(t.build_us);
+            solve.push(t.solve_us);
+            total.push(t.total_us);
+            cycle.push(dt);
+            if let Some(s) = state(runner) {
+                if !states.contains(&s) {
+                    states.push(s);
+                }
+            }
+        }
+        if !go_on {
+            ended = runner.ending().map(ending_text);
+            break;
+        }
     }
-    let size = last_problem_size(&sc.controller);
+    runner.interface.stop(&mut runner.controller);
+    let ctl = &runner.controller;
+    let size = ctl.last_problem();
     let out = json!({
-        "scenario": kind.as_str(),
-        "solver": sc.controller.solver_name(),
-        "dt": sc.controller.dt,
-        "steps": args.steps,
+        "manifest": path.display().to_string(),
+        "interface": runner.interface.name(),
+        "solver": ctl.solver_name(),
+        "dt": ctl.dt,
+        "steps": cycle.len(),
         "warmup": args.warmup,
-        "failed_steps": failed,
-        "first_error": first_error,
-        "robots": sc.robot_list().iter().map(|(name, nv)| json!({"name": name, "nv": nv})).collect::<Vec<_>>(),
-        "tasks": sc.task_list().iter().map(|(name, ty)| json!({"name": name, "type": ty})).collect::<Vec<_>>(),
-        "constraints": sc.controller.constraint_names(),
-        "notes": sc.notes,
-        "nvars": size.vars,
-        "ncons": {
-            "equalities": size.equalities,
-            "inequalities": size.inequalities,
-            "bounded_vars": size.bounded_vars,
-        },
+        "ended": ended,
+        "states": states,
+        "robots": ctl.robots.iter().map(|r| json!({"name": r.name, "nv": r.model.nv})).collect::<Vec<_>>(),
+        "tasks": ctl.task_names(),
+        "constraints": ctl.constraint_names(),
+        "nvars": size.map(|p| p.num_vars()),
+        "ncons": size.map(|p| json!({
+            "equalities": p.num_eq(),
+            "inequalities": p.num_ineq(),
+            "bounded_vars": (0..p.num_vars())
+                .filter(|&i| p.lb[i].is_finite() || p.ub[i].is_finite())
+                .count(),
+        })),
         "build_us": summary(&mut build),
         "solve_us": summary(&mut solve),
         "total_us": summary(&mut total),
+        "cycle_us": summary(&mut cycle),
+        "phases": runner.phase_times().summary().iter().map(|p| json!({
+            "phase": p.phase, "median_us": p.median_us, "p99_us": p.p99_us, "samples": p.samples,
+        })).collect::<Vec<_>>(),
     });
     println!("{out}");
+    if let Some(why) = ended {
+        bail!(
+            "{}: the run ended during the bench ({why}) after {} of {} timed cycles: the \
+             figures above are not of the scenario's steady state; give fewer --steps",
+            path.display(),
+            cycle.len(),
+            args.steps
+        );
+    }
     Ok(())
 }

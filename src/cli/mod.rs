@@ -41,7 +41,7 @@ pub enum Command {
     /// Replay QP dumps.
     #[command(subcommand)]
     Qp(qp::QpCommand),
-    /// Time whole control steps of a scenario.
+    /// Time whole control cycles of a manifest, phase by phase.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
     /// Train and evaluate the contact observer's models.

@@ -354,6 +354,12 @@ impl Runner {
         }
     }
 
+    /// Forgets the phase timings so far (a benchmark's warm-up).
+    pub fn reset_phase_times(&mut self) {
+        self.times = PhaseTimes::default();
+        self.step_times = Samples::default();
+    }
+
     /// The phase timings so far.
     pub fn phase_times(&self) -> &PhaseTimes {
         &self.times

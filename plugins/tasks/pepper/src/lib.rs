@@ -5,15 +5,15 @@
 //!   drive around while the CoM objective stays in the QP.
 //! - [`BoundedAccelerationConstraint`] (`type = "bounded_base_acceleration"`): bounds on
 //!   the mobile base's acceleration and speed (the wheels' limits, eq. 4.1e).
-//! - [`scenario`]: the benchmark scenarios of `tact bench step` and `cargo bench --bench
-//!   step`, assembled from the registries by name.
+//! - [`BaseTargetTask`] (`type = "base_target"`): the planar base driven to a pose
+//!   `(x, y, yaw)` (the benchmark manifests' base task, examples/bench/).
 //!
-//! The crate depends on the core only; it finds the Pepper module (and the other task and
-//! constraint types the scenarios use) by name at run time.
+//! The crate depends on the core only; it finds the Pepper module by name at run time.
 
+mod base_target;
 mod bounded_acceleration;
 mod com_relative_body;
-pub mod scenario;
 
+pub use base_target::BaseTargetTask;
 pub use bounded_acceleration::{BaseLimits, BoundedAccelerationConstraint, LinearBound};
 pub use com_relative_body::{relative_com, CoMRelativeBodyTask};

@@ -13,9 +13,8 @@ use tact_framework::qp::layout::VariableLayout;
 use tact_framework::qp::task::{Objective, QpContext, Task, TaskGains, TaskRows, UpdateError};
 use tact_framework::robot::Robot;
 use tact_framework::tasks::PostureTask;
-use tact_pepper_tasks::scenario::BaseTargetTask;
 use tact_pepper_tasks::{
-    relative_com, BaseLimits, BoundedAccelerationConstraint, CoMRelativeBodyTask, LinearBound,
+    relative_com, BaseTargetTask, BaseLimits, BoundedAccelerationConstraint, CoMRelativeBodyTask, LinearBound,
 };
 
 fn pepper(root: RootJoint) -> Robot {
