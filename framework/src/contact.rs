@@ -270,7 +270,8 @@ fn resolve(
         ContactSide::Surface { robot, surface } => {
             let r = robots
                 .iter()
-                .position(|x| &x.name == robot)
+                // An observed robot has no variables for a contact (robot::explain_observed).
+                .position(|x| &x.name == robot && !x.is_observed())
                 .ok_or_else(|| err(format!("no robot named '{robot}'")))?;
             let s = robots[r].surface(surface).ok_or_else(|| {
                 let known: Vec<_> = robots[r]

@@ -67,7 +67,8 @@ impl Interface for KinematicInterface {
     }
 
     fn read(&mut self, ctl: &mut Controller) -> Result<(), InterfaceError> {
-        for r in &mut ctl.robots {
+        // An observed robot keeps the measured state something else wrote (a tracker).
+        for r in ctl.robots.iter_mut().filter(|r| !r.is_observed()) {
             r.q_measured.copy_from(&r.q);
             r.v_measured.copy_from(&r.v);
         }

@@ -42,6 +42,8 @@ pub struct Shape {
     /// along y and ours along z; keeping the offset here (instead of approximating the cylinder
     /// by a hull) keeps the round side exact.
     native_offset: Option<DPose3>,
+    /// A sphere (centre in the shape frame, radius) that holds the whole shape.
+    bound: (Vector3<f64>, f64),
 }
 
 impl Shape {
@@ -54,6 +56,7 @@ impl Shape {
         };
         let mut native_offset = None;
         let mut core = None;
+        let bound = bounding_sphere(geometry);
         let full = match geometry {
             ShapeGeometry::Sphere { radius } => {
                 positive("radius", *radius).map_err(fail)?;
@@ -110,12 +113,18 @@ impl Shape {
             full,
             core,
             native_offset,
+            bound,
         })
     }
 
     /// The name given at construction.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// A sphere holding the whole shape: its centre in the shape frame and its radius (m).
+    pub fn bounding_sphere(&self) -> (Vector3<f64>, f64) {
+        self.bound
     }
 
     /// The whole parry geometry, in its native frame (see [`Shape::native_pose`]).
@@ -138,6 +147,35 @@ impl Shape {
         match &self.native_offset {
             Some(offset) => pose * *offset,
             None => pose,
+        }
+    }
+}
+
+/// A sphere holding the shape described by `geometry` (centre in the shape frame, radius):
+/// tight for spheres, capsules, boxes and cylinders (centred on the frame origin); for a
+/// hull, centred on the mean of its points and reaching the farthest one.
+fn bounding_sphere(geometry: &ShapeGeometry) -> (Vector3<f64>, f64) {
+    match geometry {
+        ShapeGeometry::Sphere { radius } => (Vector3::zeros(), *radius),
+        ShapeGeometry::Capsule {
+            radius,
+            half_length,
+        } => (Vector3::zeros(), radius + half_length),
+        ShapeGeometry::Box { half_extents } => {
+            (Vector3::zeros(), Vector3::from(*half_extents).norm())
+        }
+        ShapeGeometry::Cylinder {
+            radius,
+            half_length,
+        } => (Vector3::zeros(), radius.hypot(*half_length)),
+        ShapeGeometry::ConvexHull { points } => {
+            let n = points.len().max(1) as f64;
+            let centre = points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / n;
+            let radius = points
+                .iter()
+                .map(|p| (p.coords - centre).norm())
+                .fold(0.0, f64::max);
+            (centre, radius)
         }
     }
 }

@@ -38,11 +38,24 @@
 //! with stiffness ~1000 (ω dt > 0.35, outside any sane tuning) the second-order error
 //! exceeds the floor and the distance can dip below `d_s` by a fraction of a millimetre.
 //!
+//! Observed robots (`control = "observed"`, e.g. the person): either robot of the constraint
+//! may be one. It has no QP columns, so its witness point's velocity `nᵀ J_b q̇_b` (from its
+//! measured state) is a known part of `ḋ`, its `J̇_b q̇_b` a known bias and its free motion
+//! `q_b ⊕ q̇_b dt` is in `d_free`; only the controlled robot's variables are in the rows.
+//!
+//! Broad phase ([`CollisionConstraint::broad_phase`], on by default): before the exact
+//! queries, a pair whose bounding spheres are more than `d_i` + 1 mm apart now, after the
+//! free motion, and in the two-step extrapolation (the spheres' gap after the free motion
+//! minus how far any point of either shape moves, see
+//! [`crate::collision::max_displacement`]) would be skipped by the exact test as well, and
+//! is skipped without it. Such a pair costs two sphere gaps instead of two parry queries;
+//! its [`PairStatus::distance`] is then that lower bound.
+//!
 //! Automatic damping (`damping = 0`, the default): when a pair enters its zone, ξ is set
 //! once from the approach speed, `ξ = (d_i − d_s)/(d − d_s) · max(−ḋ, 0) + offset` (so the
 //! current speed is admissible), and kept until the pair leaves the zone.
 
-use crate::collision::{distance, Shape};
+use crate::collision::{distance, distance_lower_bound, max_displacement, Shape};
 use crate::config::{ranges, Config, ConfigError, Range};
 use crate::dynamics;
 use crate::qp::constraint::{Constraint, ConstraintRows};
@@ -99,12 +112,15 @@ pub struct PairStatus {
     pub first: String,
     /// Second shape.
     pub second: String,
-    /// Signed distance at the last update (m).
+    /// Signed distance at the last update (m); a lower bound when `culled`.
     pub distance: f64,
     /// The damping ξ in use (0 outside the zone with automatic damping).
     pub damping: f64,
     /// True if the pair had a row.
     pub active: bool,
+    /// True if the broad phase skipped the pair: `distance` is then a lower bound (the
+    /// bounding spheres' gap), more than the interaction distance.
+    pub culled: bool,
 }
 
 /// The second shape of a resolved pair.
@@ -146,10 +162,13 @@ pub struct CollisionConstraint {
     /// Height of the hard bound's floor above `d_s`, as a fraction of `d_i − d_s`: room for
     /// the prediction's second-order error.
     pub prediction_margin: f64,
+    /// Skip the exact distance of pairs whose bounding spheres are far beyond the
+    /// interaction distance (true by default; the rows are the same either way).
+    pub broad_phase: bool,
     resolved: Option<Vec<Resolved>>,
     status: Vec<PairStatus>,
     /// Per robot index: kinematics at `q ⊕ q̇ dt` (buffers kept between steps).
-    future: HashMap<usize, dynamics::Data>,
+    future: HashMap<usize, FutureKinematics>,
 }
 
 impl CollisionConstraint {
@@ -165,6 +184,7 @@ impl CollisionConstraint {
             damping_offset: 0.1,
             gap_retention: 0.5,
             prediction_margin: 0.02,
+            broad_phase: true,
             resolved: None,
             status: Vec::new(),
             future: HashMap::new(),
@@ -209,7 +229,8 @@ impl CollisionConstraint {
         &self.status
     }
 
-    /// The smallest distance over every pair at the last update (∞ without pairs).
+    /// The smallest distance over every pair at the last update (∞ without pairs); a lower
+    /// bound when every pair was culled by the broad phase.
     pub fn min_distance(&self) -> f64 {
         self.status
             .iter()
@@ -398,43 +419,71 @@ impl Constraint for CollisionConstraint {
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
+        // Either robot may be observed: its motion then enters as a known term.
         let ra = ctx
-            .robot_index(&self.robot)
+            .any_robot_index(&self.robot)
             .ok_or_else(|| self.error(format!("no robot named '{}'", self.robot)))?;
         let rb = match &self.other_robot {
             Some(o) => Some(
-                ctx.robot_index(o)
+                ctx.any_robot_index(o)
                     .ok_or_else(|| self.error(format!("no robot named '{o}'")))?,
             ),
             None => None,
         };
         if self.resolved.is_none() {
             let resolved = self.resolve(&ctx.robots[ra], rb.map(|r| &ctx.robots[r]))?;
+            self.status = resolved
+                .iter()
+                .map(|p| PairStatus {
+                    first: p.pair.first.clone(),
+                    second: p.pair.second.clone(),
+                    distance: f64::INFINITY,
+                    damping: 0.0,
+                    active: false,
+                    culled: false,
+                })
+                .collect();
             self.resolved = Some(resolved);
         }
         let mut resolved = self.resolved.take().unwrap_or_default();
-        self.status.clear();
         let dt = ctx.dt;
-        // Kinematics of the robots after one step at zero acceleration, `q ⊕ q̇ dt`.
+        // Placements of the robots after one step at zero acceleration, `q ⊕ q̇ dt`; their
+        // Jacobians only once a pair needs them (`pair_rows`).
         let mut future = std::mem::take(&mut self.future);
         for r in std::iter::once(ra).chain(rb) {
             let robot = &ctx.robots[r];
             let data = future
                 .entry(r)
-                .or_insert_with(|| dynamics::Data::new(&robot.model));
-            if data.o_mi.len() != robot.model.nbodies() {
-                *data = dynamics::Data::new(&robot.model);
+                .or_insert_with(|| FutureKinematics {
+                    data: dynamics::Data::new(&robot.model),
+                    jacobians: false,
+                });
+            if data.data.o_mi.len() != robot.model.nbodies() {
+                data.data = dynamics::Data::new(&robot.model);
             }
             let q = robot.model.integrate(&robot.q, &robot.v, dt);
-            dynamics::forward_kinematics(&robot.model, data, &q);
-            dynamics::compute_joint_jacobians(&robot.model, data);
+            dynamics::forward_kinematics(&robot.model, &mut data.data, &q);
+            data.jacobians = false;
         }
-        let result = self.pair_rows(ctx, rows, &mut resolved, &future, ra, rb);
+        let result = self.pair_rows(ctx, rows, &mut resolved, &mut future, ra, rb);
         self.resolved = Some(resolved);
         self.future = future;
         result
     }
 }
+
+/// A robot's kinematics at `q ⊕ q̇ dt`: placements, and joint Jacobians once computed.
+#[derive(Clone, Debug)]
+struct FutureKinematics {
+    data: dynamics::Data,
+    jacobians: bool,
+}
+
+/// Clearance (m) above the interaction distance that the broad phase requires before it
+/// skips a pair: the exact query may report a distance up to ~2e-5 m off (a cylinder's
+/// round side, see [`crate::collision::Proximity`]), so a pair within 1 mm of the bound
+/// always gets the exact test and the culled constraint keeps the same rows.
+const CULL_MARGIN: f64 = 1e-3;
 
 impl CollisionConstraint {
     /// The rows of every active pair (see the module documentation).
@@ -443,14 +492,14 @@ impl CollisionConstraint {
         ctx: &QpContext,
         rows: &mut ConstraintRows,
         resolved: &mut [Resolved],
-        future: &HashMap<usize, dynamics::Data>,
+        future: &mut HashMap<usize, FutureKinematics>,
         ra: usize,
         rb: Option<usize>,
     ) -> Result<(), UpdateError> {
         let dt = ctx.dt;
         let n_vars = ctx.layout.len();
         let robot_a = &ctx.robots[ra];
-        for pair in resolved.iter_mut() {
+        for (pair, status) in resolved.iter_mut().zip(self.status.iter_mut()) {
             let sa = &robot_a.shapes[pair.first];
             // The second shape: robot index, frame and placement, or a static pose.
             let (shape_b, body_b, static_pose) = match pair.second {
@@ -468,9 +517,11 @@ impl CollisionConstraint {
                 ctx.robots[r].frame_pose(frame).compose(placement)
             };
             let later = |r: usize, frame: usize, placement: &Transform| {
-                dynamics::frame_placement(&ctx.robots[r].model, &future[&r], frame)
+                dynamics::frame_placement(&ctx.robots[r].model, &future[&r].data, frame)
                     .compose(placement)
             };
+            let pose_a_now = now(ra, sa.frame, &sa.placement);
+            let pose_a_later = later(ra, sa.frame, &sa.placement);
             let pose_b_now = match body_b {
                 Some((r, f, p)) => now(r, f, &p),
                 None => static_pose.unwrap_or_default(),
@@ -479,44 +530,60 @@ impl CollisionConstraint {
                 Some((r, f, p)) => later(r, f, &p),
                 None => static_pose.unwrap_or_default(),
             };
-            let prox = distance(
-                &sa.shape,
-                &now(ra, sa.frame, &sa.placement),
-                shape_b,
-                &pose_b_now,
-            );
-            let free = distance(
-                &sa.shape,
-                &later(ra, sa.frame, &sa.placement),
-                shape_b,
-                &pose_b_later,
-            );
-            let (d, d_free) = (prox.distance, free.distance);
             let (di, ds) = (pair.pair.interaction, pair.pair.security);
-            let mut status = PairStatus {
-                first: pair.pair.first.clone(),
-                second: pair.pair.second.clone(),
-                distance: d,
-                damping: pair.xi,
-                active: false,
-            };
+            status.active = false;
+            status.culled = false;
+            // Broad phase: bounding spheres far enough apart, now, after the free motion and
+            // in the two-step extrapolation `2 d_free − d = d_free − (d − d_free)`, whose
+            // change `d − d_free` is at most how far the shapes' points move, mean the exact
+            // test below would skip the pair too.
+            if self.broad_phase {
+                let clear = di + CULL_MARGIN;
+                let lb = distance_lower_bound(&sa.shape, &pose_a_now, shape_b, &pose_b_now);
+                if lb >= clear {
+                    let lb_free =
+                        distance_lower_bound(&sa.shape, &pose_a_later, shape_b, &pose_b_later);
+                    let moved = max_displacement(&sa.shape, &pose_a_now, &pose_a_later)
+                        + max_displacement(shape_b, &pose_b_now, &pose_b_later);
+                    if lb_free >= clear && lb_free - moved >= clear {
+                        pair.xi = 0.0;
+                        status.distance = lb;
+                        status.damping = 0.0;
+                        status.culled = true;
+                        continue;
+                    }
+                }
+            }
+            let prox = distance(&sa.shape, &pose_a_now, shape_b, &pose_b_now);
+            let free = distance(&sa.shape, &pose_a_later, shape_b, &pose_b_later);
+            let (d, d_free) = (prox.distance, free.distance);
+            status.distance = d;
+            status.damping = pair.xi;
             // A pair still outside its zone but closing in fast could cross it within a
             // step or two: constrain it now so the hard bound gets a chance to act.
             if d >= di && d_free >= di && 2.0 * d_free - d >= di {
                 pair.xi = 0.0;
                 status.damping = 0.0;
-                self.status.push(status);
                 continue;
             }
-            // Damper row, at the current state.
+            // Damper row, at the current state. An observed robot has no columns: its
+            // witness point's velocity goes into ḋ as a known term instead.
             let n = prox.normal;
             let mut damper_row = vec![0.0; n_vars];
+            let mut observed_rate = 0.0;
             let (ja, ba) = witness(robot_a, sa.frame, &prox.point_a);
             add_gradient(&mut damper_row, ctx, ra, &ja, &n, -1.0);
+            if robot_a.is_observed() {
+                observed_rate -= n.dot(&(&ja * &robot_a.v));
+            }
             let bb = match body_b {
                 Some((r, frame, _)) => {
-                    let (jb, bb) = witness(&ctx.robots[r], frame, &prox.point_b);
+                    let robot_b = &ctx.robots[r];
+                    let (jb, bb) = witness(robot_b, frame, &prox.point_b);
                     add_gradient(&mut damper_row, ctx, r, &jb, &n, 1.0);
+                    if robot_b.is_observed() {
+                        observed_rate += n.dot(&(&jb * &robot_b.v));
+                    }
                     bb
                 }
                 None => Vector3::zeros(),
@@ -524,10 +591,17 @@ impl CollisionConstraint {
             let bias = n.dot(&(bb - ba));
             let mut qdot = nalgebra::DVector::zeros(n_vars);
             for r in std::iter::once(ra).chain(body_b.map(|b| b.0)) {
-                qdot.rows_mut(ctx.layout.robot(r).start, ctx.robots[r].model.nv)
-                    .copy_from(&ctx.robots[r].v);
+                if !ctx.robots[r].is_observed() {
+                    qdot.rows_mut(ctx.layout.robot(r).start, ctx.robots[r].model.nv)
+                        .copy_from(&ctx.robots[r].v);
+                }
             }
-            let d_dot: f64 = damper_row.iter().zip(qdot.iter()).map(|(g, v)| g * v).sum();
+            let d_dot: f64 = damper_row
+                .iter()
+                .zip(qdot.iter())
+                .map(|(g, v)| g * v)
+                .sum::<f64>()
+                + observed_rate;
             if pair.pair.damping > 0.0 {
                 pair.xi = pair.pair.damping;
             } else if pair.xi == 0.0 {
@@ -538,33 +612,42 @@ impl CollisionConstraint {
             }
             status.damping = pair.xi;
             // Hard row: the distance's gradient at the free-motion configuration, where the
-            // acceleration's ½ q̈ dt² displacement starts from.
+            // acceleration's ½ q̈ dt² displacement starts from. An observed robot's free
+            // motion is already in `d_free`.
             let nf = free.normal;
             let mut hard_row = vec![0.0; n_vars];
-            let ja = point_jacobian_in(&robot_a.model, &future[&ra], sa.frame, &free.point_a);
-            add_gradient(&mut hard_row, ctx, ra, &ja, &nf, -1.0);
-            if let Some((r, frame, _)) = body_b {
-                let jb = point_jacobian_in(&ctx.robots[r].model, &future[&r], frame, &free.point_b);
-                add_gradient(&mut hard_row, ctx, r, &jb, &nf, 1.0);
+            for (r, frame, point, sign) in std::iter::once((ra, sa.frame, free.point_a, -1.0))
+                .chain(body_b.map(|(r, frame, _)| (r, frame, free.point_b, 1.0)))
+            {
+                let robot = &ctx.robots[r];
+                if robot.is_observed() {
+                    continue;
+                }
+                let f = future.get_mut(&r).expect("future kinematics of every pair's robot");
+                if !f.jacobians {
+                    dynamics::compute_joint_jacobians(&robot.model, &mut f.data);
+                    f.jacobians = true;
+                }
+                let j = point_jacobian_in(&robot.model, &f.data, frame, &point);
+                add_gradient(&mut hard_row, ctx, r, &j, &nf, sign);
             }
             let damper = (-pair.xi * (d - ds) / (di - ds) - d_dot) / dt - bias;
             let floor = ds + self.prediction_margin * (di - ds);
             let hard = (floor + self.gap_retention * (d - floor) - d_free) / (0.5 * dt * dt);
             if !damper.is_finite() || !hard.is_finite() {
-                return Err(self.error(format!(
-                    "pair {}/{}: non-finite row",
-                    status.first, status.second
-                )));
+                return Err(UpdateError::constraint(
+                    &self.name,
+                    format!("pair {}/{}: non-finite row", status.first, status.second),
+                ));
             }
-            // Rows no robot can act on (a singular configuration) would only make the QP
-            // infeasible: they are left out.
+            // Rows no robot can act on (a singular configuration, or only observed robots)
+            // would only make the QP infeasible: they are left out.
             for (row, lower) in [(damper_row, damper), (hard_row, hard)] {
                 if row_norm(&row) > 1e-9 {
                     rows.inequality(lower, f64::INFINITY).copy_from_slice(&row);
                     status.active = true;
                 }
             }
-            self.status.push(status);
         }
         Ok(())
     }

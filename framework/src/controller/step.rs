@@ -143,7 +143,9 @@ impl Controller {
     /// Updates every task and constraint on the current state without solving or moving
     /// anything: the first error a step would hit (an unknown robot, frame or joint …).
     pub fn check(&mut self) -> Result<(), StepError> {
-        self.build_problem().map(|_| ())
+        self.build_problem()
+            .map(|_| ())
+            .map_err(|e| crate::robot::explain_observed(e, &self.robots))
     }
 
     fn step_inner(&mut self, t0: Instant) -> Result<StepReport, StepError> {
@@ -153,7 +155,7 @@ impl Controller {
                 // No problem was assembled this step: a dump of the previous one would
                 // blame the wrong QP.
                 self.last_problem = None;
-                return Err(e);
+                return Err(crate::robot::explain_observed(e, &self.robots));
             }
         };
         let t_build = t0.elapsed().as_secs_f64() * 1e6;
@@ -166,7 +168,8 @@ impl Controller {
             r.update_kinematics();
         }
         // Variable layout: robots' accelerations, then each contact's force weights.
-        let robot_nv: Vec<usize> = self.robots.iter().map(|r| r.model.nv).collect();
+        // An observed robot has none (issue 15 §6).
+        let robot_nv: Vec<usize> = self.robots.iter().map(|r| r.qp_nv()).collect();
         let forces = self
             .contacts
             .iter()
@@ -254,6 +257,11 @@ impl Controller {
         let mut next = Vec::with_capacity(self.robots.len());
         for ri in 0..self.robots.len() {
             let r = &mut self.robots[ri];
+            if r.is_observed() {
+                // Not integrated: its next state is the next measurement.
+                next.push((r.q.clone(), r.v.clone(), r.a.clone(), r.tau.clone()));
+                continue;
+            }
             let a = x.rows(self.layout.robot(ri).start, r.model.nv).into_owned();
             // q ← q ⊕ (v dt + ½ a dt²), v ← v + a dt (mc_rtc's integration).
             let dq = &r.v * self.dt + &a * (0.5 * self.dt * self.dt);

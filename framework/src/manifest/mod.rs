@@ -16,6 +16,7 @@
 //! position = [0, 0, 0]    # initial root position (m)
 //! rpy = [0, 0, 0]         # initial root orientation (rad)
 //! posture = { HeadPitch = -0.2 }  # initial joint angles over the module's stance (rad)
+//! control = "controlled"  # or "observed": sensed only (a person), no QP variables
 //!
 //! [[constraints]]
 //! name = "pepper_limits"
@@ -49,6 +50,12 @@
 //! datastore = ["intent.head_to_tablet_angle"]   # f64/bool datastore entries, by key
 //! datastore_prefixes = ["contact.pepper."]      # every f64/bool entry under a prefix
 //! ```
+//!
+//! An observed robot (`control = "observed"`) adds no variables to the QP: at the start of
+//! every step its control state is set from its measured state (the simulator's person
+//! plant, or a tracker) and it is never integrated; collision constraints with it take its
+//! measured motion as known. A task, contact or other constraint naming it is refused at
+//! load.
 //!
 //! Every error names the file, line and column, the key path and what was expected; an
 //! unknown name lists the registered names with the closest match.
@@ -677,7 +684,7 @@ impl Manifest {
         let name = self.name_of(path, t)?;
         let c = Config::new(format!("robot '{name}'"), t);
         c.check_keys(&[
-            "name", "module", "urdf", "root", "position", "rpy", "posture",
+            "name", "module", "urdf", "root", "position", "rpy", "posture", "control",
         ])
         .map_err(|e| self.config_error(path, e))?;
         let root = match c.opt_str("root").map_err(|e| self.config_error(path, e))? {
@@ -794,6 +801,14 @@ impl Manifest {
             }
         }
         robot.set_configuration(&q);
+        if let Some(control) = c
+            .opt_str("control")
+            .map_err(|e| self.config_error(path, e))?
+        {
+            robot.control = control
+                .parse()
+                .map_err(|m: String| self.error(&format!("{path}.control"), m))?;
+        }
         Ok((robot, dt))
     }
 

@@ -29,8 +29,17 @@ pub struct QpContext<'a> {
 }
 
 impl QpContext<'_> {
-    /// Index of the robot called `name`.
+    /// Index of the controlled robot called `name`: `None` for an observed robot too, which
+    /// has no QP variables for a task or constraint to act on.
     pub fn robot_index(&self, name: &str) -> Option<usize> {
+        self.robots
+            .iter()
+            .position(|r| r.name == name && !r.is_observed())
+    }
+
+    /// Index of the robot called `name`, controlled or observed: for constraints that take
+    /// an observed robot's motion as known (collision avoidance).
+    pub fn any_robot_index(&self, name: &str) -> Option<usize> {
         self.robots.iter().position(|r| r.name == name)
     }
 }

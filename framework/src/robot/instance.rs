@@ -63,6 +63,43 @@ pub struct RobotSurface {
     pub frame: usize,
 }
 
+/// How the controller treats a robot: it commands it, or it only watches it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RobotControl {
+    /// The QP chooses its accelerations and the controller integrates its state.
+    #[default]
+    Controlled,
+    /// Sensed only (a person, from body tracking or the simulated person's plant): no QP
+    /// variables; its control state is set from the measured state at the start of every
+    /// step and never integrated. Collision constraints see its motion as known; tasks,
+    /// contacts and other constraints on it are refused.
+    Observed,
+}
+
+impl RobotControl {
+    /// The manifest's name of this kind (`controlled`, `observed`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RobotControl::Controlled => "controlled",
+            RobotControl::Observed => "observed",
+        }
+    }
+}
+
+impl std::str::FromStr for RobotControl {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "controlled" => Ok(RobotControl::Controlled),
+            "observed" => Ok(RobotControl::Observed),
+            other => Err(format!(
+                "unknown control '{other}'; expected controlled or observed"
+            )),
+        }
+    }
+}
+
 /// One robot of a controller: model, control state (desired), measured state, geometry.
 pub struct Robot {
     /// Instance name in the controller (e.g. `pepper`, `human`).
@@ -95,6 +132,8 @@ pub struct Robot {
     pub reference_joints: Vec<usize>,
     /// Stance posture as a full configuration.
     pub stance: DVector<f64>,
+    /// Commanded by the QP, or only observed.
+    pub control: RobotControl,
     frames_by_name: HashMap<String, usize>,
     joints_by_name: HashMap<String, usize>,
     /// True if `update_kinematics` ran since the last state change.
@@ -204,6 +243,7 @@ impl Robot {
             shapes: Vec::new(),
             self_collisions: Vec::new(),
             reference_joints,
+            control: RobotControl::Controlled,
             frames_by_name,
             joints_by_name,
             kinematics_fresh: false,
@@ -241,9 +281,30 @@ impl Robot {
         self.kinematics_fresh = false;
     }
 
+    /// True if the robot is only observed (see [`RobotControl::Observed`]).
+    pub fn is_observed(&self) -> bool {
+        self.control == RobotControl::Observed
+    }
+
+    /// Number of QP acceleration variables of the robot: `nv`, or 0 when observed.
+    pub fn qp_nv(&self) -> usize {
+        match self.control {
+            RobotControl::Controlled => self.model.nv,
+            RobotControl::Observed => 0,
+        }
+    }
+
     /// Computes this step's kinematics of the control state: placements, twists, bias
     /// accelerations (`data.a` with q̈ = 0), joint Jacobian columns and centre of mass.
+    /// An observed robot's control state is first set to its measured state (what the
+    /// interface read this cycle): that is the only way it moves.
     pub fn update_kinematics(&mut self) {
+        if self.is_observed() {
+            self.q.copy_from(&self.q_measured);
+            self.v.copy_from(&self.v_measured);
+            self.a.fill(0.0);
+            self.tau.fill(0.0);
+        }
         let zero = DVector::zeros(self.model.nv);
         dynamics::forward_kinematics_full(&self.model, &mut self.data, &self.q, &self.v, &zero);
         dynamics::compute_joint_jacobians(&self.model, &mut self.data);

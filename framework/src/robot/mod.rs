@@ -3,10 +3,12 @@
 mod clearance;
 mod instance;
 mod module;
+mod observed;
 mod registry;
 
 pub use clearance::stance_clearances;
-pub use instance::{Robot, RobotError, RobotShape, RobotSurface};
+pub use instance::{Robot, RobotControl, RobotError, RobotShape, RobotSurface};
+pub use observed::explain_observed;
 
 pub use module::{
     CollisionShape, DeviceDecl, DeviceKind, RobotModule, SelfCollisionPair, ShapeGeometry, Surface,
