@@ -64,7 +64,7 @@ fn phri_init_person_is_observed_with_no_variables() {
     let mut c = phri_init();
     let h = c.robot_index("human").unwrap();
     assert!(c.robots[h].is_observed());
-    c.check().unwrap();
+    c.step().unwrap();
     // Pepper's 20 velocity coordinates (3 for the planar base, 17 joints) and nothing of
     // the person's 40 (they were variables before: 60 in all).
     assert_eq!(c.layout().len(), 20);
@@ -84,7 +84,7 @@ fn tasks_constraints_and_contacts_on_an_observed_robot_are_refused() {
         ),
         (
             "[[contacts]]\nfirst = \"pepper::MobileBase\"\nsecond = \"human::Back\"\n\
-             kind = \"sliding\"\n",
+             kind = \"fixed\"\n",
             "contact pepper::MobileBase",
         ),
     ] {
@@ -178,7 +178,11 @@ fn the_broad_phase_keeps_every_row_of_the_phri_scene() {
     let state = RefCell::new((c.robots, pairs, 0usize, 0usize));
     // 48 cases of 4 successive states each (the automatic damping is kept between
     // updates, so the sequence matters too).
-    let mut runner = TestRunner::new(Config::with_cases(48));
+    // No failure file: the cases come from the seed, printed with a failure.
+    let mut runner = TestRunner::new(Config {
+        failure_persistence: None,
+        ..Config::with_cases(48)
+    });
     runner
         .run(&any::<u64>(), |seed| {
             let mut guard = state.borrow_mut();
@@ -200,8 +204,16 @@ fn the_broad_phase_keeps_every_row_of_the_phri_scene() {
                     for (s, t) in k.status().iter().zip(exact.status()) {
                         prop_assert_eq!(s.active, t.active);
                         prop_assert_eq!(s.damping, t.damping);
-                        // A culled pair's lower bound is below its distance.
-                        prop_assert!(!s.culled || s.distance <= t.distance);
+                        // A culled pair's lower bound is below its distance (1e-12: two
+                        // spheres' bound is their distance, up to rounding).
+                        prop_assert!(
+                            !s.culled || s.distance <= t.distance + 1e-12,
+                            "{}/{}: bound {} above the distance {}",
+                            s.first,
+                            s.second,
+                            s.distance,
+                            t.distance
+                        );
                     }
                     *culled += k.status().iter().filter(|s| s.culled).count();
                     *active += k.status().iter().filter(|s| s.active).count();
@@ -212,5 +224,6 @@ fn the_broad_phase_keeps_every_row_of_the_phri_scene() {
         .unwrap();
     // The sample exercised both paths: pairs culled and pairs with rows.
     let (_, _, culled, active) = &*state.borrow();
+    eprintln!("pairs culled {culled}, with rows {active}");
     assert!(*culled > 0 && *active > 0, "culled {culled}, active {active}");
 }
