@@ -97,7 +97,10 @@ fn tasks_constraints_and_contacts_on_an_observed_robot_are_refused() {
     // A collision constraint with the person is accepted (phri_init has one); a typo in
     // `control` is named with its key.
     let e = open_error(&with_observed_person("").replace("\"observed\"", "\"observd\""));
-    assert!(e.contains("robots[1].control") && e.contains("observd"), "{e}");
+    assert!(
+        e.contains("robots[1].control") && e.contains("observd"),
+        "{e}"
+    );
 }
 
 /// Random states of the phri scene, drawn around the person: Pepper's base within 1.3 m
@@ -225,5 +228,8 @@ fn the_broad_phase_keeps_every_row_of_the_phri_scene() {
     // The sample exercised both paths: pairs culled and pairs with rows.
     let (_, _, culled, active) = &*state.borrow();
     eprintln!("pairs culled {culled}, with rows {active}");
-    assert!(*culled > 0 && *active > 0, "culled {culled}, active {active}");
+    assert!(
+        *culled > 0 && *active > 0,
+        "culled {culled}, active {active}"
+    );
 }

@@ -141,14 +141,24 @@ fn collision_rows_with_an_observed_robot_take_its_velocity_as_known() {
     // Same bounds and same a-columns: the observed robot's velocity enters the bounds
     // exactly as the controlled robot's did (1e-12: the same arithmetic, rounding only).
     assert!((observed.c.clone() - controlled.c.columns(0, 3)).norm() < 1e-12);
-    assert!((&observed.l - &controlled.l).norm() < 1e-12, "{} {}", observed.l, controlled.l);
+    assert!(
+        (&observed.l - &controlled.l).norm() < 1e-12,
+        "{} {}",
+        observed.l,
+        controlled.l
+    );
     // An observed robot measured still gives other bounds: its velocity is in them.
     let still = rows_of(
         &mut tips(),
         &mut scene(RobotControl::Observed, va, [0.0; 3]),
         dt,
     );
-    assert!((&still.l - &observed.l).norm() > 1e-3, "{} {}", still.l, observed.l);
+    assert!(
+        (&still.l - &observed.l).norm() > 1e-3,
+        "{} {}",
+        still.l,
+        observed.l
+    );
 }
 
 #[test]

@@ -452,12 +452,10 @@ impl Constraint for CollisionConstraint {
         let mut future = std::mem::take(&mut self.future);
         for r in std::iter::once(ra).chain(rb) {
             let robot = &ctx.robots[r];
-            let data = future
-                .entry(r)
-                .or_insert_with(|| FutureKinematics {
-                    data: dynamics::Data::new(&robot.model),
-                    jacobians: false,
-                });
+            let data = future.entry(r).or_insert_with(|| FutureKinematics {
+                data: dynamics::Data::new(&robot.model),
+                jacobians: false,
+            });
             if data.data.o_mi.len() != robot.model.nbodies() {
                 data.data = dynamics::Data::new(&robot.model);
             }
@@ -623,7 +621,9 @@ impl CollisionConstraint {
                 if robot.is_observed() {
                     continue;
                 }
-                let f = future.get_mut(&r).expect("future kinematics of every pair's robot");
+                let f = future
+                    .get_mut(&r)
+                    .expect("future kinematics of every pair's robot");
                 if !f.jacobians {
                     dynamics::compute_joint_jacobians(&robot.model, &mut f.data);
                     f.jacobians = true;
