@@ -146,7 +146,9 @@ impl Controller {
     /// Updates every task and constraint on the current state without solving or moving
     /// anything: the first error a step would hit (an unknown robot, frame or joint …).
     pub fn check(&mut self) -> Result<(), StepError> {
-        self.build_problem().map(|_| ())
+        self.build_problem()
+            .map(|_| ())
+            .map_err(|e| crate::robot::explain_observed(e, &self.robots))
     }
 
     fn step_inner(&mut self, t0: Instant) -> Result<StepReport, StepError> {
@@ -154,7 +156,7 @@ impl Controller {
             // No problem was assembled this step: a dump of the previous one would blame
             // the wrong QP.
             self.has_problem = false;
-            return Err(e);
+            return Err(crate::robot::explain_observed(e, &self.robots));
         }
         let t_build = t0.elapsed().as_secs_f64() * 1e6;
         self.solve_and_integrate(t_build)
@@ -169,7 +171,7 @@ impl Controller {
                 .robots
                 .iter()
                 .enumerate()
-                .all(|(i, r)| l.robot(i).len() == r.model.nv)
+                .all(|(i, r)| l.robot(i).len() == r.qp_nv())
             && l.num_contacts() == self.force_counts.len()
             && self
                 .force_counts
@@ -177,7 +179,7 @@ impl Controller {
                 .enumerate()
                 .all(|(c, &n)| l.contact(c).len() == n);
         if !same {
-            let robot_nv: Vec<usize> = self.robots.iter().map(|r| r.model.nv).collect();
+            let robot_nv: Vec<usize> = self.robots.iter().map(|r| r.qp_nv()).collect();
             self.layout = VariableLayout::new(&robot_nv, &self.force_counts);
         }
     }
@@ -189,6 +191,7 @@ impl Controller {
             r.update_kinematics();
         }
         // Variable layout: robots' accelerations, then each contact's force weights.
+        // An observed robot has none (issue 15 §6).
         self.force_counts.clear();
         for c in &self.contacts {
             self.force_counts.push(force_count(c, &self.robots)?);
@@ -269,6 +272,14 @@ impl Controller {
             let r = &mut self.robots[ri];
             let next = &mut self.next[ri];
             next.size(r.model.nq, r.model.nv);
+            if r.is_observed() {
+                // Not integrated: its next state is the next measurement.
+                next.q.copy_from(&r.q);
+                next.v.copy_from(&r.v);
+                next.a.copy_from(&r.a);
+                next.tau.copy_from(&r.tau);
+                continue;
+            }
             next.a
                 .copy_from(&x.rows(self.layout.robot(ri).start, r.model.nv));
             // q ← q ⊕ (v dt + ½ a dt²), v ← v + a dt (mc_rtc's integration).
