@@ -3,7 +3,8 @@
 //! The measured tracking error `ε = q_d − q` of a low-gain position-servoed joint is
 //! compared with the error expected for free motion, `ε_exp = model(features of the desired
 //! motion)`; the residual `r = ε − ε_exp`, median-filtered, exceeds a threshold on contact.
-//! The expected-error models live in [`model`] behind the [`model::ErrorModel`] trait.
+//! The expected-error models live in [`model`] behind the [`model::ErrorModel`] trait;
+//! [`training`] trains them from free-motion logs.
 
 pub mod compliance;
 pub mod compliant_state;
@@ -14,3 +15,4 @@ pub mod model;
 pub mod model_set;
 pub mod motion;
 pub mod observer;
+pub mod training;
