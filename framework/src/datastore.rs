@@ -3,6 +3,25 @@
 //! Values are stored type-erased (`Box<dyn Any>`) next to their type name, so that a wrong
 //! request can say both what was asked for and what is actually there. Lookups borrow the
 //! name (`&str`) and never allocate, which keeps `get` usable on the control path.
+//!
+//! # Keys
+//!
+//! A key is dot-separated segments, from the owner to the detail; compose one with [`key`]
+//! (or a producer's own `*_key` function built on the same rule). The first segment says
+//! who owns the entry:
+//!
+//! - what a robot carries, its robot instance's name (the manifest's `[[robots]] name`):
+//!   `pepper.devices` ([`crate::devices::device_set_key`]), `pepper.encoders.q`,
+//!   `pepper.motor_currents`, `pepper.touch.<sensor>`;
+//! - what a component produces, the component's word, then the robot and the joint it is
+//!   about if any: `contact.pepper` (the contact observer's report),
+//!   `contact.pepper.LElbowRoll.residual`, `tracker.pelvis`, `sim.human_contact_force`,
+//!   `intent.head_to_tablet_angle`, `navigation.error_norm`.
+//!
+//! Names from the manifest or the URDF (robots, joints, sensors) are segments as written;
+//! the fixed words are `snake_case`. No segment is empty or holds a dot, so a key splits
+//! back into its segments. Log columns follow the same rule (`pepper.q.HeadYaw`), and the
+//! keys above are what manifests (`datastore = […]`) and logs name: they are not renamed.
 
 use std::any::{type_name, Any};
 use std::collections::HashMap;
@@ -10,6 +29,19 @@ use std::fmt;
 use std::sync::Arc;
 
 use thiserror::Error;
+
+/// The datastore key of `segments`, joined by dots (see the module docs for their order).
+///
+/// # Panics
+/// In debug builds, if a segment is empty or holds a dot: such a key would not split back
+/// into its segments.
+pub fn key(segments: &[&str]) -> String {
+    debug_assert!(
+        segments.iter().all(|s| !s.is_empty() && !s.contains('.')),
+        "datastore key segments must be non-empty and dot-free: {segments:?}"
+    );
+    segments.join(".")
+}
 
 /// A function stored in the datastore by [`DataStore::insert_fn`] and called by [`DataStore::call`].
 pub type Callable<A, R> = Arc<dyn Fn(A) -> R + Send + Sync>;
@@ -213,7 +245,7 @@ impl DataStore {
     }
 
     fn closest(&self, name: &str) -> Option<String> {
-        crate::fsm::closest_name(name, self.entries.keys().map(String::as_str))
+        crate::names::closest_name(name, self.entries.keys().map(String::as_str))
     }
 }
 
@@ -222,5 +254,44 @@ fn mismatch<T>(name: &str, stored: &'static str) -> DataStoreError {
         name: name.to_string(),
         stored,
         requested: type_name::<T>(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_join_their_segments_owner_first() {
+        assert_eq!(key(&["pepper", "encoders", "q"]), "pepper.encoders.q");
+        assert_eq!(
+            key(&["contact", "pepper", "LElbowRoll", "residual"]),
+            "contact.pepper.LElbowRoll.residual"
+        );
+        // The existing helpers follow the same rule.
+        assert_eq!(key(&["pepper", "devices"]), crate::devices::device_set_key("pepper"));
+        assert_eq!(key(&["tracker"]), "tracker");
+    }
+
+    #[test]
+    #[cfg(debug_assertions)]
+    #[should_panic(expected = "dot-free")]
+    fn a_segment_with_a_dot_is_refused() {
+        // "pepper.q" would read back as two segments.
+        key(&["pepper.q", "HeadYaw"]);
+    }
+
+    #[test]
+    fn a_missing_entry_names_the_closest_key() {
+        let mut ds = DataStore::new();
+        ds.insert(key(&["pepper", "encoders", "q"]), 1.0_f64);
+        let err = ds.get::<f64>("pepper.encoder.q").unwrap_err();
+        assert_eq!(
+            err,
+            DataStoreError::Missing {
+                name: "pepper.encoder.q".into(),
+                closest: Some("pepper.encoders.q".into()),
+            }
+        );
     }
 }

@@ -39,6 +39,41 @@ pub fn axis_angle(axis: &Vector3<f64>, q: f64) -> Matrix3<f64> {
     Matrix3::identity() + k * s + k * k * (1.0 - c)
 }
 
+/// The rotation vector θu of a rotation matrix (the SO(3) logarithm, θ ∈ [0, π]), accurate
+/// at 0 and at π; the inverse of [`axis_angle`].
+pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    // The skew part is sin θ · u, the trace gives cos θ: atan2 of the two keeps full
+    // precision for small angles, where acos of the trace would lose half the digits.
+    let s = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let sin = s.norm();
+    let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let theta = sin.atan2(cos);
+    if theta < 1e-9 {
+        // θ/sin θ = 1 + θ²/6 + …: the correction is below rounding here.
+        return s;
+    }
+    if cos > -0.5 {
+        return s * (theta / sin);
+    }
+    // Near π sin θ vanishes and the skew part loses the axis; read it from the symmetric
+    // part instead: (R + Rᵀ)/2 − cos θ I = (1 − cos θ) u uᵀ.
+    let m = (r + r.transpose()) * 0.5 - Matrix3::identity() * cos;
+    let k = (0..3)
+        .max_by(|&a, &b| m[(a, a)].total_cmp(&m[(b, b)]))
+        .unwrap_or(0);
+    let mut u: Vector3<f64> = m.column(k).into_owned();
+    u /= u.norm().max(f64::MIN_POSITIVE);
+    // The sign of u is the sign of the (small but reliable) skew part.
+    if u.dot(&s) < 0.0 {
+        u = -u;
+    }
+    u * theta
+}
+
 /// A rigid transform: the pose of a child frame in a parent frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
@@ -473,6 +508,49 @@ impl AddAssign for SpatialInertia {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `rotation_log(axis_angle(u, θ))` for a unit axis off every coordinate plane.
+    fn log_of(theta: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let u = Vector3::new(1.0, -2.0, 0.5).normalize();
+        (rotation_log(&axis_angle(&u, theta)), u * theta)
+    }
+
+    #[test]
+    fn rotation_log_inverts_axis_angle_near_zero() {
+        // Down to 1e-12 rad the result keeps ~14 significant digits: the relative error
+        // bound 1e-13 fails for acos(trace), which keeps none below ~1e-8 rad.
+        for theta in [0.0, 1e-12, 1e-9, 1e-6, 1e-3, 0.3] {
+            let (got, want) = log_of(theta);
+            assert!(
+                (got - want).norm() <= 1e-13 * theta.max(1e-300),
+                "θ = {theta}: {got:?} vs {want:?}"
+            );
+        }
+        assert_eq!(rotation_log(&Matrix3::identity()), Vector3::zeros());
+    }
+
+    #[test]
+    fn rotation_log_inverts_axis_angle_near_and_at_pi() {
+        use std::f64::consts::PI;
+        // 2e-7 rad below π the skew part holds only sin θ ≈ 2e-7 of the axis; the
+        // symmetric-part axis keeps the error at rounding level (1e-12 absolute).
+        for theta in [2.0, 2.5, 3.0, PI - 1e-4, PI - 2e-7] {
+            let (got, want) = log_of(theta);
+            assert!((got - want).norm() < 1e-12, "θ = {theta}: {got:?} vs {want:?}");
+        }
+        // At π the axis is defined up to sign only: the result is ±π u.
+        let (got, want) = log_of(PI);
+        assert!(
+            (got - want).norm() < 1e-12 || (got + want).norm() < 1e-12,
+            "{got:?} vs ±{want:?}"
+        );
+        // A half turn about a coordinate axis (exact matrix entries).
+        let half_z = Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+        let w = rotation_log(&half_z);
+        assert!((w.norm() - PI).abs() < 1e-15 && (w.z.abs() - PI).abs() < 1e-15, "{w:?}");
+        // And the exponential of the result gives the rotation back.
+        assert!((axis_angle(&(w / w.norm()), w.norm()) - half_z).norm() < 1e-15);
+    }
 
     fn sample() -> Transform {
         Transform::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -0.7, 1.1])

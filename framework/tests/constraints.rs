@@ -2,7 +2,7 @@
 
 mod common;
 
-use nalgebra::{DMatrix, DVector, Matrix3, Point2, Rotation3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Point2, Vector3, Vector6};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,7 +19,7 @@ use tact_framework::controller::Controller;
 use tact_framework::qp::layout::VariableLayout;
 use tact_framework::qp::task::{Objective, QpContext, Task, TaskGains, TaskRows, UpdateError};
 use tact_framework::robot::{Robot, RobotShape, RobotSurface, ShapeGeometry, Surface};
-use tact_framework::spatial::Transform;
+use tact_framework::spatial::{rotation_log, Transform};
 use tact_framework::tasks::PostureTask;
 use tact_framework::{Model, RootJoint};
 
@@ -108,26 +108,6 @@ fn contact_states(robots: &[Robot], contacts: &[Contact]) -> (VariableLayout, Ve
     let mut states = Vec::new();
     update_states(contacts, robots, &layout, &mut states).unwrap();
     (layout, states)
-}
-
-/// The rotation vector of `r`, accurate for the tiny angles of finite differences (atan2 of
-/// the skew part and the trace, not `acos`, which keeps only 8 digits there).
-fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
-    let s = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) / 2.0;
-    let c = ((r.trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
-    if c < -0.5 {
-        return Rotation3::from_matrix_unchecked(*r).scaled_axis();
-    }
-    let n = s.norm();
-    if n == 0.0 {
-        s
-    } else {
-        s * (n.atan2(c) / n)
-    }
 }
 
 /// A random tree robot.
@@ -463,7 +443,7 @@ fn contact_jacobian_and_bias_match_finite_differences() {
         let rate = |p: Transform, m: Transform| {
             (
                 (p.translation - m.translation) / (2.0 * eps),
-                log3(&(p.rotation * m.rotation.transpose())) / (2.0 * eps),
+                rotation_log(&(p.rotation * m.rotation.transpose())) / (2.0 * eps),
             )
         };
         let (v1, w1) = rate(pose1(&plus), pose1(&minus));
@@ -608,7 +588,7 @@ fn fixed_contact_run(gains: Option<(f64, f64)>) -> (f64, f64, f64, f64, f64) {
     c.robots[0].update_kinematics();
     let end = surface_pose(&c.robots[0], "Hand");
     let drift = (end.translation - start.translation).norm();
-    let turn = log3(&(end.rotation * start.rotation.transpose())).norm();
+    let turn = rotation_log(&(end.rotation * start.rotation.transpose())).norm();
     let moved = (c.robots[0].q.clone() - q0).norm();
     (worst_row, worst_acc, drift, turn, moved)
 }
@@ -714,7 +694,7 @@ fn sliding_contact_frees_the_masked_directions_and_holds_the_others() {
     assert!(tilt < 1e-9, "tilted {tilt:e}");
     // Free directions follow the task: ~0.2 m/s and 0.6 rad/s over 2 s, minus the ramp-up.
     let dxy = (end.translation - start.translation).xy().norm();
-    let yaw = log3(&(end.rotation * start.rotation.transpose())).z;
+    let yaw = rotation_log(&(end.rotation * start.rotation.transpose())).z;
     assert!(dxy > 0.2, "slid {dxy} m");
     assert!(yaw > 0.8, "turned {yaw} rad");
 }

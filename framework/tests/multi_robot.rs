@@ -10,7 +10,7 @@ use tact_framework::constraints::{ContactConstraint, DynamicsConstraint};
 use tact_framework::contact::Contact;
 use tact_framework::controller::Controller;
 use tact_framework::robot::{Robot, RobotSurface, Surface};
-use tact_framework::spatial::Transform;
+use tact_framework::spatial::{rotation_log, Transform};
 use tact_framework::tasks::PostureTask;
 use tact_framework::{Model, RootJoint};
 
@@ -54,25 +54,6 @@ fn add_surface(r: &mut Robot, name: &str, link: &str, placement: Transform, hx: 
 fn surface_pose(r: &Robot, name: &str) -> Transform {
     let s = r.surface(name).unwrap();
     r.frame_pose(s.frame).compose(&s.surface.placement)
-}
-
-/// The rotation vector of `r` (atan2 form, accurate for tiny angles).
-fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
-    let s = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) / 2.0;
-    let c = ((r.trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
-    if c < -0.5 {
-        return Rotation3::from_matrix_unchecked(*r).scaled_axis();
-    }
-    let n = s.norm();
-    if n == 0.0 {
-        s
-    } else {
-        s * (n.atan2(c) / n)
-    }
 }
 
 /// Pepper (fixed base, right arm reaching forward) with a `RightHand` surface, and the human
@@ -226,7 +207,7 @@ fn contact_couples_the_two_robots_kinematically() {
         c.step().unwrap_or_else(|e| panic!("step {step}: {e}"));
         let now = relative_pose(&mut c);
         worst_t = worst_t.max((now.translation - start.translation).norm());
-        worst_r = worst_r.max(log3(&(now.rotation * start.rotation.transpose())).norm());
+        worst_r = worst_r.max(rotation_log(&(now.rotation * start.rotation.transpose())).norm());
     }
     // The brief's bound: the relative pose holds to 1e-6 (m and rad) over the 2 s.
     assert!(

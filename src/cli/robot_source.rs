@@ -3,6 +3,7 @@
 use anyhow::{bail, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
+use tact_framework::names::closest_name;
 use tact_framework::robot::{find_robot_module, robot_module_names, RobotModule};
 use tact_framework::{Model, RootJoint};
 
@@ -107,8 +108,8 @@ pub fn load(source: &RobotSource, root: Option<RootJoint>) -> anyhow::Result<Loa
     }
 }
 
-/// The registered module `name`, or an error listing the registered names and the
-/// closest one.
+/// The registered module `name`, or an error listing the registered names and, for a
+/// likely typo, the closest one.
 pub fn find_module(name: &str) -> anyhow::Result<Box<dyn RobotModule>> {
     if let Some(m) = find_robot_module(name) {
         return Ok(m);
@@ -117,57 +118,16 @@ pub fn find_module(name: &str) -> anyhow::Result<Box<dyn RobotModule>> {
     if names.is_empty() {
         bail!("unknown robot '{name}': no robot module is registered");
     }
-    let closest = closest_match(name, &names).unwrap_or(names[0]);
     let mut msg = format!(
-        "unknown robot '{name}'; registered robots: {}; did you mean '{closest}'?",
+        "unknown robot '{name}'; registered robots: {}",
         names.join(", ")
     );
+    // Only a plausible typo is suggested (the core's one rule, `names::closest_name`).
+    if let Some(closest) = closest_name(name, names.iter().copied()) {
+        msg.push_str(&format!("; did you mean '{closest}'?"));
+    }
     if name.to_ascii_lowercase().ends_with(".urdf") {
         msg.push_str(" (to load a URDF file, pass its path with --urdf)");
     }
     bail!(msg)
-}
-
-/// The candidate with the smallest case-insensitive edit distance to `name` (first on ties).
-pub fn closest_match<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str> {
-    let name = name.to_lowercase();
-    candidates
-        .iter()
-        .min_by_key(|c| edit_distance(&name, &c.to_lowercase()))
-        .copied()
-}
-
-/// Levenshtein distance between two strings, counted in characters.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    // One row of the dynamic-programming table: prev[j] = distance(a[..i], b[..j]).
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.chars().enumerate() {
-        cur[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let subst = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = subst.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn edit_distance_basics() {
-        assert_eq!(edit_distance("", ""), 0);
-        assert_eq!(edit_distance("pepper", "pepper"), 0);
-        assert_eq!(edit_distance("peper", "pepper"), 1);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "nao"), 3);
-        assert_eq!(
-            closest_match("NAOO", &["human", "nao", "pepper"]),
-            Some("nao")
-        );
-    }
 }

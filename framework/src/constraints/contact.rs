@@ -45,7 +45,7 @@ use crate::contact::ContactState;
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::task::{QpContext, UpdateError};
 use crate::spatial::Transform;
-use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3, Vector6};
+use nalgebra::{DMatrix, Rotation3, Vector3, Vector6};
 use std::collections::HashMap;
 
 /// Relative twist of a contact's two sides and its derivatives, in contact-frame axes.
@@ -117,28 +117,6 @@ pub fn contact_kinematics(ctx: &QpContext, state: &ContactState) -> ContactKinem
 /// `[a; b]`.
 fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
-}
-
-/// The rotation vector of `r` (axis × angle), exact to rounding for small angles too: the
-/// pose errors it measures are ~1e-10 rad, where `acos` of the trace keeps no digit.
-pub(crate) fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
-    let skew = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) / 2.0;
-    let sin = skew.norm();
-    let cos = ((r.trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
-    if cos < -0.5 {
-        // Beyond 120° the skew part loses its digits; the axis extraction is fine there.
-        return Rotation3::from_matrix_unchecked(*r).scaled_axis();
-    }
-    let angle = sin.atan2(cos);
-    if sin < 1e-300 {
-        skew
-    } else {
-        skew * (angle / sin)
-    }
 }
 
 /// Holds every contact (or the listed ones): relative twist of the two sides at the contact
@@ -220,7 +198,9 @@ impl ContactConstraint {
         let target = body.compose(&reference);
         let r = state.frame.rotation;
         let mut e_lin = r.tr_mul(&(target.translation - state.frame.translation));
-        let mut e_ang = r.tr_mul(&rotation_log(&(target.rotation * r.transpose())));
+        let mut e_ang = r.tr_mul(&crate::spatial::rotation_log(
+            &(target.rotation * r.transpose()),
+        ));
         let mask = state.kind.constrained();
         let held = |e: &Vector3<f64>, off: usize| {
             Vector3::from_fn(|i, _| if mask[off + i] { e[i] } else { 0.0 })

@@ -237,7 +237,7 @@ fn cholesky_forward_dynamics(
     ws.rhs -= &data.nle;
     let ok = match &ws.lambda {
         Some(lambda) => ltdl_solve(ws.chol.as_mut_slice(), lambda, ws.rhs.as_mut_slice()),
-        None => dense_cholesky_solve(&mut ws.chol, &mut ws.rhs),
+        None => crate::linalg::cholesky_solve_in_place(&mut ws.chol, &mut ws.rhs),
     };
     if ok {
         data.ddq.copy_from(&ws.rhs);
@@ -286,44 +286,6 @@ fn ltdl_solve(h: &mut [f64], lambda: &[usize], b: &mut [f64]) -> bool {
             b[i] -= h[at(i, j)] * b[j];
             j = lambda[j];
         }
-    }
-    true
-}
-
-/// Solves `M x = b` in place by a dense Cholesky factorisation `M = L Lᵀ`.
-fn dense_cholesky_solve(l: &mut DMatrix<f64>, x: &mut DVector<f64>) -> bool {
-    let nv = x.len();
-    for j in 0..nv {
-        let mut d = l[(j, j)];
-        for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
-        }
-        if d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        l[(j, j)] = d;
-        for i in (j + 1)..nv {
-            let mut s = l[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
-            }
-            l[(i, j)] = s / d;
-        }
-    }
-    for i in 0..nv {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
-    for i in (0..nv).rev() {
-        let mut s = x[i];
-        for k in (i + 1)..nv {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
     }
     true
 }

@@ -104,8 +104,9 @@ pub fn nonlinear_effects<'d>(
 ///
 /// A pass of its own: with no velocity and no joint acceleration every body's spatial
 /// acceleration is the world's upward one with no angular part, so the forward pass only
-/// rotates a 3-vector and a body's force is `(m a, m c × a)`. It fills `data.li_mi` and
-/// `data.f` (not `o_mi`, `v`, `a_gf`) and costs about half of [`rnea`].
+/// rotates a 3-vector and a body's force is `(m a, m c × a)`. It fills `data.li_mi`,
+/// `data.a_gf` (each body's upward acceleration, linear part only) and `data.f`, not
+/// `o_mi` or `v`, and costs about half of [`rnea`].
 pub fn gravity<'d>(model: &Model, data: &'d mut Data, q: &DVector<f64>) -> &'d DVector<f64> {
     let up = -model.gravity;
     for i in 0..model.nbodies() {

@@ -54,7 +54,7 @@ pub fn close_matches<'a>(
     let mut scored: Vec<(usize, String)> = pool
         .into_iter()
         .filter_map(|c| {
-            let d = levenshtein(&lower, &c.to_lowercase());
+            let d = crate::names::edit_distance(&lower, &c.to_lowercase());
             let budget = (wanted.chars().count().max(c.chars().count()) / 3).max(2);
             let contains = !bare.is_empty() && c.to_lowercase().contains(&bare.to_lowercase());
             (d <= budget || contains).then_some((if contains { d.min(budget) } else { d }, c))
@@ -62,25 +62,6 @@ pub fn close_matches<'a>(
         .collect();
     scored.sort();
     scored.into_iter().take(limit).map(|(_, c)| c).collect()
-}
-
-/// Edit distance (insertions, deletions, substitutions) between two strings, by chars.
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    // One row of the dynamic-programming table at a time.
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let above = row[j + 1];
-            row[j + 1] = (above + 1)
-                .min(row[j] + 1)
-                .min(diagonal + usize::from(ca != cb));
-            diagonal = above;
-        }
-    }
-    row[b.len()]
 }
 
 #[cfg(test)]
@@ -116,6 +97,5 @@ mod tests {
         globs.sort();
         assert_eq!(globs, vec!["pepper.q.*", "pepper.q_d.*"]);
         assert!(close_matches("zzzzzzzzzzzz", names, 3).is_empty());
-        assert_eq!(levenshtein("kitten", "sitting"), 3);
     }
 }

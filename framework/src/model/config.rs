@@ -27,30 +27,9 @@ pub(crate) fn exp6(v: &Vector3<f64>, w: &Vector3<f64>) -> (Matrix3<f64>, Vector3
     (r, vmat * v)
 }
 
-/// Rotation vector of a rotation matrix, accurate for small angles as well.
-pub(crate) fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
-    // sin θ u from the skew part, cos θ from the trace: atan2 keeps every digit near 0.
-    let s = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) * 0.5;
-    let sin = s.norm();
-    let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let theta = sin.atan2(cos);
-    if theta < 1e-12 {
-        return s;
-    }
-    if cos > -0.9 {
-        return s * (theta / sin);
-    }
-    // Near π the skew part vanishes; nalgebra's eigen-style extraction is right there.
-    nalgebra::Rotation3::from_matrix_unchecked(*r).scaled_axis()
-}
-
 /// Logarithm of a relative pose: the body-frame twist `[v; ω]` whose exponential gives it.
 pub(crate) fn log6(r: &Matrix3<f64>, p: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let w = log3(r);
+    let w = crate::spatial::rotation_log(r);
     let theta = w.norm();
     let k = skew(&w);
     let vinv = if theta < 1e-6 {

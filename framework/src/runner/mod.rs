@@ -1,8 +1,10 @@
 //! Running a controller: the control loop of DESIGN.md around [`Controller::step`].
 //!
-//! Each cycle: the interface writes sensor readings into the robots → the FSM runs the
-//! active state(s) → the QP step → the interface sends the commands and advances the
-//! plant → the logger records the step. A failed QP step (no solution, or one the
+//! Each cycle ([`Runner::cycle`]): the interface writes sensor readings into the robots →
+//! the robots' device sets take the cycle's time → the observers run → the FSM runs the
+//! active state(s) → the QP step ([`Controller::step`]) → the cycle's device commands are
+//! collected for the log → the interface sends the commands and advances the plant → the
+//! logger records the step. A failed QP step (no solution, or one the
 //! controller refuses: see [`crate::controller::guard`]) holds the robots (zero velocity,
 //! last configuration) and ends the run as a safe stop: the failure row of the log carries
 //! `event.qp_failure`, the problem is dumped to `qp_failure.json` in the log directory

@@ -76,7 +76,7 @@ impl PostureState {
                         .or_else(|| v.as_integer().map(|i| i as f64))
                         .ok_or_else(|| self.config.error(&key, "expected a number (rad)"))?;
                     let b = r.joint(k).ok_or_else(|| {
-                        let hint = crate::fsm::closest_name(
+                        let hint = crate::names::closest_name(
                             k,
                             r.model.actuated_joints().map(|j| j.name.as_str()),
                         )

@@ -145,39 +145,8 @@ pub(crate) fn apply_mask(jac: &mut DMatrix<f64>, offset: usize, mask: &Option<Ve
     }
 }
 
-/// The rotation vector θu of a rotation matrix (the SO(3) logarithm), accurate at 0 and π.
-pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
-    // The skew part is sin θ · u, the trace gives cos θ: atan2 of the two keeps full
-    // precision for small angles, where acos of the trace would lose half the digits.
-    let s = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) * 0.5;
-    let sin = s.norm();
-    let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let theta = sin.atan2(cos);
-    if theta < 1e-9 {
-        // θ/sin θ = 1 + θ²/6 + …: the correction is below rounding here.
-        return s;
-    }
-    if cos > -0.5 {
-        return s * (theta / sin);
-    }
-    // Near π sin θ vanishes and the skew part loses the axis; read it from the symmetric
-    // part instead: (R + Rᵀ)/2 − cos θ I = (1 − cos θ) u uᵀ.
-    let m = (r + r.transpose()) * 0.5 - Matrix3::identity() * cos;
-    let k = (0..3)
-        .max_by(|&a, &b| m[(a, a)].total_cmp(&m[(b, b)]))
-        .unwrap_or(0);
-    let mut u: Vector3<f64> = m.column(k).into_owned();
-    u /= u.norm().max(f64::MIN_POSITIVE);
-    // The sign of u is the sign of the (small but reliable) skew part.
-    if u.dot(&s) < 0.0 {
-        u = -u;
-    }
-    u * theta
-}
+/// The SO(3) logarithm, at its home in [`crate::spatial`].
+pub use crate::spatial::rotation_log;
 
 /// The rotation `exp([φ]×)` of a rotation vector φ.
 pub fn rotation_exp(phi: &Vector3<f64>) -> Matrix3<f64> {
