@@ -32,20 +32,22 @@
 //! the [`StateError`], naming the state (`Outer/Inner` for nested states), now and on every
 //! later call. The controller then safe-stops.
 
-mod builtin;
 mod config;
 mod executor;
 mod factory;
 
-pub use builtin::{pause_steps, Meta, Parallel, Pause, Until};
+/// The built-in states live with the others in [`crate::states`].
+pub use crate::states::{pause_steps, Meta, Parallel, Pause, Until};
 pub use config::{merge_config, StateConfig};
 pub use executor::{
     validate_state, Fsm, FsmConfig, FsmError, FsmStatus, HistoryEntry, Outcome, Transition,
     Transitions, DEFAULT_OUTPUT, MAX_STATE_NESTING,
 };
 pub use factory::{FactoryError, ResolvedState, StateConstructor, StateFactory, StateSpec};
+/// Re-exported from [`crate::names`], where it lives: the FSM, manifest, config and plugin
+/// readers all call it by this path.
+pub use crate::names::closest_name;
 
-use std::any::Any;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use thiserror::Error;
@@ -195,83 +197,7 @@ pub(crate) fn guarded<R>(
     catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
         StateError::new(
             state,
-            StateErrorKind::Panicked(panic_message(payload.as_ref())),
+            StateErrorKind::Panicked(crate::plugin::panic_message(payload.as_ref())),
         )
     })
-}
-
-fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "non-string panic payload".to_string()
-    }
-}
-
-/// The candidate closest to `name` by edit distance (case-insensitive), if close enough
-/// to be a plausible typo: at most max(2, len/3) edits.
-pub fn closest_name<'a>(
-    name: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<String> {
-    let lower = name.to_lowercase();
-    let limit = (name.chars().count() / 3).max(2);
-    let mut best: Option<(usize, &str)> = None;
-    for c in candidates {
-        let d = edit_distance(&lower, &c.to_lowercase());
-        // Strict `<` keeps the first of equally close candidates: deterministic for sorted input.
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
-            best = Some((d, c));
-        }
-    }
-    best.map(|(_, c)| c.to_string())
-}
-
-/// Edit distance over chars counting an adjacent swap as one edit (optimal string
-/// alignment): typed names go wrong by swaps ("Scirpt") as often as by a wrong letter.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let w = b.len() + 1;
-    // d[i * w + j] = distance between a[..i] and b[..j].
-    let mut d: Vec<usize> = vec![0; (a.len() + 1) * w];
-    for i in 0..=a.len() {
-        d[i * w] = i;
-    }
-    for (j, cell) in d.iter_mut().enumerate().take(w) {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[(i - 1) * w + j] + 1)
-                .min(d[i * w + j - 1] + 1)
-                .min(d[(i - 1) * w + j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(d[(i - 2) * w + j - 2] + 1);
-            }
-            d[i * w + j] = best;
-        }
-    }
-    d[a.len() * w + b.len()]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn edit_distance_basics() {
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("pause", "pause"), 0);
-        assert_eq!(edit_distance("scirpt", "script"), 1);
-        assert_eq!(
-            closest_name("Pase", ["Meta", "Pause", "Parallel"]),
-            Some("Pause".into())
-        );
-        assert_eq!(closest_name("Xyzzyq", ["Meta", "Pause"]), None);
-    }
 }
