@@ -269,7 +269,10 @@ mod tests {
             "contact.pepper.LElbowRoll.residual"
         );
         // The existing helpers follow the same rule.
-        assert_eq!(key(&["pepper", "devices"]), crate::devices::device_set_key("pepper"));
+        assert_eq!(
+            key(&["pepper", "devices"]),
+            crate::devices::device_set_key("pepper")
+        );
         assert_eq!(key(&["tracker"]), "tracker");
     }
 

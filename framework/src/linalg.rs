@@ -17,7 +17,11 @@ use nalgebra::{DMatrix, DVector};
 /// If `a` is not square or `b`'s length is not `a`'s size.
 pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
     let n = a.nrows();
-    assert_eq!(a.ncols(), n, "cholesky_solve_in_place: the matrix must be square");
+    assert_eq!(
+        a.ncols(),
+        n,
+        "cholesky_solve_in_place: the matrix must be square"
+    );
     assert_eq!(
         b.len(),
         n,

@@ -536,7 +536,10 @@ mod tests {
         // symmetric-part axis keeps the error at rounding level (1e-12 absolute).
         for theta in [2.0, 2.5, 3.0, PI - 1e-4, PI - 2e-7] {
             let (got, want) = log_of(theta);
-            assert!((got - want).norm() < 1e-12, "θ = {theta}: {got:?} vs {want:?}");
+            assert!(
+                (got - want).norm() < 1e-12,
+                "θ = {theta}: {got:?} vs {want:?}"
+            );
         }
         // At π the axis is defined up to sign only: the result is ±π u.
         let (got, want) = log_of(PI);
@@ -547,7 +550,10 @@ mod tests {
         // A half turn about a coordinate axis (exact matrix entries).
         let half_z = Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
         let w = rotation_log(&half_z);
-        assert!((w.norm() - PI).abs() < 1e-15 && (w.z.abs() - PI).abs() < 1e-15, "{w:?}");
+        assert!(
+            (w.norm() - PI).abs() < 1e-15 && (w.z.abs() - PI).abs() < 1e-15,
+            "{w:?}"
+        );
         // And the exponential of the result gives the rotation back.
         assert!((axis_angle(&(w / w.norm()), w.norm()) - half_z).norm() < 1e-15);
     }

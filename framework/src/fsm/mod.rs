@@ -36,6 +36,9 @@ mod config;
 mod executor;
 mod factory;
 
+/// Re-exported from [`crate::names`], where it lives: the FSM, manifest, config and plugin
+/// readers all call it by this path.
+pub use crate::names::closest_name;
 /// The built-in states live with the others in [`crate::states`].
 pub use crate::states::{pause_steps, Meta, Parallel, Pause, Until};
 pub use config::{merge_config, StateConfig};
@@ -44,9 +47,6 @@ pub use executor::{
     Transitions, DEFAULT_OUTPUT, MAX_STATE_NESTING,
 };
 pub use factory::{FactoryError, ResolvedState, StateConstructor, StateFactory, StateSpec};
-/// Re-exported from [`crate::names`], where it lives: the FSM, manifest, config and plugin
-/// readers all call it by this path.
-pub use crate::names::closest_name;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 

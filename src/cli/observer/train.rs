@@ -249,10 +249,19 @@ mod tests {
 
     #[test]
     fn pepper_joints_map_to_five_motor_types_and_sides_share_them() {
-        assert_eq!(robot_motor_type("pepper", "LShoulderPitch").unwrap(), "yaw_pitch");
-        assert_eq!(robot_motor_type("pepper", "RShoulderPitch").unwrap(), "yaw_pitch");
+        assert_eq!(
+            robot_motor_type("pepper", "LShoulderPitch").unwrap(),
+            "yaw_pitch"
+        );
+        assert_eq!(
+            robot_motor_type("pepper", "RShoulderPitch").unwrap(),
+            "yaw_pitch"
+        );
         assert_eq!(robot_motor_type("pepper", "HeadPitch").unwrap(), "roll");
-        assert_eq!(robot_motor_type("pepper", "KneePitch").unwrap(), "knee_hip_pitch");
+        assert_eq!(
+            robot_motor_type("pepper", "KneePitch").unwrap(),
+            "knee_hip_pitch"
+        );
         // Other robots have no table: the training names their types without the side.
         assert_eq!(robot_motor_type("nao", "LKneePitch"), None);
         assert_eq!(

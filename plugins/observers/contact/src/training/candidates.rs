@@ -77,11 +77,9 @@ pub(super) fn candidate_features(text: &str) -> Result<(FeatureSpec, bool)> {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
 
     #[test]
     fn named_sets_hold_the_documented_candidates() {

@@ -127,11 +127,9 @@ impl ErrorModel for TrainedModel {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
 
     #[test]
     fn nrmse_fit_is_100_for_a_perfect_model_and_0_for_the_mean() {

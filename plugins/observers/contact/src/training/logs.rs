@@ -52,7 +52,11 @@ impl LoggedRobot {
 }
 
 /// Reads the robot of a log from its header (`metadata.robots`).
-pub(super) fn logged_robot(log: &LogReader, dir: &Path, wanted: Option<&str>) -> Result<LoggedRobot> {
+pub(super) fn logged_robot(
+    log: &LogReader,
+    dir: &Path,
+    wanted: Option<&str>,
+) -> Result<LoggedRobot> {
     let robots = log
         .metadata()
         .and_then(|m| m.get("robots"))

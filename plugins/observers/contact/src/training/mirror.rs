@@ -76,7 +76,6 @@ pub fn mirror_signs(model: &Model) -> Mirror {
     Mirror::new(&flipped)
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,7 +83,6 @@ mod tests {
     use tact_framework::RootJoint;
     // Links the Pepper module, whose registration `find_robot_module` reads.
     use tact_pepper as _;
-
 
     #[test]
     fn pepper_mirror_signs_flip_the_roll_and_yaw_joints_only() {

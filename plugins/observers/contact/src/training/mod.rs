@@ -697,7 +697,10 @@ mod tests {
         assert_eq!(motor_type(&table, "m", "RShoulderPitch"), "yaw_pitch");
         // Outside the table: one type per left/right pair, named without the side.
         assert_eq!(motor_type(&table, "m", "LKneePitch"), "KneePitch");
-        assert_eq!(motor_type(&table, "other", "RShoulderPitch"), "ShoulderPitch");
+        assert_eq!(
+            motor_type(&table, "other", "RShoulderPitch"),
+            "ShoulderPitch"
+        );
         assert_eq!(motor_type(&table, "m", "HeadYaw"), "HeadYaw");
         // A leading L or R is a side only before an upper-case letter.
         assert_eq!(side_free("Roll"), "Roll");

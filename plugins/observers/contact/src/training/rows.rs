@@ -206,12 +206,9 @@ pub(super) fn dump_rows(
     std::fs::write(path, s).with_context(|| format!("cannot write '{}'", path.display()))
 }
 
-
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
 
     #[test]
     fn lagged_load_columns_follow_the_online_recursion() {
