@@ -1,4 +1,4 @@
-//! Real-time factor of the built-in simulator (`tact_framework::sim::Simulation`).
+//! Real-time factor of the built-in simulator (`tact_sim::Simulation`).
 //!
 //! Pepper alone (12 ms control period, 1 ms physics, every actuator effect on, the module's
 //! shapes and devices) and Pepper + the human (fixed pelvis, held posture, the body tracker
@@ -12,7 +12,7 @@ use std::time::Instant;
 use tact_framework::controller::Controller;
 use tact_framework::interface::Interface;
 use tact_framework::robot::{find_robot_module, Robot};
-use tact_framework::sim::Simulation;
+use tact_sim::Simulation;
 use tact_framework::spatial::Transform;
 use tact_framework::RootJoint;
 

@@ -67,7 +67,7 @@ type KeyHasher = foldhash::fast::FixedState;
 /// foldhash (without tact's `Cargo.lock`) would look every key up in the wrong place.
 pub(crate) fn key_hash_probe() -> u64 {
     use std::hash::BuildHasher;
-    KeyHasher::default().hash_one("pepper.encoders.q")
+    KeyHasher::default().hash_one("robot.encoders.q")
 }
 
 /// Typed values by name; see the module documentation.

@@ -28,7 +28,6 @@ pub mod plugin;
 pub mod qp;
 pub mod robot;
 pub mod runner;
-pub mod sim;
 pub mod spatial;
 pub mod states;
 pub mod tasks;

@@ -10,7 +10,6 @@ use tact_framework::controller::Controller;
 use tact_framework::fsm::{Pause, State};
 use tact_framework::model::{Model, RootJoint};
 use tact_framework::robot::Robot;
-use tact_framework::sim::simulation::Simulation;
 use tact_framework::states::{PostureState, Say};
 use tact_framework::tasks::{constraint_from_config, task_from_config, PostureTask};
 use toml::Table;
@@ -255,32 +254,3 @@ fn constraint_parameters_out_of_range_are_refused_with_the_key() {
     }
 }
 
-#[test]
-fn simulation_parameters_out_of_range_are_refused_with_the_key() {
-    let ctl = controller();
-    for (text, key) in [
-        // A 1 s physics step resolves no contact.
-        ("physics_dt = 1.0", "physics_dt"),
-        // A zero threshold reports every touch sensor pressed.
-        ("touch_threshold = 0", "touch_threshold"),
-        ("contact_friction = 1e3", "contact_friction"),
-        ("contact_stiffness = 1e12", "contact_stiffness"),
-        (
-            "[[touches]]\nrobot = \"arm\"\nframe = \"l1\"\nforce = [0, 0, nan]",
-            "force[2]",
-        ),
-        (
-            "[[touches]]\nrobot = \"arm\"\nframe = \"l1\"\nforce = [0, 0, 1]\nduration = nan",
-            "duration",
-        ),
-        ("[[obstacles]]\nshape = \"sphere\"\nradius = inf", "radius"),
-        ("[robots.arm.joints.j0]\nkp = 1e9", "kp"),
-        ("[robots.arm.joints.j0]\nbacklash = 1.0", "backlash"),
-    ] {
-        let e = Simulation::from_config(&table(text), &ctl, 0)
-            .err()
-            .unwrap_or_else(|| panic!("{text}: accepted"));
-        assert_eq!(e.key, key, "{text}: {e}");
-    }
-    Simulation::from_config(&table("physics_dt = 0.001\ntouch_threshold = 0.5"), &ctl, 0).unwrap();
-}

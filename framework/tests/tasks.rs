@@ -17,7 +17,7 @@ use tact_framework::qp::task::{QpContext, Task, TaskRows, UpdateError};
 use tact_framework::robot::{Robot, RobotSurface, Surface};
 use tact_framework::spatial::{rpy_to_matrix, Transform};
 use tact_framework::tasks::{
-    rotation_exp, rotation_log, AdmittanceTask, AssistiveTorqueTask, CoMTask, ContactRef,
+    rotation_exp, rotation_log, AdmittanceTask, CoMTask, ContactRef,
     ControlFrame, GazeTask, OrientationTask, PbvsTask, PositionTask, PostureTask,
     RelativeTransformTask, TransformTask, WrenchTask,
 };
@@ -813,77 +813,6 @@ fn wrench_objective_reaches_a_feasible_wrench() {
     }
 }
 
-#[test]
-fn assistive_torque_objective_produces_the_target_torque() {
-    let mut c = Controller::new(DT);
-    c.add_robot(arm("arm", RootJoint::Fixed));
-    let mut human = arm("human", RootJoint::Fixed);
-    let mut rng = ChaCha8Rng::seed_from_u64(91);
-    let qh = random_q(&human, &mut rng);
-    human.set_configuration(&qh);
-    c.add_robot(human);
-    c.add_contact(tool_contact(ContactSide::Surface {
-        robot: "human".into(),
-        surface: "Tool".into(),
-    }));
-    c.add_constraint(Box::new(PositiveForces)).unwrap();
-    // The robot's force must produce τ_a on two human joints. A feasible τ_a: the torque of
-    // a random non-negative generator combination, τ = J_hpᵀ (−G λ0) (the human is the
-    // second side, λ g is its push on the robot, −λ g the robot's push on it).
-    c.step().unwrap();
-    let s = c.contact_states()[0].clone();
-    let (h, jacs) = s.second_jacobians.clone().unwrap();
-    assert_eq!(h, 1);
-    let joints = ["j1", "j3"];
-    let cols: Vec<usize> = joints
-        .iter()
-        .map(|j| {
-            let r = &c.robots[1];
-            r.model.joints[r.joint(j).unwrap()].v_index
-        })
-        .collect();
-    let per = s.generators.len() / s.points.len();
-    let lambda0: Vec<f64> = (0..s.generators.len())
-        .map(|_| rng.random_range(0.0..3.0))
-        .collect();
-    let torque = |lambda: &[f64]| -> Vec<f64> {
-        cols.iter()
-            .map(|&col| {
-                s.generators
-                    .iter()
-                    .enumerate()
-                    .map(|(k, g)| {
-                        let j = &jacs[k / per];
-                        -lambda[k] * (j[(0, col)] * g.x + j[(1, col)] * g.y + j[(2, col)] * g.z)
-                    })
-                    .sum()
-            })
-            .collect()
-    };
-    let tau_a = torque(&lambda0);
-    let mut task = AssistiveTorqueTask::new(
-        "assist",
-        "human",
-        ContactRef::Label("arm::Tool/human::Tool".into()),
-    )
-    .with_joints(&joints);
-    for (j, t) in joints.iter().zip(&tau_a) {
-        task.set_torque(j, *t);
-    }
-    c.add_task(Box::new(task), None).unwrap();
-    c.step().unwrap();
-    // The controller records the solution's λ in the contact states.
-    let got = torque(&c.contact_states()[0].lambda);
-    for (g, t) in got.iter().zip(&tau_a) {
-        assert!(
-            (g - t).abs() < 1e-4 * t.abs().max(1.0),
-            "torque {got:?} vs {tau_a:?}"
-        );
-    }
-    // One row per selected joint, resolved on the first update.
-    assert_eq!(c.task_entry("assist").unwrap().rows.jacobian.nrows(), 2);
-}
-
 // ---------------------------------------------------------------------------------------
 // TOML factories.
 
@@ -900,7 +829,6 @@ fn factories_build_every_task() {
         ("pbvs", "type = \"pbvs\"\nrobot = \"arm\"\nframe = \"tool\"\ndim_weight = [1, 1, 0, 0, 0, 1]"),
         ("admittance", "type = \"admittance\"\nrobot = \"arm\"\nsurface = \"Tool\"\nadmittance = [0, 0, 0.01, 0, 0, 0]\ntarget_wrench = [0, 0, 5, 0, 0, 0]\nmax_velocity = [0.05, 0.1]\nfilter_gain = 0.5"),
         ("wrench", "type = \"wrench\"\ncontact = \"arm::Tool/world\"\ntarget_wrench = [0, 0, 10, 0, 0, 0]"),
-        ("assistive_torque", "type = \"assistive_torque\"\nhuman = \"arm\"\ncontact = 0\njoints = [\"j1\"]\ntorques = { j1 = 2.0 }"),
     ];
     for (ty, text) in cases {
         let table: toml::Table = toml::from_str(text).unwrap();

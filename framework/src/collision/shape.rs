@@ -118,6 +118,15 @@ impl Shape {
         &self.name
     }
 
+    /// Radius of a sphere about the shape frame's origin that encloses the shape (m).
+    pub fn bounding_radius(&self) -> f64 {
+        let sphere = self.parry().compute_local_bounding_sphere();
+        let centre = self
+            .native_pose(&Transform::identity())
+            .transform_point(sphere.center);
+        centre.length() + sphere.radius
+    }
+
     /// The whole parry geometry, in its native frame (see [`Shape::native_pose`]).
     pub(crate) fn parry(&self) -> &dyn parry3d_f64::shape::Shape {
         self.full.as_ref()

@@ -33,6 +33,7 @@ mod gripper;
 mod led;
 mod speaker;
 mod touch;
+pub mod tracker;
 
 pub use display::{Display, DisplayRequest};
 pub use gripper::{Gripper, GripperCommand};

@@ -155,7 +155,7 @@ impl Data {
 
 /// Degrees of freedom a joint moves in the tree (mimic joints count; fixed roots do not).
 #[inline]
-pub(crate) fn tree_dofs(kind: &JointKind) -> usize {
+pub fn tree_dofs(kind: &JointKind) -> usize {
     match kind {
         JointKind::Root(RootJoint::Fixed) => 0,
         JointKind::Root(RootJoint::FreeFlyer) => 6,

@@ -7,7 +7,7 @@
 //! duration = 20.0         # stop after this long (s); default: when the FSM finishes
 //! solver = "active-set"   # or "clarabel"
 //! plugins = []            # shared libraries to load (paths relative to the manifest)
-//! interface = "sim"       # "sim" (built-in simulator, default) or "kinematic"
+//! interface = "sim"       # a registered interface: "sim" (tact-sim, default), "kinematic", …
 //!
 //! [[robots]]
 //! name = "pepper"
@@ -108,14 +108,8 @@ pub struct ManifestError {
     pub message: String,
 }
 
-/// How the controller meets the world.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum InterfaceKind {
-    /// The built-in simulator.
-    Simulation,
-    /// Measured state = control state.
-    Kinematic,
-}
+/// The interface a manifest runs on when `[controller] interface` is absent.
+pub const DEFAULT_INTERFACE: &str = "sim";
 
 /// An observer named in the manifest, built by the runner from the observer registry.
 #[derive(Clone, Debug, PartialEq)]
@@ -151,8 +145,9 @@ pub struct Loaded {
     pub observers: Vec<ObserverSpec>,
     /// The `[simulation]` table (empty if absent).
     pub simulation: Table,
-    /// The interface to run on.
-    pub interface: InterfaceKind,
+    /// The registered interface type to run on (`[controller] interface`); resolved when
+    /// a session opens, where the registry is complete.
+    pub interface: String,
     /// Run duration (s), if set.
     pub duration: Option<f64>,
     /// Shared-library plugins to load, resolved against the manifest's folder.
@@ -223,6 +218,7 @@ const TOP_KEYS: &[&str] = &[
     "contacts",
     "observers",
     "simulation",
+    "interface",
     "fsm",
     "states",
     "log",
@@ -483,19 +479,11 @@ impl Manifest {
                 ))
             }
         }
-        let interface = match c
+        let interface = c
             .opt_str("interface")
             .map_err(|e| self.config_error("controller", e))?
-        {
-            None | Some("sim") => InterfaceKind::Simulation,
-            Some("kinematic") => InterfaceKind::Kinematic,
-            Some(other) => {
-                return Err(self.error(
-                    "controller.interface",
-                    format!("unknown interface '{other}'; expected sim or kinematic"),
-                ))
-            }
-        };
+            .unwrap_or(DEFAULT_INTERFACE)
+            .to_string();
         let duration = match c
             .opt_f64("duration")
             .map_err(|e| self.config_error("controller", e))?

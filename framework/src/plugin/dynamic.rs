@@ -180,6 +180,7 @@ fn commit(path: PathBuf, stamp: String, registrar: Registrar) -> Result<LoadedPl
     let names = registrar.names();
     let mut taken: Vec<Registration> = static_and_builtin();
     taken.extend(runtime_registrations(&rt));
+    taken.extend(super::interface_kind::runtime_registrations());
     for (i, &(kind, name)) in names.iter().enumerate() {
         let clash = taken
             .iter()
@@ -205,6 +206,7 @@ fn commit(path: PathBuf, stamp: String, registrar: Registrar) -> Result<LoadedPl
     rt.robots.extend(registrar.robots.into_iter().map(leak));
     rt.states.extend(registrar.states);
     rt.observers.extend(registrar.observers);
+    super::interface_kind::commit(registrar.interfaces);
     let loaded = LoadedPlugin { path, stamp, names };
     rt.plugins.push(loaded.clone());
     Ok(loaded)

@@ -1,14 +1,15 @@
 //! Plugin registries: what manifests can name.
 //!
-//! Five kinds of things are plugins: robot modules, tasks, constraints, FSM states and
-//! observers. Each is registered under a name with a factory, and with its *origin* (the
+//! Six kinds of things are plugins: robot modules, tasks, constraints, FSM states,
+//! observers and interfaces ([`interface_kind`]). Each is registered under a name with a factory, and with its *origin* (the
 //! crate that registered it, or the library it was loaded from) for `tact plugins list`.
 //!
 //! # Static plugins
 //! A crate linked into the `tact` binary registers at compile time with the `register_*!`
 //! macros ([`register_robot!`](crate::register_robot), [`register_task!`](crate::register_task),
 //! [`register_constraint!`](crate::register_constraint), [`register_state!`](crate::register_state),
-//! [`register_observer!`](crate::register_observer)), collected by `inventory`. Factories
+//! [`register_observer!`](crate::register_observer),
+//! [`register_interface!`](crate::register_interface)), collected by `inventory`. Factories
 //! read their TOML configuration with [`crate::config::Config`].
 //!
 //! # Dynamic plugins
@@ -44,6 +45,7 @@ mod dynamic;
 mod dynlib;
 mod guard;
 mod hostlog;
+pub mod interface_kind;
 mod libfile;
 mod registrar;
 
@@ -51,6 +53,10 @@ pub use abi::{stamp_matches, StampParts, ABI_STAMP, ABI_STAMP_C};
 pub use dynamic::{load_plugin, loaded_plugins, register_in_process, LoadedPlugin};
 pub use hostlog::{
     error, info, log, set_log_sink, stderr_sink, warn, HostLogger, LogLevel, LogSink,
+};
+pub use interface_kind::{
+    config_error_path, find_interface, interface_factory, interface_types, InterfaceFactory,
+    InterfaceRegistration, KINEMATIC_INTERFACE,
 };
 pub use registrar::{__run_registration, Registrar};
 
@@ -211,7 +217,7 @@ macro_rules! export_plugin {
     };
 }
 
-/// The five kinds of plugin registrations.
+/// The kinds of plugin registrations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Kind {
     /// A robot module.
@@ -224,16 +230,19 @@ pub enum Kind {
     State,
     /// An observer type.
     Observer,
+    /// An interface type (simulator, robot bridge).
+    Interface,
 }
 
 impl Kind {
     /// Every kind, in listing order.
-    pub const ALL: [Kind; 5] = [
+    pub const ALL: [Kind; 6] = [
         Kind::Robot,
         Kind::Task,
         Kind::Constraint,
         Kind::State,
         Kind::Observer,
+        Kind::Interface,
     ];
 
     /// The plural heading used by `tact plugins list` (`robots`, `tasks`, …).
@@ -244,6 +253,7 @@ impl Kind {
             Kind::Constraint => "constraints",
             Kind::State => "states",
             Kind::Observer => "observers",
+            Kind::Interface => "interfaces",
         }
     }
 }
@@ -256,6 +266,7 @@ impl fmt::Display for Kind {
             Kind::Constraint => "constraint type",
             Kind::State => "state type",
             Kind::Observer => "observer type",
+            Kind::Interface => "interface type",
         })
     }
 }
@@ -581,6 +592,7 @@ pub fn state_factory() -> Result<StateFactory<Controller>, PluginError> {
 pub fn registrations() -> Vec<Registration> {
     let mut v = static_registrations();
     v.extend(dynamic::registrations_runtime());
+    v.extend(interface_kind::runtime_registrations());
     v.sort_by(|a, b| (a.kind, a.name, &a.origin).cmp(&(b.kind, b.name, &b.origin)));
     v
 }
@@ -623,6 +635,7 @@ pub(crate) fn static_registrations() -> Vec<Registration> {
             .into_iter()
             .map(|r| stat(Kind::Observer, r.type_name, r.origin)),
     );
+    v.extend(interface_kind::static_registrations());
     v
 }
 

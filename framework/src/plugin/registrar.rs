@@ -6,8 +6,8 @@ use std::sync::Arc;
 use super::guard::{describe_origin, panic_message, GuardedObserver, GuardedState, OriginKind};
 use super::hostlog::{self, HostLogger};
 use super::{
-    ConstraintFactory, ConstraintRegistration, ObserverFactory, RobotModuleFactory, StateCtor,
-    TaskFactory, TaskRegistration,
+    ConstraintFactory, ConstraintRegistration, InterfaceFactory, InterfaceRegistration,
+    ObserverFactory, RobotModuleFactory, StateCtor, TaskFactory, TaskRegistration,
 };
 use crate::config::ConfigError;
 use crate::controller::Controller;
@@ -51,6 +51,7 @@ pub struct Registrar {
     pub(crate) states: Vec<RuntimeState>,
     pub(crate) observers: Vec<RuntimeObserver>,
     pub(crate) robots: Vec<RobotModuleEntry>,
+    pub(crate) interfaces: Vec<InterfaceRegistration>,
     pub(crate) failure: Option<String>,
     /// The host's [`crate::datastore::key_hash_probe`], for the plugin's copy to compare.
     datastore_probe: u64,
@@ -69,6 +70,7 @@ impl Registrar {
             states: Vec::new(),
             observers: Vec::new(),
             robots: Vec::new(),
+            interfaces: Vec::new(),
             failure: None,
             datastore_probe: crate::datastore::key_hash_probe(),
         }
@@ -97,6 +99,17 @@ impl Registrar {
     pub fn task(&mut self, type_name: &'static str, make: TaskFactory) {
         self.tasks.push(TaskRegistration {
             type_name,
+            origin: self.origin,
+            make,
+        });
+    }
+
+    /// Registers an interface type (`interface = "name"` in `[controller]`); its factory
+    /// reads the manifest's `[interface]` table.
+    pub fn interface(&mut self, name: &'static str, make: InterfaceFactory) {
+        self.interfaces.push(InterfaceRegistration {
+            name,
+            table: "interface",
             origin: self.origin,
             make,
         });
@@ -183,6 +196,7 @@ impl Registrar {
         );
         v.extend(self.states.iter().map(|r| (Kind::State, r.type_name)));
         v.extend(self.observers.iter().map(|r| (Kind::Observer, r.type_name)));
+        v.extend(self.interfaces.iter().map(|r| (Kind::Interface, r.name)));
         v
     }
 }

@@ -9,6 +9,6 @@ pub use clearance::stance_clearances;
 pub use instance::{Robot, RobotError, RobotShape, RobotSurface};
 
 pub use module::{
-    CollisionShape, DeviceDecl, DeviceKind, RobotModule, SelfCollisionPair, ShapeGeometry, Surface,
+    BaseLimits, CollisionShape, DeviceDecl, DeviceKind, MotorRatings, RobotModule, SelfCollisionPair, ShapeGeometry, Surface,
 };
 pub use registry::{find_robot_module, robot_module_names, RobotModuleEntry};

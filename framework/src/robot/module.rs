@@ -3,6 +3,7 @@
 use crate::model::{Model, ModelError, RootJoint};
 use crate::spatial::Transform;
 use nalgebra::{Matrix3, Point2, Point3, Rotation3, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// A planar contact patch attached to a body; its normal is the surface frame's +z axis.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,6 +160,87 @@ impl DeviceDecl {
     }
 }
 
+/// Rated figures of one motor type, from which a simulator derives a full motor model.
+///
+/// The physics is generic (a geared DC motor behind a position servo); the numbers are a
+/// robot's, so robot modules provide them through [`RobotModule::motor_types`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotorRatings {
+    /// Joint effort limit (N·m), e.g. the URDF `effort`.
+    pub effort: f64,
+    /// Joint velocity limit (rad/s), e.g. the URDF `velocity`.
+    pub velocity: f64,
+    /// Supply voltage (V).
+    pub supply_voltage: f64,
+    /// Motor constant K_t = K_e (SI units make them equal), at the motor shaft.
+    pub motor_constant: f64,
+    /// Rotor inertia J_m (kg·m²).
+    pub rotor_inertia: f64,
+    /// Armature inductance L (H).
+    pub inductance: f64,
+    /// Full backlash gap width α (rad).
+    pub backlash: f64,
+    /// Gear deflection (rad) beyond the gap when the joint transmits `effort`.
+    pub deflection_at_effort: f64,
+    /// Servo position error (rad) at which its output reaches the supply voltage.
+    pub saturating_error: f64,
+}
+
+/// Speed and acceleration limits of a velocity-driven planar base (base frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BaseLimits {
+    /// Largest linear speed (m/s), on the norm of (vx, vy).
+    pub max_speed: f64,
+    /// Largest yaw rate (rad/s).
+    pub max_angular_speed: f64,
+    /// Largest linear acceleration (m/s²), on the norm.
+    pub max_acceleration: f64,
+    /// Largest yaw acceleration (rad/s²).
+    pub max_angular_acceleration: f64,
+}
+
+impl BaseLimits {
+    /// Limits of a planar base whose robot module gives none.
+    ///
+    /// 0.25 m/s is the "reduced speed" of ISO 10218-1 for a robot working beside people;
+    /// 1 rad/s turns a 0.25 m base radius at that same rim speed. The accelerations
+    /// (0.5 m/s², 2 rad/s²) reach those speeds in 0.5 s, gentle enough that a wheeled
+    /// base of humanoid height does not tip (0.5 m/s² tilts the net force by 3°).
+    pub const GENERIC: BaseLimits = BaseLimits {
+        max_speed: 0.25,
+        max_angular_speed: 1.0,
+        max_acceleration: 0.5,
+        max_angular_acceleration: 2.0,
+    };
+
+    /// The next base velocity from `current` towards `command` over `h` seconds.
+    pub fn track(&self, current: [f64; 3], command: [f64; 3], h: f64) -> [f64; 3] {
+        // Saturate the command, then move towards it at the acceleration limit.
+        let mut lin = [command[0], command[1]];
+        let n = lin[0].hypot(lin[1]);
+        if n > self.max_speed {
+            lin = [lin[0] * self.max_speed / n, lin[1] * self.max_speed / n];
+        }
+        let w = command[2].clamp(-self.max_angular_speed, self.max_angular_speed);
+        let dl = [lin[0] - current[0], lin[1] - current[1]];
+        let dn = dl[0].hypot(dl[1]);
+        let step = self.max_acceleration * h;
+        let lin = if dn > step {
+            [
+                current[0] + dl[0] * step / dn,
+                current[1] + dl[1] * step / dn,
+            ]
+        } else {
+            lin
+        };
+        let dw = (w - current[2]).clamp(
+            -self.max_angular_acceleration * h,
+            self.max_angular_acceleration * h,
+        );
+        [lin[0], lin[1], current[2] + dw]
+    }
+}
+
 /// Everything a controller needs to know about one robot, provided by a robot plugin.
 pub trait RobotModule: Send + Sync {
     /// Name the module is registered and referred to by (e.g. `pepper`).
@@ -181,6 +263,21 @@ pub trait RobotModule: Send + Sync {
     fn self_collision_pairs(&self) -> Vec<SelfCollisionPair>;
     /// Devices the robot carries.
     fn devices(&self) -> Vec<DeviceDecl>;
+
+    /// The robot's motor types, named, with their rated figures (empty: none known).
+    fn motor_types(&self) -> Vec<(String, MotorRatings)> {
+        Vec::new()
+    }
+    /// The motor type (a name from [`motor_types`](Self::motor_types)) driving a joint
+    /// (URDF name); `None` for mimic or unknown joints.
+    fn joint_motor_type(&self, _joint: &str) -> Option<String> {
+        None
+    }
+    /// Speed and acceleration limits of the robot's planar base; `None` if it has none or
+    /// the module does not know them.
+    fn base_limits(&self) -> Option<BaseLimits> {
+        None
+    }
 
     /// The kinematic and inertial model with the given root joint.
     fn model(&self, root: RootJoint) -> Result<Model, ModelError> {

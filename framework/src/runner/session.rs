@@ -5,10 +5,10 @@ use super::{RunLogger, Runner};
 use crate::controller::Controller;
 use crate::devices::DeviceSet;
 use crate::fsm::StateFactory;
-use crate::interface::{Interface, KinematicInterface};
-use crate::manifest::{InterfaceKind, Manifest, ManifestError};
+use crate::interface::Interface;
+use crate::manifest::{Manifest, ManifestError};
 use crate::observers::ObserverPipeline;
-use crate::sim::Simulation;
+use crate::plugin::{config_error_path, find_interface, KINEMATIC_INTERFACE};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -120,18 +120,37 @@ impl Session {
             fsm.validate(&loaded.controller)
                 .map_err(|e| manifest.state_error(&e, fsm))?;
         }
-        let interface: Box<dyn Interface> = match (loaded.interface, options.kinematic) {
-            (_, true) | (InterfaceKind::Kinematic, _) => Box::new(KinematicInterface),
-            (InterfaceKind::Simulation, false) => Box::new(
-                Simulation::from_config(&loaded.simulation, &loaded.controller, options.seed)
-                    .map_err(|e| {
-                        manifest.error(
-                            &format!("simulation.{}", crate::sim::manifest_key(&e)),
-                            format!("{} ({})", e.message, e.owner),
-                        )
-                    })?,
-            ),
+        // The name is checked even under `--kinematic`, so that a typo is never hidden.
+        let registered = find_interface(&loaded.interface)
+            .map_err(|e| manifest.error("controller.interface", e.to_string()))?;
+        let registration = if options.kinematic {
+            find_interface(KINEMATIC_INTERFACE)
+                .map_err(|e| manifest.error("controller.interface", e.to_string()))?
+        } else {
+            registered
         };
+        let table = match manifest.table.get(registration.table) {
+            Some(toml::Value::Table(t)) => t.clone(),
+            Some(other) => {
+                return Err(manifest
+                    .error(
+                        registration.table,
+                        format!("expected a table, found {}", other.type_str()),
+                    )
+                    .into())
+            }
+            None => toml::Table::new(),
+        };
+        let interface: Box<dyn Interface> =
+            (registration.make)(&table, &loaded.controller, options.seed).map_err(|e| {
+                let path = config_error_path(&e);
+                let key = if path.is_empty() {
+                    registration.table.to_string()
+                } else {
+                    format!("{}.{path}", registration.table)
+                };
+                manifest.error(&key, format!("{} ({})", e.message, e.owner))
+            })?;
         let duration = options.duration.or(loaded.duration);
         let logger = match &options.log {
             Some(dir) => {

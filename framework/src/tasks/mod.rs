@@ -22,4 +22,4 @@ pub use pbvs::PbvsTask;
 pub use posture::{PostureTask, SavedStiffness};
 pub use relative::RelativeTransformTask;
 pub use transform::{OrientationTask, PositionTask, TransformTask};
-pub use wrench::{AssistiveTorqueTask, ContactRef, WrenchTask};
+pub use wrench::{find_contact, generators_per_point, read_contact, ContactRef, WrenchTask};

@@ -55,7 +55,7 @@ use tact_framework::devices::{device_set_key, DeviceSet};
 use tact_framework::manifest::Manifest;
 use tact_framework::observers::ObserverPipeline;
 use tact_framework::runner::{state_factory, Ending, Runner};
-use tact_framework::sim::Simulation;
+use tact_sim::Simulation;
 use toml::{Table, Value};
 
 /// Arguments of `tact observer eval-contact`.

@@ -188,7 +188,7 @@ pub struct TrainArgs {
 /// other robots get one model per left/right joint pair.
 pub fn motor_type(module: &str, joint: &str) -> String {
     if module == "pepper" {
-        if let Some(t) = tact_framework::sim::actuator::pepper_joint_motor_type(joint) {
+        if let Some(t) = tact_pepper::pepper_joint_motor_type(joint) {
             return t.to_string();
         }
     }

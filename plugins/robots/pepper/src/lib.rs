@@ -9,8 +9,13 @@
 use nalgebra::Point2;
 use tact_framework::model::RootJoint;
 use tact_framework::robot::{
-    CollisionShape, DeviceDecl, DeviceKind, RobotModule, SelfCollisionPair, Surface,
+    BaseLimits, CollisionShape, DeviceDecl, DeviceKind, MotorRatings, RobotModule,
+    SelfCollisionPair, Surface,
 };
+
+mod motors;
+
+pub use motors::{pepper_joint_motor_type, pepper_ratings, BASE_LIMITS};
 use tact_framework::spatial::Transform;
 
 /// The URDF text of Pepper, embedded at compile time.
@@ -237,5 +242,22 @@ impl RobotModule for Pepper {
                 DeviceKind::Camera,
             ),
         ]
+    }
+
+    /// Pepper's five motor types (see [`pepper_ratings`]).
+    fn motor_types(&self) -> Vec<(String, MotorRatings)> {
+        pepper_ratings()
+            .into_iter()
+            .map(|(n, r)| (n.to_string(), r))
+            .collect()
+    }
+
+    fn joint_motor_type(&self, joint: &str) -> Option<String> {
+        pepper_joint_motor_type(joint).map(str::to_string)
+    }
+
+    /// mc_pepper's limits ([`BASE_LIMITS`]).
+    fn base_limits(&self) -> Option<BaseLimits> {
+        Some(BASE_LIMITS)
     }
 }

@@ -9,7 +9,7 @@ use tact_framework::config::{ranges, Config, ConfigError};
 use tact_framework::controller::Controller;
 use tact_framework::devices::{device_set_key, DeviceSet, Display, Speaker};
 use tact_framework::fsm::{StateConfig, StateError};
-use tact_framework::sim::tracker::TrackedFrame;
+use tact_framework::devices::tracker::{TrackedFrame, TRACKER_HEAD, TRACKER_PELVIS};
 use tact_framework::spatial::Transform;
 use tact_framework::tasks::{PostureTask, TransformTask};
 use tact_pepper_tasks::{BaseLimits, BoundedAccelerationConstraint};
@@ -207,8 +207,8 @@ impl PersonTracker {
     pub fn update(&mut self, ctl: &Controller, now: f64, camera: Transform) -> bool {
         self.history.push(now, camera);
         let (Ok(pelvis), Ok(head)) = (
-            ctl.datastore.get::<TrackedFrame>("tracker.pelvis"),
-            ctl.datastore.get::<TrackedFrame>("tracker.head"),
+            ctl.datastore.get::<TrackedFrame>(TRACKER_PELVIS),
+            ctl.datastore.get::<TrackedFrame>(TRACKER_HEAD),
         ) else {
             return false;
         };

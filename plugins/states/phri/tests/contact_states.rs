@@ -9,6 +9,7 @@ use tact_framework::devices::{device_set_key, DeviceSet, Gripper};
 use tact_framework::runner::{Ending, RunSummary, Session, SessionOptions};
 use tact_human as _;
 use tact_pepper as _;
+use tact_sim as _;
 use tact_phri as _;
 
 fn fixture(name: &str) -> PathBuf {

@@ -6,7 +6,7 @@
 mod common;
 
 use tact_framework::runner::{Session, SessionOptions};
-use tact_framework::sim::{ContactParty, SimContact, SIM_CONTACTS};
+use tact_sim::{ContactParty, SimContact, SIM_CONTACTS};
 
 /// The example, its model paths made absolute (the copy is opened from elsewhere).
 fn example() -> String {

@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use tact_framework::runner::Ending;
-use tact_framework::sim::{ContactParty, SimContact, HUMAN_CONTACT_FORCE, SIM_CONTACTS};
+use tact_sim::{ContactParty, SimContact, HUMAN_CONTACT_FORCE, SIM_CONTACTS};
 
 /// The states of Fig. 4.1 in the order a successful run visits them.
 const SEQUENCE: [&str; 11] = [

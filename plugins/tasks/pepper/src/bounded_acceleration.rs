@@ -52,12 +52,14 @@ pub struct BaseLimits {
 }
 
 impl Default for BaseLimits {
+    /// mc_pepper's limits, from the Pepper module ([`tact_pepper::BASE_LIMITS`]).
     fn default() -> Self {
+        let l = tact_pepper::BASE_LIMITS;
         Self {
-            max_linear_acceleration: 0.3,
-            max_angular_acceleration: 0.75,
-            max_linear_speed: 0.1,
-            max_angular_speed: 0.5,
+            max_linear_acceleration: l.max_acceleration,
+            max_angular_acceleration: l.max_angular_acceleration,
+            max_linear_speed: l.max_speed,
+            max_angular_speed: l.max_angular_speed,
         }
     }
 }

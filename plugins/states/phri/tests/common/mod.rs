@@ -12,6 +12,7 @@ use tact_framework::spatial::Transform;
 use tact_contact_observer as _;
 use tact_human as _;
 use tact_pepper as _;
+use tact_sim as _;
 use tact_pepper_tasks as _;
 use tact_phri as _;
 

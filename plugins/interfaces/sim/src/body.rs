@@ -21,8 +21,9 @@
 use super::actuator::{Actuator, Friction};
 use super::human::HumanDrive;
 use super::linalg::cholesky_solve_in_place;
-use crate::dynamics::{self, Data};
-use crate::model::{Model, RootJoint};
+use tact_framework::dynamics::{self, Data};
+use tact_framework::model::{Model, RootJoint};
+use tact_framework::robot::BaseLimits;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
@@ -41,60 +42,6 @@ pub enum Drive {
     Kinematic,
     /// The human model: joint torques from its posture hold or torque profile.
     Human,
-}
-
-/// Speed and acceleration limits of a velocity-driven planar base (base frame).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BaseLimits {
-    /// Largest linear speed (m/s), on the norm of (vx, vy).
-    pub max_speed: f64,
-    /// Largest yaw rate (rad/s).
-    pub max_angular_speed: f64,
-    /// Largest linear acceleration (m/s²), on the norm.
-    pub max_acceleration: f64,
-    /// Largest yaw acceleration (rad/s²).
-    pub max_angular_acceleration: f64,
-}
-
-impl Default for BaseLimits {
-    /// mc_pepper's limits: 0.1 m/s, 0.5 rad/s, 0.3 m/s², 0.75 rad/s².
-    fn default() -> Self {
-        Self {
-            max_speed: 0.1,
-            max_angular_speed: 0.5,
-            max_acceleration: 0.3,
-            max_angular_acceleration: 0.75,
-        }
-    }
-}
-
-impl BaseLimits {
-    /// The next base velocity from `current` towards `command` over `h` seconds.
-    pub fn track(&self, current: [f64; 3], command: [f64; 3], h: f64) -> [f64; 3] {
-        // Saturate the command, then move towards it at the acceleration limit.
-        let mut lin = [command[0], command[1]];
-        let n = lin[0].hypot(lin[1]);
-        if n > self.max_speed {
-            lin = [lin[0] * self.max_speed / n, lin[1] * self.max_speed / n];
-        }
-        let w = command[2].clamp(-self.max_angular_speed, self.max_angular_speed);
-        let dl = [lin[0] - current[0], lin[1] - current[1]];
-        let dn = dl[0].hypot(dl[1]);
-        let step = self.max_acceleration * h;
-        let lin = if dn > step {
-            [
-                current[0] + dl[0] * step / dn,
-                current[1] + dl[1] * step / dn,
-            ]
-        } else {
-            lin
-        };
-        let dw = (w - current[2]).clamp(
-            -self.max_angular_acceleration * h,
-            self.max_angular_acceleration * h,
-        );
-        [lin[0], lin[1], current[2] + dw]
-    }
 }
 
 /// One actuated joint's plant.
@@ -172,11 +119,18 @@ pub(crate) enum StepFailure {
 }
 
 impl PlantBody {
-    /// A plant at configuration `q` (at rest) with the given drive and no actuators yet.
-    pub fn new(name: &str, model: Arc<Model>, q: &DVector<f64>, drive: Drive) -> Self {
+    /// A plant at configuration `q` (at rest) with the given drive and no actuators yet;
+    /// a planar base gets `base_limits`.
+    pub fn new(
+        name: &str,
+        model: Arc<Model>,
+        q: &DVector<f64>,
+        drive: Drive,
+        base_limits: BaseLimits,
+    ) -> Self {
         let nv = model.nv;
         let base = if model.root() == RootJoint::Planar && drive != Drive::Kinematic {
-            Some(BaseLimits::default())
+            Some(base_limits)
         } else {
             None
         };
@@ -390,7 +344,7 @@ mod tests {
 
     #[test]
     fn base_tracking_respects_speed_and_acceleration() {
-        let l = BaseLimits::default();
+        let l = BaseLimits::GENERIC;
         let mut v = [0.0; 3];
         let h = 0.001;
         for _ in 0..100 {
@@ -399,11 +353,13 @@ mod tests {
             assert!((n[2] - v[2]) <= l.max_angular_acceleration * h + 1e-15);
             v = n;
         }
-        // After 0.1 s: 0.03 m/s and 0.075 rad/s (still accelerating).
-        assert!((v[0] - 0.03).abs() < 1e-12 && (v[2] - 0.075).abs() < 1e-12);
+        // After 0.1 s at 0.5 m/s² and 2 rad/s²: 0.05 m/s and 0.2 rad/s (still
+        // accelerating towards 0.25 m/s and 1 rad/s).
+        assert!((v[0] - 0.05).abs() < 1e-12 && (v[2] - 0.2).abs() < 1e-12);
         for _ in 0..2000 {
             v = l.track(v, [1.0, 0.0, 2.0], h);
         }
-        assert!((v[0] - 0.1).abs() < 1e-12 && (v[2] - 0.5).abs() < 1e-12);
+        // The command (1 m/s, 2 rad/s) saturates at the speed limits.
+        assert!((v[0] - 0.25).abs() < 1e-12 && (v[2] - 1.0).abs() < 1e-12);
     }
 }

@@ -1,10 +1,10 @@
 //! Typed reads of the pieces of the `[simulation]` table.
 
 use super::actuator::{EffectSwitches, ServoFeedback};
-use super::body::BaseLimits;
-use crate::config::{ranges, Config, ConfigError};
-use crate::robot::ShapeGeometry;
-use crate::spatial::Transform;
+use tact_framework::robot::BaseLimits;
+use tact_framework::config::{ranges, Config, ConfigError};
+use tact_framework::robot::ShapeGeometry;
+use tact_framework::spatial::Transform;
 use toml::Value;
 
 /// The tables of an array-of-tables key (`[[simulation.touches]]`), each as its own config.
@@ -63,9 +63,9 @@ pub(crate) fn feedback(cfg: &Config<'_>) -> Result<Option<ServoFeedback>, Config
     }
 }
 
-/// `base = { max_speed, max_angular_speed, max_acceleration, max_angular_acceleration }`.
-pub(crate) fn base_limits(cfg: &Config<'_>) -> Result<BaseLimits, ConfigError> {
-    let d = BaseLimits::default();
+/// `base = { max_speed, max_angular_speed, max_acceleration, max_angular_acceleration }`,
+/// each defaulting to `d`'s (the robot module's limits, else [`BaseLimits::GENERIC`]).
+pub(crate) fn base_limits(cfg: &Config<'_>, d: BaseLimits) -> Result<BaseLimits, ConfigError> {
     let Some(t) = cfg.opt_table("base")? else {
         return Ok(d);
     };

@@ -45,11 +45,11 @@ use super::body::PlantBody;
 use super::contact::{ContactRecord, Owner};
 use super::human::HumanDrive;
 use super::settings;
-use crate::config::{ranges, Config, ConfigError, Range};
-use crate::controller::Controller;
-use crate::dynamics::{self, Data};
-use crate::model::Model;
-use crate::robot::Robot;
+use tact_framework::config::{ranges, Config, ConfigError, Range};
+use tact_framework::controller::Controller;
+use tact_framework::dynamics::{self, Data};
+use tact_framework::model::Model;
+use tact_framework::robot::Robot;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::sync::Arc;
 

@@ -58,13 +58,12 @@
 //! inertia `I` closes the exact second-order loop
 //! `(I + J_r) q̈ + G K_d q̇ + G K_p q = G K_p q_cmd` with `G = N K_t / R`.
 
-mod pepper;
 mod plant;
 
-pub use pepper::{pepper_joint_motor_type, pepper_motor_types, pepper_params_for_joint};
 pub use plant::{implicit_friction_step, JointPlant};
 
 use serde::{Deserialize, Serialize};
+use tact_framework::robot::RobotModule;
 use thiserror::Error;
 
 /// Which physical effects an actuator simulates; each can be turned off for tests.
@@ -197,28 +196,7 @@ pub struct ParamError {
     pub reason: &'static str,
 }
 
-/// Rated figures from which [`MotorParams::from_ratings`] derives a full parameter set.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MotorRatings {
-    /// Joint effort limit (N·m), e.g. the URDF `effort`.
-    pub effort: f64,
-    /// Joint velocity limit (rad/s), e.g. the URDF `velocity`.
-    pub velocity: f64,
-    /// Supply voltage (V).
-    pub supply_voltage: f64,
-    /// Motor constant K_t = K_e (SI units make them equal), at the motor shaft.
-    pub motor_constant: f64,
-    /// Rotor inertia J_m (kg·m²).
-    pub rotor_inertia: f64,
-    /// Armature inductance L (H).
-    pub inductance: f64,
-    /// Full backlash gap width α (rad).
-    pub backlash: f64,
-    /// Gear deflection (rad) beyond the gap when the joint transmits `effort`.
-    pub deflection_at_effort: f64,
-    /// Servo position error (rad) at which its output reaches the supply voltage.
-    pub saturating_error: f64,
-}
+pub use tact_framework::robot::MotorRatings;
 
 // Design rules of `from_ratings`, named so that the documentation and the code agree.
 /// No-load link speed over the rated joint velocity.
@@ -728,87 +706,29 @@ impl Actuator {
     }
 }
 
+/// A robot module's motor types, named, with their full parameter sets.
+pub fn module_motor_types(module: &dyn RobotModule) -> Vec<(String, MotorParams)> {
+    module
+        .motor_types()
+        .iter()
+        .map(|(name, r)| (name.clone(), MotorParams::from_ratings(r)))
+        .collect()
+}
+
+/// The parameters of the motor driving a joint per the robot module's motor table, `None`
+/// if the module has none for it.
+pub fn module_params_for_joint(module: &dyn RobotModule, joint: &str) -> Option<MotorParams> {
+    let t = module.joint_motor_type(joint)?;
+    module
+        .motor_types()
+        .iter()
+        .find(|(name, _)| *name == t)
+        .map(|(_, r)| MotorParams::from_ratings(r))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn pepper_types_are_valid_and_in_the_expected_ranges() {
-        let types = pepper_motor_types();
-        assert_eq!(types.len(), 5, "the thesis: Pepper uses 5 motor types");
-        for (name, p) in &types {
-            p.validate().unwrap();
-            // The brief: Maxon-class 12–24 V motors, gear ratios ~36–250.
-            assert!(
-                (36.0..=250.0).contains(&p.gear_ratio),
-                "{name}: N = {}",
-                p.gear_ratio
-            );
-            assert!((12.0..=24.0).contains(&p.voltage_limit), "{name}");
-            // The electrical time constant must be well below 1 ms (it is why the
-            // current is integrated implicitly) and above 10 µs (real windings).
-            let tau_e = p.inductance / p.resistance;
-            assert!((1e-5..1e-3).contains(&tau_e), "{name}: L/R = {tau_e}");
-        }
-    }
-
-    #[test]
-    fn every_pepper_joint_has_a_motor_type() {
-        let names: Vec<String> = pepper_motor_types().into_iter().map(|(n, _)| n).collect();
-        for joint in [
-            "KneePitch",
-            "HipPitch",
-            "HipRoll",
-            "HeadYaw",
-            "HeadPitch",
-            "LShoulderPitch",
-            "LShoulderRoll",
-            "LElbowYaw",
-            "LElbowRoll",
-            "LWristYaw",
-            "LHand",
-            "RShoulderPitch",
-            "RShoulderRoll",
-            "RElbowYaw",
-            "RElbowRoll",
-            "RWristYaw",
-            "RHand",
-        ] {
-            let t = pepper_joint_motor_type(joint).unwrap_or_else(|| panic!("{joint}"));
-            assert!(names.iter().any(|n| n == t), "{joint} → {t}");
-        }
-        assert_eq!(pepper_joint_motor_type("LFinger21"), None);
-    }
-
-    #[test]
-    fn pepper_types_are_stable_at_1ms_for_representative_link_inertias() {
-        // Smallest plausible inertia each type drives (kg·m²): torso about the knee/hip,
-        // forearm about its own axis, forearm about the elbow, the 14 mimic finger joints
-        // about the hand axis (~14 × 0.76² × 4·10⁻⁶).
-        let smallest = [
-            ("knee_hip_pitch", 1.0),
-            ("hip_roll", 1.0),
-            ("yaw_pitch", 1.0e-3),
-            ("roll", 5.0e-3),
-            ("wrist_hand", 3.0e-5),
-        ];
-        for (name, p) in pepper_motor_types() {
-            let i = smallest.iter().find(|(n, _)| *n == name).unwrap().1;
-            let a = Actuator::new(p.clone(), 0.0).unwrap();
-            let rigid = Actuator::new(
-                p.with_effects(EffectSwitches {
-                    backlash: false,
-                    ..EffectSwitches::ALL
-                }),
-                0.0,
-            )
-            .unwrap();
-            for act in [a, rigid] {
-                let bound = act.stable_step_bound(i);
-                assert!(bound > 2.0e-3, "{name}: stable step bound {bound} s");
-            }
-        }
-    }
 
     #[test]
     fn derived_figures_match_the_rating_rules() {

@@ -15,7 +15,8 @@
 //!
 //! Motor constants, rotor inertias and inductances are those of Maxon-class brushed
 //! coreless motors of the matching size (24 V for the body, 12 V for the wrist and hand);
-//! everything else follows [`MotorParams::from_ratings`]. Backlash and gear deflection are
+//! everything else follows the simulator's rating rules (tact-sim's
+//! `MotorParams::from_ratings`). Backlash and gear deflection are
 //! guesses sized to Pepper's visible play: about 1.1° of gap on the arms and head, 2° and a
 //! softer gear on the hip roll (the thesis notes its "large flexibility"), 1.7° on the
 //! small wrist/hand gears. The servo saturates at 0.25 rad of error on the arms and head,
@@ -23,10 +24,10 @@
 //! would sag ~0.1 rad under its own weight). Rated figures use the strongest joint of each class (KneePitch,
 //! WristYaw), so HipPitch and Hand are slightly stronger here than their URDF effort.
 
-use super::{MotorParams, MotorRatings};
+use tact_framework::robot::{BaseLimits, MotorRatings};
 
-/// Rated inputs of each Pepper motor type, in the order of [`pepper_motor_types`].
-fn pepper_ratings() -> [(&'static str, MotorRatings); 5] {
+/// Rated inputs of each Pepper motor type.
+pub fn pepper_ratings() -> [(&'static str, MotorRatings); 5] {
     [
         (
             "knee_hip_pitch",
@@ -101,14 +102,6 @@ fn pepper_ratings() -> [(&'static str, MotorRatings); 5] {
     ]
 }
 
-/// Pepper's five motor types, named, with their full parameter sets.
-pub fn pepper_motor_types() -> Vec<(String, MotorParams)> {
-    pepper_ratings()
-        .iter()
-        .map(|(name, r)| (name.to_string(), MotorParams::from_ratings(r)))
-        .collect()
-}
-
 /// The motor type driving a Pepper joint (URDF name), `None` for mimic or unknown joints.
 pub fn pepper_joint_motor_type(joint_name: &str) -> Option<&'static str> {
     // Strip the side prefix so that left and right share a type, as on the robot.
@@ -132,11 +125,26 @@ pub fn pepper_joint_motor_type(joint_name: &str) -> Option<&'static str> {
     })
 }
 
-/// The parameters of the motor driving a Pepper joint, `None` if it has none.
-pub fn pepper_params_for_joint(joint_name: &str) -> Option<MotorParams> {
-    let t = pepper_joint_motor_type(joint_name)?;
-    pepper_ratings()
-        .iter()
-        .find(|(name, _)| *name == t)
-        .map(|(_, r)| MotorParams::from_ratings(r))
+/// mc_pepper's base limits: 0.1 m/s, 0.5 rad/s, 0.3 m/s², 0.75 rad/s².
+pub const BASE_LIMITS: BaseLimits = BaseLimits {
+    max_speed: 0.1,
+    max_angular_speed: 0.5,
+    max_acceleration: 0.3,
+    max_angular_acceleration: 0.75,
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_pepper_joint_has_a_motor_type() {
+        let names: Vec<&str> = pepper_ratings().iter().map(|(n, _)| *n).collect();
+        for joint in crate::REFERENCE_JOINT_ORDER {
+            let t = pepper_joint_motor_type(joint).unwrap_or_else(|| panic!("{joint}"));
+            assert!(names.contains(&t), "{joint} → {t}");
+        }
+        // A mimic finger joint is driven by its hand's motor, not one of its own.
+        assert_eq!(pepper_joint_motor_type("LFinger21"), None);
+    }
 }

@@ -12,16 +12,16 @@ use tact_framework::robot::{
     CollisionShape, DeviceDecl, DeviceKind, Robot, RobotModule, SelfCollisionPair, ShapeGeometry,
     Surface,
 };
-use tact_framework::sim::actuator::MotorParams;
-use tact_framework::sim::tracker::LossReason;
-use tact_framework::sim::{
+use tact_sim::actuator::MotorParams;
+use tact_sim::tracker::LossReason;
+use tact_sim::{
     DeviceAction, DeviceCommand, Simulation, TrackedFrame, DEVICE_COMMANDS, TRACKER_PELVIS,
     TRACKER_VISIBLE,
 };
 use tact_framework::spatial::Transform;
 
-const PEPPER: &str = "../plugins/robots/pepper/urdf/pepper.urdf";
-const HUMAN: &str = "../plugins/robots/human/urdf/human.urdf";
+const PEPPER: &str = "../../robots/pepper/urdf/pepper.urdf";
+const HUMAN: &str = "../../robots/human/urdf/human.urdf";
 
 /// One link hanging from a revolute joint about y: mass `m` at distance `l` below it.
 fn pendulum(m: f64, l: f64, iyy: f64) -> String {
@@ -83,6 +83,9 @@ fn cycle(s: &mut Simulation, ctl: &mut Controller) {
 fn pepper_robot() -> Robot {
     let m = Arc::new(Model::from_urdf_file(PEPPER, RootJoint::Planar).unwrap());
     let mut r = Robot::from_model("pepper", m);
+    // The module supplies Pepper's motor table and base limits; the rest of the robot
+    // (shapes, devices, stance) stays the bare model's.
+    r.module = Some(Arc::new(tact_pepper::Pepper::new()));
     // Arms hanging, as in the module's stance (the bare model starts at zero: arms forward).
     for (j, q) in [
         ("LShoulderPitch", 1.56),

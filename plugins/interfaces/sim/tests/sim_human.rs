@@ -11,15 +11,15 @@ use tact_framework::robot::{
     CollisionShape, DeviceDecl, DeviceKind, Robot, RobotModule, SelfCollisionPair, ShapeGeometry,
     Surface,
 };
-use tact_framework::sim::tracker::LossReason;
-use tact_framework::sim::{
+use tact_sim::tracker::LossReason;
+use tact_sim::{
     manifest_key, ContactParty, DeviceAction, DeviceCommand, SimContact, Simulation,
     DEVICE_COMMANDS, HUMAN_CONTACT_FORCE, SIM_CONTACTS,
 };
 use tact_framework::spatial::Transform;
 
-const PEPPER: &str = "../plugins/robots/pepper/urdf/pepper.urdf";
-const HUMAN: &str = "../plugins/robots/human/urdf/human.urdf";
+const PEPPER: &str = "../../robots/pepper/urdf/pepper.urdf";
+const HUMAN: &str = "../../robots/human/urdf/human.urdf";
 
 fn controller(robots: Vec<Robot>, dt: f64) -> Controller {
     let mut ctl = Controller::new(dt);
@@ -799,7 +799,7 @@ impl RobotModule for Hands {
         "hands"
     }
     fn urdf(&self) -> &str {
-        include_str!("../../plugins/robots/human/urdf/human.urdf")
+        include_str!("../../../robots/human/urdf/human.urdf")
     }
     fn default_root(&self) -> RootJoint {
         RootJoint::Fixed

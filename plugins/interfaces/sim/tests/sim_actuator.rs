@@ -1,10 +1,80 @@
 //! The per-joint actuator plant (SPEC §4, thesis §1.3): each effect alone against what it
 //! must do, then all together at Pepper's parameters.
 
-use tact_framework::sim::actuator::{
-    pepper_motor_types, pepper_params_for_joint, Actuator, EffectSwitches, Friction, JointPlant,
-    MotorParams, ServoFeedback,
+use tact_pepper::Pepper;
+use tact_sim::actuator::{
+    module_motor_types, module_params_for_joint, Actuator, EffectSwitches, Friction,
+    JointPlant, MotorParams, ServoFeedback,
 };
+
+/// Pepper's five motor types, from tact-pepper's table.
+fn pepper_motor_types() -> Vec<(String, MotorParams)> {
+    module_motor_types(&Pepper)
+}
+
+/// The parameters of the motor driving a Pepper joint.
+fn pepper_params_for_joint(joint: &str) -> Option<MotorParams> {
+    module_params_for_joint(&Pepper, joint)
+}
+
+#[test]
+fn pepper_types_are_valid_and_in_the_expected_ranges() {
+    let types = pepper_motor_types();
+    assert_eq!(types.len(), 5, "the thesis: Pepper uses 5 motor types");
+    for (name, p) in &types {
+        p.validate().unwrap();
+        // The brief: Maxon-class 12–24 V motors, gear ratios ~36–250.
+        assert!(
+            (36.0..=250.0).contains(&p.gear_ratio),
+            "{name}: N = {}",
+            p.gear_ratio
+        );
+        assert!((12.0..=24.0).contains(&p.voltage_limit), "{name}");
+        // The electrical time constant must be well below 1 ms (it is why the
+        // current is integrated implicitly) and above 10 µs (real windings).
+        let tau_e = p.inductance / p.resistance;
+        assert!((1e-5..1e-3).contains(&tau_e), "{name}: L/R = {tau_e}");
+    }
+}
+
+#[test]
+fn pepper_types_are_stable_at_1ms_for_representative_link_inertias() {
+    // Smallest plausible inertia each type drives (kg·m²): torso about the knee/hip,
+    // forearm about its own axis, forearm about the elbow, the 14 mimic finger joints
+    // about the hand axis (~14 × 0.76² × 4·10⁻⁶).
+    let smallest = [
+        ("knee_hip_pitch", 1.0),
+        ("hip_roll", 1.0),
+        ("yaw_pitch", 1.0e-3),
+        ("roll", 5.0e-3),
+        ("wrist_hand", 3.0e-5),
+    ];
+    for (name, p) in pepper_motor_types() {
+        let i = smallest.iter().find(|(n, _)| *n == name).unwrap().1;
+        let a = Actuator::new(p.clone(), 0.0).unwrap();
+        let rigid = Actuator::new(
+            p.with_effects(EffectSwitches {
+                backlash: false,
+                ..EffectSwitches::ALL
+            }),
+            0.0,
+        )
+        .unwrap();
+        for act in [a, rigid] {
+            let bound = act.stable_step_bound(i);
+            assert!(bound > 2.0e-3, "{name}: stable step bound {bound} s");
+        }
+    }
+}
+
+#[test]
+fn a_module_without_a_motor_table_gives_no_parameters() {
+    // tact-human declares no motors: the simulator then sizes its joints from their
+    // effort limits instead.
+    assert!(module_motor_types(&tact_human::Human::new()).is_empty());
+    assert!(module_params_for_joint(&tact_human::Human::new(), "Head_0").is_none());
+    assert!(pepper_params_for_joint("LElbowRoll").is_some());
+}
 
 /// Pepper's shoulder/elbow roll motor: the joint the thesis' contact observer is shown on.
 fn roll() -> MotorParams {

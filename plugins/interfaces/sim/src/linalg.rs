@@ -1,8 +1,8 @@
 //! Small numerical helpers of the simulator: an allocation-free Cholesky solve and the
 //! mapping of a world point force to joint torques (`τ = Jᵀ f`).
 
-use crate::dynamics::{tree_dofs, Data};
-use crate::model::Model;
+use tact_framework::dynamics::{tree_dofs, Data};
+use tact_framework::model::Model;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// Solves `A x = b` for a symmetric positive definite `A` in place.
@@ -64,7 +64,7 @@ pub(crate) fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>
 /// Adds `Jᵀ f` to `tau`: the joint torques of a force `f` (world axes) applied at the world
 /// point `p` of body `body`. `J` is the point's linear Jacobian (world-aligned), so this is
 /// the same map as `Robot::point_jacobian` transposed; `data` needs
-/// [`compute_joint_jacobians`](crate::dynamics::compute_joint_jacobians) for the current
+/// [`compute_joint_jacobians`](tact_framework::dynamics::compute_joint_jacobians) for the current
 /// configuration. Mimic joints add to their master's column with their multiplier.
 pub(crate) fn add_point_force(
     model: &Model,

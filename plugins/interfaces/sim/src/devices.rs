@@ -7,20 +7,20 @@
 //! and records every command as a [`DeviceEvent`], as it records touch-sensor changes.
 //! Touch sensors are read in the datastore as `"<robot>.touch.<device>"` (`bool`).
 //!
-//! The core's device mailboxes ([`crate::devices::DeviceSet`]) are served too, when a
+//! The core's device mailboxes ([`tact_framework::devices::DeviceSet`]) are served too, when a
 //! robot's set is in the datastore under `"<robot>.devices"` ([`device_set_key`]): `write`
 //! takes speaker utterances, display requests, gripper and LED commands (recorded like the
 //! queue's), and `read` reports touch states, gripper openings and display results.
 //!
-//! [`Interface::write`]: crate::interface::Interface::write
+//! [`Interface::write`]: tact_framework::interface::Interface::write
 
 /// Datastore name of the queue of device commands (`Vec<DeviceCommand>`), drained by the
 /// simulation every control step.
 pub const DEVICE_COMMANDS: &str = "devices.commands";
 
-/// Datastore name of robot `robot`'s [`crate::devices::DeviceSet`], if it keeps one there.
+/// Datastore name of robot `robot`'s [`tact_framework::devices::DeviceSet`], if it keeps one there.
 pub fn device_set_key(robot: &str) -> String {
-    crate::devices::device_set_key(robot)
+    tact_framework::devices::device_set_key(robot)
 }
 
 /// What a device is told to do, or (for touch sensors) what it sensed.

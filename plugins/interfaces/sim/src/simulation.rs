@@ -10,7 +10,7 @@
 //! | `contact_damping` | 30 | penalty normal damping and tangential viscous slope (N·s/m) |
 //! | `contact_friction` | 0.5 | Coulomb coefficient of penalty contacts |
 //! | `touch_threshold` | 0.5 | force (N) above which a touch sensor reads pressed |
-//! | `[simulation.robots.<name>]` | | per robot: `drive` = `"actuators"` (default; `"human"` for the `[simulation.human]` robot), `"passive"`, `"kinematic"`; `motors` = `"auto"` (Pepper's motor table when every actuated joint is a Pepper joint, else sized from each joint's effort limit), `"pepper"`, `"default"`; `feedback` = `"motor"`/`"link"`; `effects` (overrides); `base = { max_speed 0.1, max_angular_speed 0.5, max_acceleration 0.3, max_angular_acceleration 0.75, bumper_stop true, bumper_deceleration 3.0 }` for a planar root (a pressed bumper stops a base command that drives into it, see *Bumpers*); `[...joints.<joint>]` = `{ kp, kd, backlash }` |
+//! | `[simulation.robots.<name>]` | | per robot: `drive` = `"actuators"` (default; `"human"` for the `[simulation.human]` robot), `"passive"`, `"kinematic"`; `motors` = `"auto"` (the robot module's motor table when it covers every actuated joint, else sized from each joint's effort limit), `"module"`, `"default"`; `feedback` = `"motor"`/`"link"`; `effects` (overrides); `base = { max_speed, max_angular_speed, max_acceleration, max_angular_acceleration, bumper_stop true, bumper_deceleration 3.0 }` for a planar root (the limits default to the robot module's, else `BaseLimits::GENERIC`: 0.25 m/s, 1 rad/s, 0.5 m/s², 2 rad/s²) (a pressed bumper stops a base command that drives into it, see *Bumpers*); `[...joints.<joint>]` = `{ kp, kd, backlash }` |
 //! | `[[simulation.touches]]` | | `robot`, `frame`, `point` (3 numbers) in the frame (m, default 0), `force` (3 numbers) world (N), `start`, `duration` (s), `ramp` (s, default 0) |
 //! | `[[simulation.obstacles]]` | | `name`, `shape` = box/sphere/capsule/cylinder, `half_extents` (3 numbers) or `radius` (+ `half_length`), `position` (3 numbers), `rpy` (3 numbers) (rad) |
 //! | `[simulation.human]` | | `robot`, `mode` = `"hold"` / `"torque_profile"`, `stiffness` 100 N·m/rad, `damping` 10 N·m·s/rad, `gravity_compensation` true, `profile_damping` 0.5, `[[simulation.human.profile]]` = `{ joint, times [..], torques [..] }`, `head_frame` `"HeadLink"` (the gaze frame, +x = gaze direction) |
@@ -67,7 +67,8 @@
 //! run's seed, drawn in a fixed order; nothing reads the wall clock. Two runs with one seed
 //! and one manifest give bit-identical plant states, readings and events.
 
-use super::actuator::{pepper_params_for_joint, Actuator, EffectSwitches, MotorParams};
+use super::actuator::{module_params_for_joint, Actuator, EffectSwitches, MotorParams};
+use tact_framework::robot::BaseLimits;
 use super::body::{Drive, JointActuator, PlantBody};
 use super::contact::{
     apply_touches, bounding_radius, AppliedForce, ContactLaw, ContactParty, ContactRecord,
@@ -84,13 +85,13 @@ use super::tracker::{
     TrackedFrame, Tracker, TrackerSample, TrackerSettings, TRACKER_HEAD, TRACKER_PELVIS,
     TRACKER_VISIBLE,
 };
-use crate::collision::Shape;
-use crate::config::{ranges, Config, ConfigError, Range};
-use crate::controller::Controller;
-use crate::dynamics;
-use crate::interface::{joint_targets, Interface, InterfaceError};
-use crate::model::RootJoint;
-use crate::robot::{DeviceKind, Robot};
+use tact_framework::collision::Shape;
+use tact_framework::config::{ranges, Config, ConfigError, Range};
+use tact_framework::controller::Controller;
+use tact_framework::dynamics;
+use tact_framework::interface::{joint_targets, Interface, InterfaceError};
+use tact_framework::model::RootJoint;
+use tact_framework::robot::{DeviceKind, Robot};
 use nalgebra::{DVector, Vector3};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -183,17 +184,32 @@ const FIELD_OF_VIEW_DEG: Range = Range::closed(0.0, 360.0, "deg");
 /// The motor parameters of one joint from the robot's motor table choice.
 fn motor_params(
     table: &str,
+    robot: &Robot,
     joint: &str,
     effort: f64,
     cfg: &Config<'_>,
 ) -> Result<MotorParams, ConfigError> {
     match table {
-        "pepper" => pepper_params_for_joint(joint).ok_or_else(|| {
-            cfg.error(
-                "motors",
-                format!("joint '{joint}' is not in Pepper's motor table"),
-            )
-        }),
+        "module" => robot
+            .module
+            .as_ref()
+            .and_then(|m| module_params_for_joint(m.as_ref(), joint))
+            .ok_or_else(|| {
+                cfg.error(
+                    "motors",
+                    match &robot.module {
+                        Some(m) => format!(
+                            "joint '{joint}' of robot '{}' is not in robot module '{}''s motor table",
+                            robot.name,
+                            m.name()
+                        ),
+                        None => format!(
+                            "robot '{}' has no robot module, hence no motor table",
+                            robot.name
+                        ),
+                    },
+                )
+            }),
         _ => Ok(MotorParams::default_for_effort(effort)),
     }
 }
@@ -304,9 +320,20 @@ impl Simulation {
                     ))
                 }
             };
-            let mut body = PlantBody::new(&robot.name, robot.model.clone(), &robot.q, drive);
+            let module_limits = robot
+                .module
+                .as_ref()
+                .and_then(|m| m.base_limits())
+                .unwrap_or(BaseLimits::GENERIC);
+            let mut body = PlantBody::new(
+                &robot.name,
+                robot.model.clone(),
+                &robot.q,
+                drive,
+                module_limits,
+            );
             if body.base.is_some() {
-                body.base = Some(settings::base_limits(&rcfg)?);
+                body.base = Some(settings::base_limits(&rcfg, module_limits)?);
                 body.bumper_brake = settings::bumper_brake(&rcfg)?;
             }
             if drive == Drive::Actuators {
@@ -547,18 +574,22 @@ impl Simulation {
         let effects = settings::effects(rcfg, "effects", global)?;
         let feedback = settings::feedback(rcfg)?;
         let mut table = rcfg.opt_str("motors")?.unwrap_or("auto");
-        if !matches!(table, "auto" | "pepper" | "default") {
+        if !matches!(table, "auto" | "module" | "default") {
             return Err(rcfg.error(
                 "motors",
-                format!("unknown motor table '{table}' (expected auto, pepper or default)"),
+                format!("unknown motor table '{table}' (expected auto, module or default)"),
             ));
         }
         if table == "auto" {
-            let all_pepper = robot
-                .model
-                .actuated_joints()
-                .all(|j| pepper_params_for_joint(&j.name).is_some());
-            table = if all_pepper { "pepper" } else { "default" };
+            // The module's table when it covers every actuated joint, else sized from
+            // each joint's effort limit.
+            let covered = robot.module.as_ref().is_some_and(|m| {
+                robot
+                    .model
+                    .actuated_joints()
+                    .all(|j| module_params_for_joint(m.as_ref(), &j.name).is_some())
+            });
+            table = if covered { "module" } else { "default" };
         }
         let joints_cfg = rcfg.opt_table("joints")?;
         if let Some(jc) = &joints_cfg {
@@ -573,7 +604,7 @@ impl Simulation {
         }
         let mut out = Vec::new();
         for j in robot.model.actuated_joints() {
-            let mut p = motor_params(table, &j.name, j.effort_limit, rcfg)?.with_effects(effects);
+            let mut p = motor_params(table, robot, &j.name, j.effort_limit, rcfg)?.with_effects(effects);
             if let Some(fb) = feedback {
                 p.feedback = fb;
             }
@@ -849,12 +880,12 @@ impl Simulation {
 
     /// Takes the commands of the robots' device mailboxes (`"<robot>.devices"`).
     fn poll_device_sets(&mut self, ctl: &mut Controller) {
-        use crate::devices::{Device, Display, DisplayRequest, Gripper, Led, Speaker};
+        use tact_framework::devices::{Device, Display, DisplayRequest, Gripper, Led, Speaker};
         for ri in 0..self.bodies.len() {
             let robot = self.bodies[ri].name.clone();
             let Ok(set) = ctl
                 .datastore
-                .get_mut::<crate::devices::DeviceSet>(&device_set_key(&robot))
+                .get_mut::<tact_framework::devices::DeviceSet>(&device_set_key(&robot))
             else {
                 continue;
             };
@@ -916,11 +947,11 @@ impl Simulation {
 
     /// Writes touch states and gripper openings into the robots' device mailboxes.
     fn report_device_sets(&self, ctl: &mut Controller) {
-        use crate::devices::{Gripper, TouchSensor as Touch};
+        use tact_framework::devices::{Gripper, TouchSensor as Touch};
         for (ri, body) in self.bodies.iter().enumerate() {
             let Ok(set) = ctl
                 .datastore
-                .get_mut::<crate::devices::DeviceSet>(&device_set_key(&body.name))
+                .get_mut::<tact_framework::devices::DeviceSet>(&device_set_key(&body.name))
             else {
                 continue;
             };

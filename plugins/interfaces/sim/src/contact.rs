@@ -11,9 +11,9 @@
 
 use super::body::PlantBody;
 use super::linalg::{add_point_force, point_velocity};
-use crate::collision::{distance, Shape};
-use crate::dynamics;
-use crate::spatial::Transform;
+use tact_framework::collision::{distance, Shape};
+use tact_framework::dynamics;
+use tact_framework::spatial::Transform;
 use nalgebra::Vector3;
 
 /// A scripted external force on a robot body.
@@ -80,11 +80,7 @@ pub(crate) struct ContactShape {
 
 /// Radius of a sphere about the shape frame's origin enclosing `shape`.
 pub(crate) fn bounding_radius(shape: &Shape) -> f64 {
-    let sphere = shape.parry().compute_local_bounding_sphere();
-    let centre = shape
-        .native_pose(&Transform::identity())
-        .transform_point(sphere.center);
-    centre.length() + sphere.radius
+    shape.bounding_radius()
 }
 
 /// Contact law parameters.
@@ -333,7 +329,7 @@ pub(crate) fn apply_touches(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::ShapeGeometry;
+    use tact_framework::robot::ShapeGeometry;
 
     #[test]
     fn envelope_is_a_trapezoid() {

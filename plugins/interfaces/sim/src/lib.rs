@@ -1,10 +1,12 @@
-//! The built-in simulated plant behind the robot interface (SPEC §4, §6).
+//! tact-sim: the simulated plant behind the robot interface (SPEC §4, §6), registered as
+//! the interface type `sim` (`[controller] interface = "sim"`, the default), which reads
+//! the manifest's `[simulation]` table.
 //!
 //! - [`actuator`]: the per-joint position servo, geared DC motor, motor–link backlash and
 //!   friction (thesis §1.3, eq. 1.2–1.9). These are the effects that make the joint
 //!   tracking error carry contact information; the rigid-body simulator integrates the
 //!   links and applies the torque each actuator returns.
-//! - [`Simulation`]: the simulator itself, an [`Interface`](crate::interface::Interface)
+//! - [`Simulation`]: the simulator itself, an [`Interface`](tact_framework::interface::Interface)
 //!   built from the manifest's `[simulation]` table. Every robot of the controller gets a
 //!   plant (its own `q`, `v`, actuator states), integrated by rigid-body dynamics at an
 //!   internal step inside each control period; scripted touches and penalty contacts
@@ -26,10 +28,15 @@ mod settings;
 pub mod simulation;
 pub mod tracker;
 
-pub use body::{BaseLimits, Drive};
+pub use body::Drive;
+pub use tact_framework::robot::BaseLimits;
 pub use contact::{ContactParty, SimContact, HUMAN_CONTACT_FORCE, SIM_CONTACTS};
 pub use devices::{DeviceAction, DeviceCommand, DeviceEvent, DEVICE_COMMANDS};
 pub use human::TorqueProfile;
 pub use human_behaviour::HandOfferStatus;
 pub use simulation::{manifest_key, Simulation};
 pub use tracker::{TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE};
+
+tact_framework::register_interface!("sim", "simulation", |table, ctl, seed| {
+    Ok(Box::new(Simulation::from_config(table, ctl, seed)?))
+});

@@ -8,59 +8,20 @@
 //! walks between the camera and the person) is lost; otherwise both poses get Gaussian noise (per-axis position
 //! `noise_position` m, rotation vector `noise_angle` rad). The result is published
 //! `latency` seconds after the capture, that is at the first control-step read at or after
-//! that time. Published into the datastore:
+//! that time. Published into the datastore (the core's body-tracking sensor,
+//! [`tact_framework::devices::tracker`]):
 //! - [`TRACKER_PELVIS`], [`TRACKER_HEAD`]: the latest detection, a [`TrackedFrame`] each
 //!   (kept when a later capture is lost, so its timestamps show its age);
 //! - [`TRACKER_VISIBLE`]: `bool`, whether the latest published capture saw the person.
 
-use crate::spatial::{axis_angle, Transform};
+use tact_framework::spatial::{axis_angle, Transform};
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
 use rand::Rng;
 
-/// Datastore name of the pelvis detection ([`TrackedFrame`]).
-pub const TRACKER_PELVIS: &str = "tracker.pelvis";
-/// Datastore name of the head detection ([`TrackedFrame`]).
-pub const TRACKER_HEAD: &str = "tracker.head";
-/// Datastore name of the visibility flag (`bool`).
-pub const TRACKER_VISIBLE: &str = "tracker.visible";
-
-/// A body frame detected by the tracker.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrackedFrame {
-    /// Pose of the body frame in the camera frame (noisy).
-    pub pose: Transform,
-    /// Simulation time of the image it was detected in (s).
-    pub captured_at: f64,
-    /// Simulation time at which the controller received it (s), ≥ `captured_at + latency`.
-    pub published_at: f64,
-}
-
-/// Why a capture has no detection.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LossReason {
-    /// Random dropout.
-    Dropout,
-    /// Closer than the minimum range.
-    TooClose,
-    /// Farther than the maximum range.
-    TooFar,
-    /// Outside the field of view.
-    OutOfView,
-    /// In a scripted occlusion window (`[[simulation.tracker.occlusions]]`).
-    Occluded,
-}
-
-/// One capture of the tracker, as logged by the simulation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrackerSample {
-    /// Capture time (s).
-    pub captured_at: f64,
-    /// Time the controller received it (s); `None` until published.
-    pub published_at: Option<f64>,
-    /// The detections (pelvis, head), or why there are none.
-    pub detection: Result<(Transform, Transform), LossReason>,
-}
+pub use tact_framework::devices::tracker::{
+    LossReason, TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE,
+};
 
 /// Tracker settings (see the module documentation for each).
 #[derive(Clone, Debug, PartialEq)]
