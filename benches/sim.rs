@@ -12,9 +12,9 @@ use std::time::Instant;
 use tact_framework::controller::Controller;
 use tact_framework::interface::Interface;
 use tact_framework::robot::{find_robot_module, Robot};
-use tact_sim::Simulation;
 use tact_framework::spatial::Transform;
 use tact_framework::RootJoint;
+use tact_sim::Simulation;
 
 use tact_human as _;
 use tact_pepper as _;

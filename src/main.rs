@@ -5,6 +5,7 @@
 
 // Rustc does not link a crate that no code names, and its `inventory` registrations would
 // then vanish: naming the bundled robot plugins here keeps them registered.
+use tact_assistance as _;
 use tact_contact_observer as _;
 use tact_human as _;
 use tact_nao as _;
@@ -12,7 +13,6 @@ use tact_pepper as _;
 use tact_pepper_tasks as _;
 use tact_phri as _;
 use tact_sim as _;
-use tact_assistance as _;
 
 mod cli;
 

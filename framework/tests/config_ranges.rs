@@ -253,4 +253,3 @@ fn constraint_parameters_out_of_range_are_refused_with_the_key() {
         assert_eq!(e.key, key, "{ty}: {e}");
     }
 }
-

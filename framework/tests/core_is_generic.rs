@@ -324,7 +324,11 @@ fn framework_src_names_no_bundled_robot_link_or_scenario() {
     let f = forbidden(&manifest_dir.join("../plugins/robots"));
     // The list read from the models is not empty (else the scan would pass vacuously):
     // Pepper, NAO and the human model, their hundreds of links.
-    assert!(f.words.contains("pepper") && f.words.contains("human"), "{:?}", f.words);
+    assert!(
+        f.words.contains("pepper") && f.words.contains("human"),
+        "{:?}",
+        f.words
+    );
     assert!(f.links.contains("HeadLink") && f.links.contains("l_gripper"));
     let mut files = Vec::new();
     rust_files(&src, &mut files);
@@ -332,8 +336,16 @@ fn framework_src_names_no_bundled_robot_link_or_scenario() {
     let skip = test_module_files(&files);
     let mut hits = Vec::new();
     for file in files.iter().filter(|p| !skip.contains(*p)) {
-        let shown = file.strip_prefix(&src).unwrap_or(file).display().to_string();
-        hits.extend(scan_source(&shown, &std::fs::read_to_string(file).unwrap(), &f));
+        let shown = file
+            .strip_prefix(&src)
+            .unwrap_or(file)
+            .display()
+            .to_string();
+        hits.extend(scan_source(
+            &shown,
+            &std::fs::read_to_string(file).unwrap(),
+            &f,
+        ));
     }
     assert!(
         hits.is_empty(),

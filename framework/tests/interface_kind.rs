@@ -113,7 +113,12 @@ fn a_registered_interface_is_built_from_its_table_and_runs() {
     };
     let mut session = Session::open(&m, &options).unwrap();
     session.runner.cycle().unwrap();
-    assert!(session.runner.controller.datastore.get::<f64>("offset.reads").is_err());
+    assert!(session
+        .runner
+        .controller
+        .datastore
+        .get::<f64>("offset.reads")
+        .is_err());
 }
 
 #[test]

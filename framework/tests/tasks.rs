@@ -17,9 +17,9 @@ use tact_framework::qp::task::{QpContext, Task, TaskRows, UpdateError};
 use tact_framework::robot::{Robot, RobotSurface, Surface};
 use tact_framework::spatial::{rpy_to_matrix, Transform};
 use tact_framework::tasks::{
-    rotation_exp, rotation_log, AdmittanceTask, CoMTask, ContactRef,
-    ControlFrame, GazeTask, OrientationTask, PbvsTask, PositionTask, PostureTask,
-    RelativeTransformTask, TransformTask, WrenchTask,
+    rotation_exp, rotation_log, AdmittanceTask, CoMTask, ContactRef, ControlFrame, GazeTask,
+    OrientationTask, PbvsTask, PositionTask, PostureTask, RelativeTransformTask, TransformTask,
+    WrenchTask,
 };
 use tact_framework::{Model, RootJoint};
 

@@ -120,9 +120,5 @@ pub(crate) fn runtime_registrations() -> Vec<Registration> {
 
 /// Commits a checked plugin's interface registrations.
 pub(crate) fn commit(registrations: Vec<InterfaceRegistration>) {
-    runtime().extend(
-        registrations
-            .into_iter()
-            .map(|r| &*Box::leak(Box::new(r))),
-    );
+    runtime().extend(registrations.into_iter().map(|r| &*Box::leak(Box::new(r))));
 }

@@ -9,6 +9,7 @@ pub use clearance::stance_clearances;
 pub use instance::{Robot, RobotError, RobotShape, RobotSurface};
 
 pub use module::{
-    BaseLimits, CollisionShape, DeviceDecl, DeviceKind, MotorRatings, RobotModule, SelfCollisionPair, ShapeGeometry, Surface,
+    BaseLimits, CollisionShape, DeviceDecl, DeviceKind, MotorRatings, RobotModule,
+    SelfCollisionPair, ShapeGeometry, Surface,
 };
 pub use registry::{find_robot_module, robot_module_names, RobotModuleEntry};

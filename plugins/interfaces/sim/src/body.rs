@@ -21,11 +21,11 @@
 use super::actuator::{Actuator, Friction};
 use super::human::HumanDrive;
 use super::linalg::cholesky_solve_in_place;
+use nalgebra::{DMatrix, DVector};
+use std::sync::Arc;
 use tact_framework::dynamics::{self, Data};
 use tact_framework::model::{Model, RootJoint};
 use tact_framework::robot::BaseLimits;
-use nalgebra::{DMatrix, DVector};
-use std::sync::Arc;
 
 /// Default deceleration of a bumper stop (m/s², rad/s²): a wheel brake, ten times the
 /// base's normal acceleration limit: from 0.1 m/s the base stops in 33 ms over 1.7 mm.

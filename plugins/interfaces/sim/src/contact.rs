@@ -11,10 +11,10 @@
 
 use super::body::PlantBody;
 use super::linalg::{add_point_force, point_velocity};
+use nalgebra::Vector3;
 use tact_framework::collision::{distance, Shape};
 use tact_framework::dynamics;
 use tact_framework::spatial::Transform;
-use nalgebra::Vector3;
 
 /// A scripted external force on a robot body.
 #[derive(Clone, Debug, PartialEq)]

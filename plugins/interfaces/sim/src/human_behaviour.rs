@@ -45,13 +45,13 @@ use super::body::PlantBody;
 use super::contact::{ContactRecord, Owner};
 use super::human::HumanDrive;
 use super::settings;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use std::sync::Arc;
 use tact_framework::config::{ranges, Config, ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::dynamics::{self, Data};
 use tact_framework::model::Model;
 use tact_framework::robot::Robot;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use std::sync::Arc;
 
 /// What starts the gaze window.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

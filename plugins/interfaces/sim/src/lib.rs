@@ -29,12 +29,12 @@ pub mod simulation;
 pub mod tracker;
 
 pub use body::Drive;
-pub use tact_framework::robot::BaseLimits;
 pub use contact::{ContactParty, SimContact, HUMAN_CONTACT_FORCE, SIM_CONTACTS};
 pub use devices::{DeviceAction, DeviceCommand, DeviceEvent, DEVICE_COMMANDS};
 pub use human::TorqueProfile;
 pub use human_behaviour::HandOfferStatus;
 pub use simulation::{manifest_key, Simulation};
+pub use tact_framework::robot::BaseLimits;
 pub use tracker::{TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE};
 
 tact_framework::register_interface!("sim", "simulation", |table, ctl, seed| {

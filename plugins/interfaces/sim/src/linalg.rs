@@ -1,9 +1,9 @@
 //! Small numerical helpers of the simulator: an allocation-free Cholesky solve and the
 //! mapping of a world point force to joint torques (`τ = Jᵀ f`).
 
+use nalgebra::{DMatrix, DVector, Vector3};
 use tact_framework::dynamics::{tree_dofs, Data};
 use tact_framework::model::Model;
-use nalgebra::{DMatrix, DVector, Vector3};
 
 /// Solves `A x = b` for a symmetric positive definite `A` in place.
 ///

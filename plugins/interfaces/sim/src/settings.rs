@@ -1,8 +1,8 @@
 //! Typed reads of the pieces of the `[simulation]` table.
 
 use super::actuator::{EffectSwitches, ServoFeedback};
-use tact_framework::robot::BaseLimits;
 use tact_framework::config::{ranges, Config, ConfigError};
+use tact_framework::robot::BaseLimits;
 use tact_framework::robot::ShapeGeometry;
 use tact_framework::spatial::Transform;
 use toml::Value;

@@ -68,7 +68,6 @@
 //! and one manifest give bit-identical plant states, readings and events.
 
 use super::actuator::{module_params_for_joint, Actuator, EffectSwitches, MotorParams};
-use tact_framework::robot::BaseLimits;
 use super::body::{Drive, JointActuator, PlantBody};
 use super::contact::{
     apply_touches, bounding_radius, AppliedForce, ContactLaw, ContactParty, ContactRecord,
@@ -85,16 +84,17 @@ use super::tracker::{
     TrackedFrame, Tracker, TrackerSample, TrackerSettings, TRACKER_HEAD, TRACKER_PELVIS,
     TRACKER_VISIBLE,
 };
+use nalgebra::{DVector, Vector3};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
 use tact_framework::collision::Shape;
 use tact_framework::config::{ranges, Config, ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::dynamics;
 use tact_framework::interface::{joint_targets, Interface, InterfaceError};
 use tact_framework::model::RootJoint;
+use tact_framework::robot::BaseLimits;
 use tact_framework::robot::{DeviceKind, Robot};
-use nalgebra::{DVector, Vector3};
-use rand::rngs::StdRng;
-use rand::SeedableRng;
 
 /// Owner string of configuration errors.
 const OWNER: &str = "simulation";
@@ -604,7 +604,8 @@ impl Simulation {
         }
         let mut out = Vec::new();
         for j in robot.model.actuated_joints() {
-            let mut p = motor_params(table, robot, &j.name, j.effort_limit, rcfg)?.with_effects(effects);
+            let mut p =
+                motor_params(table, robot, &j.name, j.effort_limit, rcfg)?.with_effects(effects);
             if let Some(fb) = feedback {
                 p.feedback = fb;
             }

@@ -14,10 +14,10 @@
 //!   (kept when a later capture is lost, so its timestamps show its age);
 //! - [`TRACKER_VISIBLE`]: `bool`, whether the latest published capture saw the person.
 
-use tact_framework::spatial::{axis_angle, Transform};
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
 use rand::Rng;
+use tact_framework::spatial::{axis_angle, Transform};
 
 pub use tact_framework::devices::tracker::{
     LossReason, TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE,

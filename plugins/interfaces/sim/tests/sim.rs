@@ -12,13 +12,13 @@ use tact_framework::robot::{
     CollisionShape, DeviceDecl, DeviceKind, Robot, RobotModule, SelfCollisionPair, ShapeGeometry,
     Surface,
 };
+use tact_framework::spatial::Transform;
 use tact_sim::actuator::MotorParams;
 use tact_sim::tracker::LossReason;
 use tact_sim::{
     DeviceAction, DeviceCommand, Simulation, TrackedFrame, DEVICE_COMMANDS, TRACKER_PELVIS,
     TRACKER_VISIBLE,
 };
-use tact_framework::spatial::Transform;
 
 const PEPPER: &str = "../../robots/pepper/urdf/pepper.urdf";
 const HUMAN: &str = "../../robots/human/urdf/human.urdf";

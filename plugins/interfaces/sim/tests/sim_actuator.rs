@@ -3,8 +3,8 @@
 
 use tact_pepper::Pepper;
 use tact_sim::actuator::{
-    module_motor_types, module_params_for_joint, Actuator, EffectSwitches, Friction,
-    JointPlant, MotorParams, ServoFeedback,
+    module_motor_types, module_params_for_joint, Actuator, EffectSwitches, Friction, JointPlant,
+    MotorParams, ServoFeedback,
 };
 
 /// Pepper's five motor types, from tact-pepper's table.

@@ -11,12 +11,12 @@ use tact_framework::robot::{
     CollisionShape, DeviceDecl, DeviceKind, Robot, RobotModule, SelfCollisionPair, ShapeGeometry,
     Surface,
 };
+use tact_framework::spatial::Transform;
 use tact_sim::tracker::LossReason;
 use tact_sim::{
     manifest_key, ContactParty, DeviceAction, DeviceCommand, SimContact, Simulation,
     DEVICE_COMMANDS, HUMAN_CONTACT_FORCE, SIM_CONTACTS,
 };
-use tact_framework::spatial::Transform;
 
 const PEPPER: &str = "../../robots/pepper/urdf/pepper.urdf";
 const HUMAN: &str = "../../robots/human/urdf/human.urdf";

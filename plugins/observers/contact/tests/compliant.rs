@@ -10,8 +10,8 @@ use tact_contact_observer::compliant_state::CompliantPosture;
 use tact_contact_observer::observer::{ContactObserver, ContactReport};
 use tact_framework::dynamics;
 use tact_framework::runner::{RunSummary, Session, SessionOptions};
-use tact_sim::HUMAN_CONTACT_FORCE;
 use tact_framework::tasks::PostureTask;
+use tact_sim::HUMAN_CONTACT_FORCE;
 
 // Named so that the robot modules' registrations are linked into the test.
 use tact_human as _;

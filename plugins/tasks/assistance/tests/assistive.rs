@@ -72,7 +72,6 @@ fn arm(name: &str, root: RootJoint) -> Robot {
     robot
 }
 
-
 fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> DVector<f64> {
     let mut q = robot.model.random_configuration(rng);
     for j in robot.model.actuated_joints() {
@@ -80,8 +79,6 @@ fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> DVector<f64> {
     }
     q
 }
-
-
 
 /// λ ≥ 0 on every contact's force variables (the friction-cone weights).
 struct PositiveForces;
@@ -186,7 +183,6 @@ fn assistive_torque_objective_produces_the_target_torque() {
     // One row per selected joint, resolved on the first update.
     assert_eq!(c.task_entry("assist").unwrap().rows.jacobian.nrows(), 2);
 }
-
 
 #[test]
 fn the_factory_builds_the_task_and_names_bad_keys() {

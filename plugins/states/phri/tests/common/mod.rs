@@ -12,9 +12,9 @@ use tact_framework::spatial::Transform;
 use tact_contact_observer as _;
 use tact_human as _;
 use tact_pepper as _;
-use tact_sim as _;
 use tact_pepper_tasks as _;
 use tact_phri as _;
+use tact_sim as _;
 
 /// The repository root (the tests run from the crate's folder).
 pub fn repo_root() -> PathBuf {
