@@ -127,6 +127,12 @@ impl Shape {
         self.bound
     }
 
+    /// Radius of a sphere about the shape frame's origin that encloses the shape (m).
+    pub fn bounding_radius(&self) -> f64 {
+        let (centre, radius) = self.bounding_sphere();
+        centre.norm() + radius
+    }
+
     /// The whole parry geometry, in its native frame (see [`Shape::native_pose`]).
     pub(crate) fn parry(&self) -> &dyn parry3d_f64::shape::Shape {
         self.full.as_ref()

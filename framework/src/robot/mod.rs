@@ -11,6 +11,7 @@ pub use instance::{Robot, RobotControl, RobotError, RobotShape, RobotSurface};
 pub use observed::explain_observed;
 
 pub use module::{
-    CollisionShape, DeviceDecl, DeviceKind, RobotModule, SelfCollisionPair, ShapeGeometry, Surface,
+    BaseLimits, CollisionShape, DeviceDecl, DeviceKind, MotorRatings, RobotModule,
+    SelfCollisionPair, ShapeGeometry, Surface,
 };
 pub use registry::{find_robot_module, robot_module_names, RobotModuleEntry};

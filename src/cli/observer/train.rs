@@ -161,16 +161,14 @@ impl TrainArgs {
     }
 }
 
-/// The motor type a robot module gives a joint, `None` without a motor table.
+/// The motor type a robot module gives a joint (its [`RobotModule::joint_motor_type`]
+/// hook), `None` for an unknown module or a module without a motor table.
 ///
-/// INTEGRATOR (issue 15 §1): the one place that knows where the motor tables live. Pepper's
-/// moves into tact-pepper behind a `RobotModule` hook; re-point this to that hook
-/// (`find_robot_module(module)` and its motor type of `joint`) and drop the module-name test.
+/// [`RobotModule::joint_motor_type`]: tact_framework::RobotModule::joint_motor_type
 fn robot_motor_type(module: &str, joint: &str) -> Option<String> {
-    if module != "pepper" {
-        return None;
-    }
-    tact_framework::sim::actuator::pepper_joint_motor_type(joint).map(str::to_string)
+    tact_framework::plugin::robot_module(module)
+        .ok()?
+        .joint_motor_type(joint)
 }
 
 /// The training's progress on a terminal: a bar of the fits, the account above it.
