@@ -18,10 +18,7 @@
 /// simulation every control step.
 pub const DEVICE_COMMANDS: &str = "devices.commands";
 
-/// Datastore name of robot `robot`'s [`tact_framework::devices::DeviceSet`], if it keeps one there.
-pub fn device_set_key(robot: &str) -> String {
-    tact_framework::devices::device_set_key(robot)
-}
+pub use tact_framework::devices::device_set_key;
 
 /// What a device is told to do, or (for touch sensors) what it sensed.
 #[derive(Clone, Debug, PartialEq)]
