@@ -126,8 +126,12 @@ fn every_bundled_name_is_registered() {
     let (list, _) = list_ok(&["plugins", "list"]);
     assert_eq!(
         list.keys().collect::<Vec<_>>(),
-        ["constraints", "observers", "robots", "states", "tasks"]
+        ["constraints", "interfaces", "observers", "robots", "states", "tasks"]
     );
+    // The interface kind: the framework's own kinematic interface, the simulator crate's.
+    has(&list, "interfaces", "kinematic", "tact-framework");
+    has(&list, "interfaces", "sim", "tact-sim");
+    has(&list, "tasks", "assistive_torque", "tact-assistance");
     has(&list, "robots", "pepper", "tact-pepper");
     has(&list, "robots", "nao", "tact-nao");
     has(&list, "robots", "human", "tact-human");
