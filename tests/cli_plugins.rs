@@ -126,7 +126,14 @@ fn every_bundled_name_is_registered() {
     let (list, _) = list_ok(&["plugins", "list"]);
     assert_eq!(
         list.keys().collect::<Vec<_>>(),
-        ["constraints", "interfaces", "observers", "robots", "states", "tasks"]
+        [
+            "constraints",
+            "interfaces",
+            "observers",
+            "robots",
+            "states",
+            "tasks"
+        ]
     );
     // The interface kind: the framework's own kinematic interface, the simulator crate's.
     has(&list, "interfaces", "kinematic", "tact-framework");
