@@ -343,7 +343,7 @@ fn every_example_manifest_checks_from_any_directory() {
     // left out: its plugin is built by tests/cli_plugins.rs.
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
     let mut manifests = Vec::new();
-    for dir in [root.clone(), root.join("contact_observer")] {
+    for dir in [root.clone(), root.join("contact_observer"), root.join("bench")] {
         manifests.extend(
             std::fs::read_dir(&dir)
                 .unwrap()
@@ -354,8 +354,8 @@ fn every_example_manifest_checks_from_any_directory() {
     }
     manifests.sort();
     // 4 in examples/ besides third_party_state, 9 data-collection, Table 1.1 and
-    // compliance manifests in examples/contact_observer/.
-    assert!(manifests.len() >= 13, "{manifests:?}");
+    // compliance manifests in examples/contact_observer/, 2 in examples/bench/.
+    assert!(manifests.len() >= 15, "{manifests:?}");
     let elsewhere = tempfile::tempdir().unwrap();
     for m in &manifests {
         let out = tact()
