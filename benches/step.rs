@@ -27,7 +27,9 @@ fn open(manifest: &str) -> Session {
     s.runner.duration = None;
     // Settle the warm start and the caches before timing.
     for _ in 0..50 {
-        s.runner.cycle().unwrap_or_else(|e| panic!("{manifest}: {e}"));
+        s.runner
+            .cycle()
+            .unwrap_or_else(|e| panic!("{manifest}: {e}"));
     }
     s
 }
@@ -35,7 +37,10 @@ fn open(manifest: &str) -> Session {
 fn run(bencher: divan::Bencher, manifest: &str) {
     let mut s = open(manifest);
     bencher.bench_local(|| {
-        let go_on = s.runner.cycle().unwrap_or_else(|e| panic!("{manifest}: {e}"));
+        let go_on = s
+            .runner
+            .cycle()
+            .unwrap_or_else(|e| panic!("{manifest}: {e}"));
         if !go_on {
             s = open(manifest);
         }

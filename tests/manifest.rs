@@ -343,7 +343,11 @@ fn every_example_manifest_checks_from_any_directory() {
     // left out: its plugin is built by tests/cli_plugins.rs.
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
     let mut manifests = Vec::new();
-    for dir in [root.clone(), root.join("contact_observer"), root.join("bench")] {
+    for dir in [
+        root.clone(),
+        root.join("contact_observer"),
+        root.join("bench"),
+    ] {
         manifests.extend(
             std::fs::read_dir(&dir)
                 .unwrap()

@@ -36,7 +36,10 @@ fn open(manifest: &str) -> Session {
 /// stayed in one state with the next cycle in it too, with the state's name.
 fn steady_cycle_allocations(manifest: &str) -> Vec<(String, usize, usize)> {
     let mut s = open(manifest);
-    assert!(s.runner.cycle().unwrap(), "{manifest}: ended on the first cycle");
+    assert!(
+        s.runner.cycle().unwrap(),
+        "{manifest}: ended on the first cycle"
+    );
     let state = |s: &Session| {
         s.runner
             .fsm
@@ -75,7 +78,11 @@ fn assert_none(manifest: &str) {
     counts.retain(|c| !EXCLUDED_STATES.contains(&c.0.as_str()));
     // Most cycles stay in their state: a handful of transitions in 400 cycles (Greet's
     // 1.5 s, 125 cycles, are left out).
-    assert!(counts.len() > MEASURED / 2, "{manifest}: {} steady cycles", counts.len());
+    assert!(
+        counts.len() > MEASURED / 2,
+        "{manifest}: {} steady cycles",
+        counts.len()
+    );
     let bad: Vec<_> = counts.iter().filter(|c| c.1 > 0).collect();
     assert!(
         bad.is_empty(),

@@ -28,15 +28,24 @@ fn wrong_sizes_are_refused_with_the_expected_and_found_sizes() {
     let m = panic_message(|| {
         dynamics::rnea(&model, &mut data, &q3, &q2, &q2);
     });
-    assert!(m.contains("rnea") && m.contains("`q` has 3") && m.contains("nq = 2"), "{m}");
+    assert!(
+        m.contains("rnea") && m.contains("`q` has 3") && m.contains("nq = 2"),
+        "{m}"
+    );
     let m = panic_message(|| {
         dynamics::aba(&model, &mut data, &q2, &q3, &q2);
     });
-    assert!(m.contains("aba") && m.contains("`v` has 3") && m.contains("nv = 2"), "{m}");
+    assert!(
+        m.contains("aba") && m.contains("`v` has 3") && m.contains("nv = 2"),
+        "{m}"
+    );
     let m = panic_message(|| {
         dynamics::forward_kinematics(&model, &mut data, &DVector::zeros(1));
     });
-    assert!(m.contains("forward_kinematics") && m.contains("`q` has 1"), "{m}");
+    assert!(
+        m.contains("forward_kinematics") && m.contains("`q` has 1"),
+        "{m}"
+    );
     // Data of another model (one link).
     let one = common::pendulum_urdf(&[1.0], &[0.5], &[0.25], &[0.01]);
     let other = Model::from_urdf_str(&one, RootJoint::Fixed, "one").unwrap();
@@ -44,7 +53,10 @@ fn wrong_sizes_are_refused_with_the_expected_and_found_sizes() {
     let m = panic_message(|| {
         dynamics::gravity(&model, &mut wrong, &q2);
     });
-    assert!(m.contains("gravity") && m.contains("`data`") && m.contains("nv = 1"), "{m}");
+    assert!(
+        m.contains("gravity") && m.contains("`data`") && m.contains("nv = 1"),
+        "{m}"
+    );
     // The right sizes pass.
     dynamics::rnea(&model, &mut data, &q2, &q2, &q2);
 }

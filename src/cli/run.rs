@@ -166,10 +166,7 @@ fn print_summary(s: &RunSummary, wall: f64) {
     if !s.phases.is_empty() {
         println!("cycle phases (µs, median / p99):");
         for p in &s.phases {
-            println!(
-                "  {:<10} {:>9.1} / {:>9.1}",
-                p.phase, p.median_us, p.p99_us
-            );
+            println!("  {:<10} {:>9.1} / {:>9.1}", p.phase, p.median_us, p.p99_us);
         }
     }
     if let Some(d) = &s.log_dir {

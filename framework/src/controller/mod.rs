@@ -394,9 +394,7 @@ impl Controller {
 
     /// Names of the constraints with an active row at the last solution.
     pub fn active_constraints(&self) -> impl Iterator<Item = &str> + '_ {
-        self.last_active
-            .iter()
-            .map(|&i| self.constraints[i].name())
+        self.last_active.iter().map(|&i| self.constraints[i].name())
     }
 
     /// The variable layout of the last step.

@@ -255,8 +255,7 @@ impl Controller {
         }
         let x = &solution.x;
         guard::non_finite_solution(x, &self.robots, &self.layout, &self.contact_states)?;
-        if let Some(v) = guard::worst_violation(&self.problem, x, solution.status, &mut self.pull)
-        {
+        if let Some(v) = guard::worst_violation(&self.problem, x, solution.status, &mut self.pull) {
             return Err(self.infeasible(v));
         }
         // The contact forces of this solution, for the desired torques; forgotten again

@@ -21,8 +21,8 @@ mod session;
 mod timing;
 
 pub use logging::{RunLogger, TIMING_SUMMARY_FILE};
-pub use timing::{Phase, PhaseTimes, PhaseTiming, Samples};
 pub use session::{state_factory, Session, SessionError, SessionOptions};
+pub use timing::{Phase, PhaseTimes, PhaseTiming, Samples};
 
 use crate::controller::{Controller, StepError};
 use crate::devices::{device_set_key, DeviceSet};

@@ -131,9 +131,12 @@ impl FrameTarget {
             rows.speed.rows_mut(row, 3).copy_from(&o.speed);
             rows.bias.rows_mut(row, 3).copy_from(&o.bias);
             // L J_ω straight into the rows (gemm with β = 0: no temporary).
-            rows.jacobian
-                .view_mut((row, cols.start), (3, nv))
-                .gemm(1.0, &o.l, &self.jac.rows(3, 3), 0.0);
+            rows.jacobian.view_mut((row, cols.start), (3, nv)).gemm(
+                1.0,
+                &o.l,
+                &self.jac.rows(3, 3),
+                0.0,
+            );
         }
         rows.columns = cols;
         Ok(())

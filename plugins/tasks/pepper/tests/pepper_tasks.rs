@@ -14,7 +14,8 @@ use tact_framework::qp::task::{Objective, QpContext, Task, TaskGains, TaskRows, 
 use tact_framework::robot::Robot;
 use tact_framework::tasks::PostureTask;
 use tact_pepper_tasks::{
-    relative_com, BaseTargetTask, BaseLimits, BoundedAccelerationConstraint, CoMRelativeBodyTask, LinearBound,
+    relative_com, BaseLimits, BaseTargetTask, BoundedAccelerationConstraint, CoMRelativeBodyTask,
+    LinearBound,
 };
 
 fn pepper(root: RootJoint) -> Robot {
