@@ -59,7 +59,7 @@ impl PostureState {
     fn resolve_targets(&self, ctl: &Controller) -> Result<Vec<(String, f64)>, StateError> {
         let robot = self.robot_name(ctl)?;
         let r = ctl
-            .robot(&robot)
+            .robot(robot)
             .map_err(|e| self.config.error("robot", e.to_string()))?;
         match self.config.get("posture") {
             Some(toml::Value::String(s)) if s == "stance" => Ok(r
