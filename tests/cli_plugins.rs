@@ -146,6 +146,7 @@ fn a_third_party_state_is_loaded_without_recompiling_tact() {
     let (list, stderr) = list_ok(&["plugins", "list", "--plugin", lib_str]);
     has(&list, "states", "Waver", lib_str);
     has(&list, "states", "Crash", lib_str);
+    has(&list, "tasks", "joint_target", lib_str);
     has(&list, "observers", "JointAngle", lib_str);
     has(&list, "constraints", "joint_speed_cap", lib_str);
     // Bundled names are still there.
@@ -153,10 +154,71 @@ fn a_third_party_state_is_loaded_without_recompiling_tact() {
     // The plugin logged through the host's logger while registering.
     assert!(
         stderr.contains(&format!(
-            "[info] {lib_str}: registered states Waver, Crash, observer JointAngle, constraint joint_speed_cap"
+            "[info] {lib_str}: registered states Waver, Crash, task joint_target, observer JointAngle, constraint joint_speed_cap"
         )),
         "{stderr}"
     );
+}
+
+#[test]
+fn version_prints_the_package_version_and_the_abi_stamp() {
+    let out = tact(&["--version"]);
+    assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim_end(),
+        format!(
+            "tact {}\nABI stamp: {}",
+            env!("CARGO_PKG_VERSION"),
+            plugin::ABI_STAMP
+        )
+    );
+}
+
+/// `tact plugins list ARGS`'s stdout, which must succeed.
+fn stdout_of(args: &[&str]) -> String {
+    let out = tact(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "tact {args:?} failed: {stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn schema_prints_the_keys_of_a_registered_type() {
+    let text = stdout_of(&["plugins", "list", "--schema", "posture"]);
+    assert!(text.starts_with("task type `posture` (from tact-framework)\n"), "{text}");
+    // The posture task's stiffness: mc_rtc's default 1, the shared stiffness range.
+    let row = text.lines().find(|l| l.trim_start().starts_with("stiffness")).expect(&text);
+    for cell in ["number", "1.0", "[0, 1e6] 1/s²", "Convergence stiffness"] {
+        assert!(row.contains(cell), "{row}");
+    }
+    assert!(text.lines().any(|l| l.contains("robot") && l.contains("required")), "{text}");
+
+    let json = stdout_of(&["plugins", "list", "--schema", "Pause", "--json"]);
+    let schema: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let duration = schema["properties"]["duration"].to_string();
+    assert!(duration.contains(r#""unit":"s""#), "{json}");
+
+    let out = tact(&["plugins", "list", "--schema", "postur"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("unknown plugin type `postur`; did you mean `posture`?; known: "),
+        "{stderr}"
+    );
+    // A type registered with a raw factory says so instead of printing nothing.
+    let out = tact(&["plugins", "list", "--schema", "com"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("task type `com` (from tact-framework) has no typed configuration"), "{stderr}");
+}
+
+#[test]
+fn a_plugin_type_has_a_schema_too() {
+    let lib = example_plugin().canonicalize().unwrap();
+    let text = stdout_of(&["plugins", "list", "--plugin", lib.to_str().unwrap(), "--schema", "Waver"]);
+    assert!(text.starts_with("state type `Waver` (from "), "{text}");
+    // `period`: bounds::Period, (0, 1e6] s; its doc comment is the description.
+    let row = text.lines().find(|l| l.trim_start().starts_with("period")).expect(&text);
+    assert!(row.contains("(0, 1e6] s") && row.contains("Duration of one back-and-forth."), "{row}");
 }
 
 #[test]
@@ -187,6 +249,12 @@ fn a_plugin_with_another_abi_is_refused_with_what_to_rebuild() {
     );
     assert!(
         stderr.contains("rebuild the plugin with `cargo build --release` against tact-framework"),
+        "{stderr}"
+    );
+    // How to find the plugin's source: the stamp's hash is not a git commit.
+    assert!(
+        stderr.contains("`tact --version` prints it")
+            && stderr.contains("`git log --all --format=%H -- framework/src`"),
         "{stderr}"
     );
     // Had tact called the fixture's registration function, it would have aborted.

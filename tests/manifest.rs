@@ -68,7 +68,7 @@ fn bad_manifests_report_file_line_and_key() {
         (
             GOOD.replace("type = \"posture\"", "type = \"postur\""),
             17,
-            "unknown task type 'postur' (did you mean 'posture'?)",
+            "unknown task type `postur`; did you mean `posture`?",
         ),
         (
             GOOD.replace("module = \"pepper\"", "module = \"peper\""),
@@ -78,7 +78,7 @@ fn bad_manifests_report_file_line_and_key() {
         (
             GOOD.replace("type = \"joint_limits\"", "type = \"joint_limit\""),
             12,
-            "did you mean 'joint_limits'?",
+            "did you mean `joint_limits`?",
         ),
         (
             GOOD.replace("dt = 0.012", "dt = -1.0"),

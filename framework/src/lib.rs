@@ -34,8 +34,8 @@ pub mod states;
 pub mod tasks;
 
 pub use model::{Model, ModelError, RootJoint};
-pub use robot::{RobotModule, RobotModuleEntry};
+pub use robot::RobotModule;
 
-/// Re-exported so that `register_robot!` works in plugin crates without naming inventory.
+/// Re-exported so that `register_plugin!` works in plugin crates without naming inventory.
 #[doc(hidden)]
 pub use inventory;

@@ -80,8 +80,13 @@ fn panicker(spec: &StateSpec<Controller>) -> Result<Box<dyn State<Controller>>, 
     }))
 }
 
-tact_framework::register_state!("TestCounter", counter);
-tact_framework::register_state!("TestPanicker", panicker);
+/// This test binary's own static registrations, as a linked crate makes them.
+fn register_test_states(r: &mut Registrar) {
+    r.state_fn("TestCounter", counter);
+    r.state_fn("TestPanicker", panicker);
+}
+
+tact_framework::register_plugin!(register_test_states);
 
 /// Runs an FSM whose initial state is `init` for up to `max` steps.
 fn run_fsm(init: &str, states: &str, max: usize) -> Result<String, StateError> {
@@ -167,8 +172,8 @@ fn a_panicking_static_state_is_reported_with_its_crate() {
 fn in_process(r: &mut Registrar) {
     // Looking up the registry while registering must not deadlock.
     assert!(plugin::task_types().contains(&"posture"));
-    r.state("InProcessPanicker", panicker);
-    r.observer("InProcessObserver", |name, _| {
+    r.state_fn("InProcessPanicker", panicker);
+    r.observer_fn("InProcessObserver", |name, _| {
         Ok(Box::new(PanicObserver { name: name.into() }) as Box<dyn Observer>)
     });
 }
@@ -231,8 +236,8 @@ fn run_time_registrations_are_listed_and_attributed() {
 }
 
 fn clashing(r: &mut Registrar) {
-    r.state("NotAClash", counter);
-    r.task("posture", |_, _| unreachable!("never built"));
+    r.state_fn("NotAClash", counter);
+    r.task_fn("posture", |_, _| unreachable!("never built"));
 }
 
 #[test]

@@ -13,7 +13,7 @@ pub mod qp;
 pub mod robot_source;
 pub mod run;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Whole-body task-space QP control of humanoids.
@@ -52,10 +52,28 @@ pub enum Command {
     Plugins(plugins::PluginsCommand),
 }
 
+/// What `tact --version` prints: the package version, then the framework's ABI stamp
+/// (a plugin library loads only if it was built with exactly this stamp).
+pub fn version() -> String {
+    format!(
+        "{}\nABI stamp: {}",
+        env!("CARGO_PKG_VERSION"),
+        tact_framework::plugin::ABI_STAMP
+    )
+}
+
+/// The command line, with [`version`] as `--version`'s text.
+fn parse() -> Cli {
+    // clap takes a `&'static str`; the string is built once per process.
+    let version: &'static str = Box::leak(version().into_boxed_str());
+    let matches = Cli::command().version(version).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 /// Parses the command line, runs the subcommand and turns an error into a message and a
 /// non-zero exit status (never a panic): 1 for an error, 130 for an interrupted run.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = parse();
     let result = match cli.command {
         Command::Model(cmd) => model::run(cmd),
         Command::Plot(args) => plot::run(args),

@@ -1,10 +1,12 @@
 //! `tact plugins list`: every registered robot module, task, constraint, FSM state and
-//! observer, with where it comes from (the crate that registered it, or the library path).
+//! observer, with where it comes from (the crate that registered it, or the library path);
+//! `--schema NAME` prints one type's configuration keys.
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use tact_framework::config::typed;
 use tact_framework::plugin::{self, Kind, Registration};
 
 /// `tact plugins …` subcommands.
@@ -23,6 +25,15 @@ pub struct ListArgs {
     /// Load this plugin library first (repeatable).
     #[arg(long = "plugin", value_name = "PATH")]
     pub plugins: Vec<PathBuf>,
+    /// Print the configuration keys of the registered type NAME (any kind) instead.
+    #[arg(long, value_name = "NAME")]
+    pub schema: Option<String>,
+    /// With `--schema`: print the raw JSON schema.
+    #[arg(long, requires = "schema", conflicts_with = "markdown")]
+    pub json: bool,
+    /// With `--schema`: print the keys as the README's Markdown table.
+    #[arg(long, requires = "schema")]
+    pub markdown: bool,
 }
 
 /// Runs a `tact plugins` subcommand.
@@ -44,8 +55,92 @@ fn list(args: ListArgs) -> anyhow::Result<()> {
     for dup in plugin::duplicates() {
         eprintln!("warning: {dup}");
     }
-    print!("{}", render(&plugin::registrations()));
+    match &args.schema {
+        Some(name) => print!("{}", schema_text(name, &args)?),
+        None => print!("{}", render(&plugin::registrations())),
+    }
     Ok(())
+}
+
+/// `--schema NAME`: the keys of every registered type called `name`, in the asked form.
+fn schema_text(name: &str, args: &ListArgs) -> anyhow::Result<String> {
+    let all = plugin::registrations();
+    let found: Vec<&Registration> = all.iter().filter(|r| r.name == name).collect();
+    if found.is_empty() {
+        let mut known: Vec<&str> = all.iter().map(|r| r.name).collect();
+        known.sort_unstable();
+        known.dedup();
+        bail!(
+            "unknown plugin type `{name}`{}",
+            tact_framework::config::unknown_tail(name, &known)
+        );
+    }
+    let mut out = String::new();
+    for r in found {
+        let Some(schema) = plugin::schema(r.kind, r.name)? else {
+            bail!(
+                "{} `{}` (from {}) has no typed configuration: its factory reads the table \
+                 itself, so its keys cannot be listed",
+                r.kind,
+                r.name,
+                r.origin
+            );
+        };
+        let keys = typed::keys(&schema);
+        if args.json {
+            out.push_str(&serde_json::to_string_pretty(&schema)?);
+            out.push('\n');
+        } else if args.markdown {
+            out.push_str(&typed::markdown_table(&keys));
+        } else {
+            let _ = writeln!(out, "{} `{}` (from {})", r.kind, r.name, r.origin);
+            out.push_str(&key_table(&keys));
+        }
+    }
+    Ok(out)
+}
+
+/// The keys as aligned plain-text columns: key, type, default, range and unit, description.
+fn key_table(keys: &[typed::KeyDoc]) -> String {
+    if keys.is_empty() {
+        return "  (no keys)\n".into();
+    }
+    let rows: Vec<[String; 5]> = keys
+        .iter()
+        .map(|k| {
+            let default = match (&k.default, k.required) {
+                (Some(d), _) => d.clone(),
+                (None, true) => "required".into(),
+                (None, false) => "-".into(),
+            };
+            let range = [k.range.as_str(), k.unit.as_str()]
+                .iter()
+                .filter(|s| !s.is_empty())
+                .copied()
+                .collect::<Vec<_>>()
+                .join(" ");
+            [k.key.clone(), k.ty.clone(), default, range, k.doc.clone()]
+        })
+        .collect();
+    let header = ["key", "type", "default", "range", "description"].map(String::from);
+    let mut width = [0usize; 4];
+    for row in std::iter::once(&header).chain(&rows) {
+        for (w, cell) in width.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let mut out = String::new();
+    for row in std::iter::once(&header).chain(&rows) {
+        let mut line = String::from(" ");
+        for (w, cell) in width.iter().zip(row) {
+            let pad = w - cell.chars().count();
+            let _ = write!(line, " {cell}{} ", " ".repeat(pad));
+        }
+        line.push_str(&row[4]);
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
 }
 
 /// The listing: one section per kind, names aligned, origins after them.

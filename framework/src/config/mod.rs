@@ -10,6 +10,20 @@ use nalgebra::{DVector, Vector3};
 use thiserror::Error;
 use toml::{Table, Value};
 
+/// What every unknown-name message ends with (keys, and names of every plugin kind):
+/// `; did you mean `closest`?; known: a, b` (the hint only when a name is close enough).
+pub fn unknown_tail(name: &str, known: &[&str]) -> String {
+    let hint = closest_name(name, known.iter().copied())
+        .map(|c| format!("; did you mean `{c}`?"))
+        .unwrap_or_default();
+    let list = if known.is_empty() {
+        "none".to_string()
+    } else {
+        known.join(", ")
+    };
+    format!("{hint}; known: {list}")
+}
+
 /// A configuration value is missing, of the wrong type, or out of range.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[error("{owner}: key `{key}`: {message}")]
@@ -190,13 +204,7 @@ impl<'a> Config<'a> {
     pub fn check_keys(&self, allowed: &[&str]) -> Result<(), ConfigError> {
         for k in self.table.keys() {
             if !allowed.contains(&k.as_str()) {
-                let hint = closest_name(k, allowed.iter().copied())
-                    .map(|c| format!(" (did you mean `{c}`?)"))
-                    .unwrap_or_default();
-                return Err(self.error(
-                    k,
-                    format!("unknown key{hint}; known keys: {}", allowed.join(", ")),
-                ));
+                return Err(self.error(k, format!("unknown key{}", unknown_tail(k, allowed))));
             }
         }
         Ok(())

@@ -56,7 +56,6 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use toml::{Table, Value};
 
 use super::{ConfigError, Range};
-use crate::fsm::closest_name;
 
 /// The accepted range of a configuration number, as a type (see [`Num`]).
 pub trait Bound: 'static {
@@ -213,6 +212,107 @@ impl<B: Bound> JsonSchema for Num<B> {
     }
 }
 
+/// A number, or one number per dimension, each checked against `B`'s range
+/// (`stiffness = 5` or `stiffness = [5, 5, 1]`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScalarOrVec<B: Bound> {
+    /// The same value for every dimension.
+    One(Num<B>),
+    /// One value per dimension.
+    Each(Vec<Num<B>>),
+}
+
+impl<B: Bound> ScalarOrVec<B> {
+    /// The values for `n` dimensions, or what is wrong (an array of another length).
+    pub fn values(&self, n: usize) -> Result<Vec<f64>, String> {
+        match self {
+            ScalarOrVec::One(x) => Ok(vec![x.0; n]),
+            ScalarOrVec::Each(v) if v.len() == n => Ok(v.iter().map(|x| x.0).collect()),
+            ScalarOrVec::Each(v) => Err(format!(
+                "expected a number or an array of {n} numbers, got an array of {}",
+                v.len()
+            )),
+        }
+    }
+}
+
+impl<'de, B: Bound> Deserialize<'de> for ScalarOrVec<B> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let number = |v: &Value| match v {
+            Value::Float(x) => Some(*x),
+            Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        match Value::deserialize(d)? {
+            Value::Array(items) => items
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    let x = number(v).ok_or_else(|| {
+                        D::Error::custom(format!("[{i}]: expected a number, got {}", v.type_str()))
+                    })?;
+                    Num::new(x).map_err(|m| D::Error::custom(format!("[{i}]: {m}")))
+                })
+                .collect::<Result<_, _>>()
+                .map(ScalarOrVec::Each),
+            v => match number(&v) {
+                Some(x) => Num::new(x).map(ScalarOrVec::One).map_err(D::Error::custom),
+                None => Err(D::Error::custom(format!(
+                    "expected a number or an array of numbers, got {}",
+                    v.type_str()
+                ))),
+            },
+        }
+    }
+}
+
+impl<B: Bound> JsonSchema for ScalarOrVec<B> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "NumberOrNumbers".into()
+    }
+
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn json_schema(g: &mut SchemaGenerator) -> Schema {
+        let one = Num::<B>::json_schema(g);
+        let mut s = json_schema!({ "anyOf": [one, { "type": "array", "items": one }] });
+        // Lifted so that the key's row shows the range and unit of its numbers.
+        for k in ["minimum", "exclusiveMinimum", "maximum", "unit"] {
+            if let Some(v) = one.get(k) {
+                s.insert(k.into(), v.clone());
+            }
+        }
+        s
+    }
+}
+
+/// Reads `table` as a `T`, refusing keys that are not in `T`'s schema first: the check
+/// that `deny_unknown_fields` cannot make for a struct with a `#[serde(flatten)]` field
+/// (such as a task's gains), with the same message.
+pub fn read<T: DeserializeOwned + JsonSchema>(owner: &str, table: &Table) -> Result<T, ConfigError> {
+    let schema = schema_for::<T>();
+    if let Some(props) = schema.get("properties").and_then(|p| p.as_object()) {
+        let known: Vec<&str> = props.keys().map(String::as_str).collect();
+        if let Some(key) = table.keys().find(|k| !props.contains_key(k.as_str())) {
+            return Err(unknown_key(owner, key.clone(), &known));
+        }
+    }
+    from_table(owner, table)
+}
+
+/// An unknown `key` among `known`: the closest one as a hint, then every known key.
+pub fn unknown_key(owner: &str, key: String, known: &[&str]) -> ConfigError {
+    let message = format!("unknown key{}", super::unknown_tail(&key, known));
+    ConfigError {
+        owner: owner.into(),
+        key,
+        message,
+    }
+}
+
 /// Reads `table` as a `T` on behalf of `owner` (`task 'posture'`, used in messages).
 ///
 /// Unknown keys, missing keys, wrong types and out-of-range numbers are errors whose key is
@@ -243,25 +343,15 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some((key, expected)) = rest.split_once('`') {
             let known: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
-            let hint = closest_name(key, known.iter().copied())
-                .map(|c| format!(" (did you mean `{c}`?)"))
-                .unwrap_or_default();
             // The path serde reports for an unknown field may already end in it.
             let at = if path == key || path.ends_with(&format!(".{key}")) {
                 path.clone()
             } else {
                 join(&path, key)
             };
-            let known = if known.is_empty() {
-                "none".to_string()
-            } else {
-                known.join(", ")
-            };
-            return ConfigError {
-                owner: owner.into(),
-                key: at,
-                message: format!("unknown key{hint}; known keys: {known}"),
-            };
+            let mut e = unknown_key(owner, key.to_string(), &known);
+            e.key = at;
+            return e;
         }
     }
     if let Some(rest) = message.strip_prefix("missing field `") {
@@ -273,12 +363,48 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
             };
         }
     }
+    if let Some(rest) = message.strip_prefix("invalid type: ") {
+        if let Some((found, expected)) = rest.split_once(", expected ") {
+            return ConfigError {
+                owner: owner.into(),
+                key: path,
+                message: format!("expected {}, found {}", toml_expected(expected), toml_found(found)),
+            };
+        }
+    }
     ConfigError {
         owner: owner.into(),
         key: path,
-        message: message
-            .replace("invalid type: ", "expected ")
-            .replace(", expected", "; expected"),
+        message,
+    }
+}
+
+/// serde's name of an expected type in TOML's words (`f64` → `a number`).
+fn toml_expected(expected: &str) -> String {
+    match expected {
+        "f64" | "f32" => "a number".into(),
+        "a sequence" => "an array".into(),
+        "a map" => "a table".into(),
+        e if e.starts_with("struct ") => "a table".into(),
+        "u8" | "u16" | "u32" | "u64" | "usize" | "i8" | "i16" | "i32" | "i64" | "isize" => {
+            "an integer".into()
+        }
+        e if e.starts_with("a nonzero") => "an integer > 0".into(),
+        e => e.to_string(),
+    }
+}
+
+/// serde's description of a found value (`string "x"`, `floating point `1.5``) as the TOML
+/// type's name.
+fn toml_found(found: &str) -> &'static str {
+    match found.split([' ', '`', '"']).next().unwrap_or("") {
+        "string" | "char" => "string",
+        "integer" => "integer",
+        "floating" => "float",
+        "boolean" => "boolean",
+        "sequence" => "array",
+        "map" => "table",
+        _ => "another type",
     }
 }
 
@@ -605,7 +731,7 @@ mod tests {
         assert_eq!((e.owner.as_str(), e.key.as_str()), ("task 't'", "stifness"));
         assert!(
             e.message.starts_with(
-                "unknown key (did you mean `stiffness`?); known keys: robot, stiffness"
+                "unknown key; did you mean `stiffness`?; known: robot, stiffness"
             ),
             "{}",
             e.message
@@ -639,7 +765,9 @@ mod tests {
 
         let e = parse("robot = 3").unwrap_err();
         assert_eq!(e.key, "robot");
-        assert!(e.message.contains("expected"), "{}", e.message);
+        assert_eq!(e.message, "expected a string, found integer");
+        let e = parse("robot = 'p'\nstiffness = 'stiff'").unwrap_err();
+        assert_eq!(e.message, "expected a number, found string");
     }
 
     #[test]

@@ -210,4 +210,7 @@ fn from_config(
     Ok(Box::new(k))
 }
 
-crate::register_constraint!("bounded_speed", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.constraint_fn("bounded_speed", from_config);
+}

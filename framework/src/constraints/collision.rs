@@ -752,4 +752,7 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, C
     Ok(Box::new(k))
 }
 
-crate::register_constraint!("collision", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.constraint_fn("collision", from_config);
+}

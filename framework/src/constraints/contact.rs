@@ -309,4 +309,7 @@ fn from_config(
     Ok(Box::new(k))
 }
 
-crate::register_constraint!("contact", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.constraint_fn("contact", from_config);
+}

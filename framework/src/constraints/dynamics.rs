@@ -208,4 +208,7 @@ fn from_config(
     Ok(Box::new(k))
 }
 
-crate::register_constraint!("dynamics", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.constraint_fn("dynamics", from_config);
+}

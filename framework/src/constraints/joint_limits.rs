@@ -201,4 +201,7 @@ fn from_config(
     Ok(Box::new(k))
 }
 
-crate::register_constraint!("joint_limits", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.constraint_fn("joint_limits", from_config);
+}

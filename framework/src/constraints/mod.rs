@@ -11,3 +11,12 @@ pub use collision::{CollisionConstraint, CollisionPair, EnvironmentShape, PairSt
 pub use contact::{contact_kinematics, ContactConstraint, ContactKinematics};
 pub use dynamics::DynamicsConstraint;
 pub use joint_limits::{JointLimitsConstraint, VelocityDamper};
+
+/// Registers the constraint types of this catalogue.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    bounded_speed::register(r);
+    collision::register(r);
+    contact::register(r);
+    dynamics::register(r);
+    joint_limits::register(r);
+}

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use toml::{Table, Value};
 
-use super::{closest_name, StateError};
+use super::StateError;
 use crate::config::Range;
 
 /// Deep-merges `src` into `dst`: tables merge recursively, every other value (arrays
@@ -54,6 +54,15 @@ impl StateConfig {
         &self.table
     }
 
+    /// The merged table read as `T` (see [`crate::config::typed::read`]): errors name
+    /// this state and the key path.
+    pub fn parse<T: serde::de::DeserializeOwned + schemars::JsonSchema>(
+        &self,
+    ) -> Result<T, StateError> {
+        crate::config::typed::read(&format!("state '{}'", self.state), &self.table)
+            .map_err(|e| self.error(&e.key, e.message))
+    }
+
     /// The raw value of `key`.
     pub fn get(&self, key: &str) -> Option<&Value> {
         self.table.get(key)
@@ -63,14 +72,8 @@ impl StateConfig {
     pub fn check_keys(&self, allowed: &[&str]) -> Result<(), StateError> {
         for key in self.table.keys() {
             if !allowed.contains(&key.as_str()) {
-                let hint = match closest_name(key, allowed.iter().copied()) {
-                    Some(c) => format!("did you mean `{c}`? "),
-                    None => String::new(),
-                };
-                return Err(self.error(
-                    key,
-                    format!("unknown key; {hint}allowed keys: {}", allowed.join(", ")),
-                ));
+                let tail = crate::config::unknown_tail(key, allowed);
+                return Err(self.error(key, format!("unknown key{tail}")));
             }
         }
         Ok(())

@@ -37,7 +37,7 @@ mod config;
 mod executor;
 mod factory;
 
-pub use builtin::{pause_steps, Meta, Parallel, Pause, Until};
+pub use builtin::{builtin_schema, pause_steps, Meta, Parallel, Pause, PauseConfig, Until};
 pub use config::{merge_config, StateConfig};
 pub use executor::{
     validate_state, Fsm, FsmConfig, FsmError, FsmStatus, HistoryEntry, Outcome, Transition,

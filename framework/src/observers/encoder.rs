@@ -144,4 +144,7 @@ impl Observer for Encoder {
     }
 }
 
-crate::register_observer!("Encoder", Encoder::from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.observer_fn("Encoder", Encoder::from_config);
+}

@@ -5,8 +5,8 @@
 //! state: encoders → state estimate, the contact residual (SPEC §4), the human torque
 //! estimate (SPEC §7). Order matters, so the [`ObserverPipeline`] is an ordered list.
 //!
-//! Observer types are plugins: `register_observer!("Encoder", factory)` statically, or
-//! `Registrar::observer` from a dynamic plugin; a manifest names them by type.
+//! Observer types are plugins, registered by a crate's or a dynamic plugin's registration
+//! function (`r.observer::<Encoder>()`); a manifest names them by type.
 
 mod encoder;
 
@@ -150,4 +150,9 @@ fn guarded(
             ),
         )),
     }
+}
+
+/// Registers the framework's observer types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    encoder::register(r);
 }

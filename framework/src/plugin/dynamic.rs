@@ -8,12 +8,9 @@ use super::abi::{stamp_matches, ABI_STAMP};
 use super::dynlib::Library;
 use super::hostlog::host_logger;
 use super::libfile::check_library_file;
-use super::registrar::{ObserverMaker, Registrar, RuntimeObserver, RuntimeState};
-use super::{
-    ConstraintRegistration, Kind, Origin, PluginError, Registration, RobotModuleFactory,
-    TaskRegistration,
-};
-use crate::robot::RobotModuleEntry;
+use super::guard::OriginKind;
+use super::registrar::{Entry, Registrar};
+use super::{Kind, PluginError, Registration};
 
 /// A plugin that was loaded (or registered in-process).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -26,28 +23,18 @@ pub struct LoadedPlugin {
     pub names: Vec<(Kind, &'static str)>,
 }
 
-/// Everything registered at run time. Registrations are leaked to `&'static` so that the
-/// lookups return the same types for static and dynamic entries; nothing is ever removed
-/// (the libraries stay loaded), so nothing is lost by leaking.
+/// Everything registered at run time; nothing is ever removed (the libraries stay loaded).
 struct Runtime {
     plugins: Vec<LoadedPlugin>,
     /// Open libraries, kept so that they are visibly owned; never closed.
     libraries: Vec<Library>,
-    tasks: Vec<&'static TaskRegistration>,
-    constraints: Vec<&'static ConstraintRegistration>,
-    robots: Vec<&'static RobotModuleEntry>,
-    states: Vec<RuntimeState>,
-    observers: Vec<RuntimeObserver>,
+    entries: Vec<Entry>,
 }
 
 static RUNTIME: Mutex<Runtime> = Mutex::new(Runtime {
     plugins: Vec::new(),
     libraries: Vec::new(),
-    tasks: Vec::new(),
-    constraints: Vec::new(),
-    robots: Vec::new(),
-    states: Vec::new(),
-    observers: Vec::new(),
+    entries: Vec::new(),
 });
 
 fn runtime() -> MutexGuard<'static, Runtime> {
@@ -134,7 +121,7 @@ pub fn load_plugin(path: impl AsRef<Path>) -> Result<LoadedPlugin, PluginError> 
     let register: fn(&mut Registrar) = unsafe { std::mem::transmute(register) };
     keep(lib);
     let origin: &'static str = Box::leak(path.display().to_string().into_boxed_str());
-    let mut registrar = Registrar::new(origin, true, host_logger());
+    let mut registrar = Registrar::new(origin, OriginKind::Library, host_logger());
     // Called without holding the registry lock: nothing the plugin does can deadlock it.
     register(&mut registrar);
     commit(path, stamp, registrar)
@@ -152,7 +139,7 @@ pub fn register_in_process(
         return Ok(p);
     }
     let origin: &'static str = Box::leak(label.to_string().into_boxed_str());
-    let mut registrar = Registrar::new(origin, false, host_logger());
+    let mut registrar = Registrar::new(origin, OriginKind::InProcess, host_logger());
     // Without the lock: the function may well look up what is already registered.
     super::registrar::__run_registration(&mut registrar, register);
     commit(path, ABI_STAMP.to_string(), registrar)
@@ -199,12 +186,7 @@ fn commit(path: PathBuf, stamp: String, registrar: Registrar) -> Result<LoadedPl
             });
         }
     }
-    rt.tasks.extend(registrar.tasks.into_iter().map(leak));
-    rt.constraints
-        .extend(registrar.constraints.into_iter().map(leak));
-    rt.robots.extend(registrar.robots.into_iter().map(leak));
-    rt.states.extend(registrar.states);
-    rt.observers.extend(registrar.observers);
+    rt.entries.extend(registrar.entries);
     let loaded = LoadedPlugin { path, stamp, names };
     rt.plugins.push(loaded.clone());
     Ok(loaded)
@@ -216,39 +198,8 @@ fn static_and_builtin() -> Vec<Registration> {
     super::static_registrations()
 }
 
-fn leak<T>(v: T) -> &'static T {
-    Box::leak(Box::new(v))
-}
-
 fn runtime_registrations(rt: &Runtime) -> Vec<Registration> {
-    let lib = |kind, name, origin| Registration {
-        kind,
-        name,
-        origin: Origin::Library(origin),
-    };
-    let mut v = Vec::new();
-    v.extend(rt.robots.iter().map(|r| lib(Kind::Robot, r.name, r.origin)));
-    v.extend(
-        rt.tasks
-            .iter()
-            .map(|r| lib(Kind::Task, r.type_name, r.origin)),
-    );
-    v.extend(
-        rt.constraints
-            .iter()
-            .map(|r| lib(Kind::Constraint, r.type_name, r.origin)),
-    );
-    v.extend(
-        rt.states
-            .iter()
-            .map(|r| lib(Kind::State, r.type_name, r.origin)),
-    );
-    v.extend(
-        rt.observers
-            .iter()
-            .map(|r| lib(Kind::Observer, r.type_name, r.origin)),
-    );
-    v
+    rt.entries.iter().map(super::registration_of).collect()
 }
 
 /// Every run-time registration.
@@ -261,38 +212,21 @@ pub fn loaded_plugins() -> Vec<LoadedPlugin> {
     runtime().plugins.clone()
 }
 
-pub(crate) fn find_task(type_name: &str) -> Option<&'static TaskRegistration> {
+/// The run-time registration of `name` as a `kind`.
+pub(crate) fn find(kind: Kind, name: &str) -> Option<Entry> {
     runtime()
-        .tasks
+        .entries
         .iter()
-        .copied()
-        .find(|r| r.type_name == type_name)
+        .find(|e| e.kind() == kind && e.name == name)
+        .cloned()
 }
 
-pub(crate) fn find_constraint(type_name: &str) -> Option<&'static ConstraintRegistration> {
+/// Every run-time registration of `kind`.
+pub(crate) fn entries_of(kind: Kind) -> Vec<Entry> {
     runtime()
-        .constraints
+        .entries
         .iter()
-        .copied()
-        .find(|r| r.type_name == type_name)
-}
-
-pub(crate) fn find_robot(name: &str) -> Option<RobotModuleFactory> {
-    runtime()
-        .robots
-        .iter()
-        .find(|r| r.name == name)
-        .map(|r| r.make)
-}
-
-pub(crate) fn find_observer(type_name: &str) -> Option<ObserverMaker> {
-    runtime()
-        .observers
-        .iter()
-        .find(|r| r.type_name == type_name)
-        .map(|r| r.make.clone())
-}
-
-pub(crate) fn states() -> Vec<RuntimeState> {
-    runtime().states.clone()
+        .filter(|e| e.kind() == kind)
+        .cloned()
+        .collect()
 }

@@ -1,19 +1,27 @@
 //! Plugin registries: what manifests can name.
 //!
 //! Five kinds of things are plugins: robot modules, tasks, constraints, FSM states and
-//! observers. Each is registered under a name with a factory, and with its *origin* (the
-//! crate that registered it, or the library it was loaded from) for `tact plugins list`.
+//! observers. Each is registered under a name with a factory, its configuration schema,
+//! and its *origin* (the crate that registered it, or the library it was loaded from) for
+//! `tact plugins list`.
 //!
-//! # Static plugins
-//! A crate linked into the `tact` binary registers at compile time with the `register_*!`
-//! macros ([`register_robot!`](crate::register_robot), [`register_task!`](crate::register_task),
-//! [`register_constraint!`](crate::register_constraint), [`register_state!`](crate::register_state),
-//! [`register_observer!`](crate::register_observer)), collected by `inventory`. Factories
-//! read their TOML configuration with [`crate::config::Config`].
+//! # One registration function
+//! A plugin crate writes `fn register(r: &mut Registrar)` and registers its types in it:
+//! `r.task::<PostureTask>()`, `r.constraint::<…>()`, `r.state::<…>()`,
+//! `r.observer::<…>()`, `r.robot::<…>()` for types implementing the per-kind traits
+//! ([`TaskType`], [`ConstraintType`], [`StateType`], [`ObserverType`], [`RobotType`]:
+//! a `TYPE_NAME`, a typed `Config` and a constructor from it), or `r.task_fn(name, make)`
+//! and siblings with a raw factory for a configuration that is not typed yet (it then has
+//! no schema). The crate then ends with one line:
+//! - linked into the `tact` binary: [`register_plugin!`](crate::register_plugin)`(register);`
+//!   (collected by `inventory`; the host runs every such function once, at first lookup);
+//! - built as a `cdylib` loaded at run time: [`export_plugin!`](crate::export_plugin)`(register);`.
+//!
+//! The registry keeps each type's configuration schema ([`schema`]) for
+//! `tact plugins list --schema NAME`.
 //!
 //! # Dynamic plugins
-//! A `cdylib` crate calls [`export_plugin!`](crate::export_plugin) with a function that
-//! fills a [`Registrar`]; the host opens the library with [`load_plugin`]. The exported
+//! The host opens a `cdylib` plugin with [`load_plugin`]. The exported
 //! entry points are:
 //! - `extern "C" fn tact_plugin_abi() -> *const c_char`: the NUL-terminated
 //!   [`ABI_STAMP`] the plugin was built with,
@@ -40,10 +48,12 @@
 //! them, so they live for the whole process.
 
 mod abi;
+mod builtin;
 mod dynamic;
 mod dynlib;
 mod guard;
 mod hostlog;
+mod kinds;
 mod libfile;
 mod registrar;
 
@@ -52,12 +62,17 @@ pub use dynamic::{load_plugin, loaded_plugins, register_in_process, LoadedPlugin
 pub use hostlog::{
     error, info, log, set_log_sink, stderr_sink, warn, HostLogger, LogLevel, LogSink,
 };
+pub use kinds::{ConstraintType, ObserverType, RobotType, StateType, TaskType};
 pub use registrar::{__run_registration, Registrar};
+
+use guard::OriginKind;
+use registrar::{Entry, Maker};
 
 pub(crate) use guard::panic_message;
 
 use std::fmt;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use crate::config::ConfigError;
 use crate::controller::Controller;
@@ -65,7 +80,7 @@ use crate::fsm::{closest_name, FactoryError, State, StateError, StateFactory, St
 use crate::observers::Observer;
 use crate::qp::constraint::Constraint;
 use crate::qp::task::Task;
-use crate::robot::{RobotModule, RobotModuleEntry};
+use crate::robot::RobotModule;
 use toml::Table;
 
 /// Builds a task from its name and TOML configuration.
@@ -74,26 +89,6 @@ pub type TaskFactory = fn(name: &str, config: &Table) -> Result<Box<dyn Task>, C
 /// Builds a constraint from its name and TOML configuration.
 pub type ConstraintFactory =
     fn(name: &str, config: &Table) -> Result<Box<dyn Constraint>, ConfigError>;
-
-/// A task type registered with `register_task!`.
-pub struct TaskRegistration {
-    /// Type name used in manifests (`type = "posture"`).
-    pub type_name: &'static str,
-    /// Crate that registered it.
-    pub origin: &'static str,
-    /// The factory.
-    pub make: TaskFactory,
-}
-
-/// A constraint type registered with `register_constraint!`.
-pub struct ConstraintRegistration {
-    /// Type name used in manifests.
-    pub type_name: &'static str,
-    /// Crate that registered it.
-    pub origin: &'static str,
-    /// The factory.
-    pub make: ConstraintFactory,
-}
 
 /// Builds an FSM state from its resolved spec; the factory then applies the config.
 pub type StateCtor = fn(&StateSpec<Controller>) -> Result<Box<dyn State<Controller>>, StateError>;
@@ -104,85 +99,55 @@ pub type ObserverFactory = fn(name: &str, config: &Table) -> Result<Box<dyn Obse
 /// Builds a robot module.
 pub type RobotModuleFactory = fn() -> Box<dyn RobotModule>;
 
-/// An FSM state type registered with `register_state!`.
-pub struct StateRegistration {
-    /// Type name used in manifests (`base = "Waver"`).
-    pub type_name: &'static str,
-    /// Crate that registered it.
-    pub origin: &'static str,
-    /// The constructor.
-    pub make: StateCtor,
-}
+/// The JSON schema of a registered type's configuration.
+pub type SchemaFn = fn() -> schemars::Schema;
 
-/// An observer type registered with `register_observer!`.
-pub struct ObserverRegistration {
-    /// Type name used in manifests (`type = "Encoder"`).
+/// A registered task type, as [`task_factory`] finds it.
+#[derive(Clone)]
+pub struct TaskRegistration {
+    /// Type name used in manifests (`type = "posture"`).
     pub type_name: &'static str,
-    /// Crate that registered it.
+    /// Crate or library that registered it.
     pub origin: &'static str,
     /// The factory.
-    pub make: ObserverFactory,
+    pub make: TaskFactory,
 }
 
-inventory::collect!(TaskRegistration);
-inventory::collect!(ConstraintRegistration);
-inventory::collect!(StateRegistration);
-inventory::collect!(ObserverRegistration);
-
-/// Registers a task type: `register_task!("posture", |name, config| …)`.
-#[macro_export]
-macro_rules! register_task {
-    ($type_name:expr, $make:expr) => {
-        $crate::inventory::submit! {
-            $crate::plugin::TaskRegistration {
-                type_name: $type_name,
-                origin: env!("CARGO_PKG_NAME"),
-                make: $make,
-            }
-        }
-    };
+/// A registered constraint type, as [`constraint_factory`] finds it.
+#[derive(Clone)]
+pub struct ConstraintRegistration {
+    /// Type name used in manifests.
+    pub type_name: &'static str,
+    /// Crate or library that registered it.
+    pub origin: &'static str,
+    /// The factory.
+    pub make: ConstraintFactory,
 }
 
-/// Registers a constraint type: `register_constraint!("joint_limits", |name, config| …)`.
-#[macro_export]
-macro_rules! register_constraint {
-    ($type_name:expr, $make:expr) => {
-        $crate::inventory::submit! {
-            $crate::plugin::ConstraintRegistration {
-                type_name: $type_name,
-                origin: env!("CARGO_PKG_NAME"),
-                make: $make,
-            }
-        }
-    };
+/// A crate linked into the binary and its registration function (see
+/// [`register_plugin!`](crate::register_plugin)).
+pub struct StaticPlugin {
+    /// The crate's name.
+    pub origin: &'static str,
+    /// Its registration function.
+    pub register: fn(&mut Registrar),
 }
 
-/// Registers an FSM state type: `register_state!("Waver", |spec| Ok(Box::new(Waver::new(&spec.name))))`.
+inventory::collect!(StaticPlugin);
+
+/// Registers a crate linked into the `tact` binary: `register_plugin!(register)` with
+/// `fn register(r: &mut Registrar)`, the same function a dynamic plugin passes to
+/// [`export_plugin!`](crate::export_plugin).
 ///
-/// The constructor gets the resolved [`StateSpec`]; the factory calls `configure` with the
-/// merged config afterwards.
+/// The host runs every such function once, at the first lookup. The function must only
+/// register: it must not look registrations up (the registry is being built).
 #[macro_export]
-macro_rules! register_state {
-    ($type_name:expr, $make:expr) => {
+macro_rules! register_plugin {
+    ($register:path) => {
         $crate::inventory::submit! {
-            $crate::plugin::StateRegistration {
-                type_name: $type_name,
+            $crate::plugin::StaticPlugin {
                 origin: env!("CARGO_PKG_NAME"),
-                make: $make,
-            }
-        }
-    };
-}
-
-/// Registers an observer type: `register_observer!("Encoder", Encoder::from_config)`.
-#[macro_export]
-macro_rules! register_observer {
-    ($type_name:expr, $make:expr) => {
-        $crate::inventory::submit! {
-            $crate::plugin::ObserverRegistration {
-                type_name: $type_name,
-                origin: env!("CARGO_PKG_NAME"),
-                make: $make,
+                register: $register,
             }
         }
     };
@@ -289,6 +254,8 @@ pub struct Registration {
     pub name: &'static str,
     /// Where it comes from.
     pub origin: Origin,
+    /// Whether its configuration has a schema ([`schema`]); false for raw factories.
+    pub has_schema: bool,
 }
 
 /// A plugin could not be loaded, or a name could not be resolved.
@@ -357,7 +324,7 @@ pub enum PluginError {
         second: String,
     },
     /// A name nothing registered.
-    #[error("unknown {kind} `{name}`{}; known: {}", hint(.closest), list(.known))]
+    #[error("unknown {kind} `{name}`{}", unknown_tail_of(.name, .known))]
     Unknown {
         /// The kind looked up.
         kind: Kind,
@@ -380,30 +347,75 @@ fn abi_message(path: &std::path::Path, plugin: &str, host: &str) -> String {
         "plugin `{}` was built with {} / {} but this tact has {} / {} — rebuild the plugin \
          with `cargo build --release` against {} using {} (the same toolchain as tact: \
          plugins share Rust types with it, which is only sound with the same compiler and \
-         framework)",
+         framework). The source hash is not a git commit: it hashes the files of \
+         tact-framework's `src/`, and `tact --version` prints it; the plugin's source is a \
+         checkout whose `tact --version` shows {} (candidates: `git log --all --format=%H \
+         -- framework/src`)",
         path.display(),
         p.framework,
         p.rustc,
         h.framework,
         h.rustc,
         h.framework,
-        h.rustc
+        h.rustc,
+        p.framework
     )
 }
 
-fn hint(closest: &Option<String>) -> String {
-    closest
-        .as_ref()
-        .map(|c| format!("; did you mean `{c}`?"))
-        .unwrap_or_default()
+fn unknown_tail_of(name: &str, known: &[String]) -> String {
+    let known: Vec<&str> = known.iter().map(String::as_str).collect();
+    crate::config::unknown_tail(name, &known)
 }
 
-fn list(known: &[String]) -> String {
-    if known.is_empty() {
-        "none".into()
-    } else {
-        known.join(", ")
+/// The registrations of every linked crate, run once into registrars.
+fn static_entries() -> &'static [Entry] {
+    static STATIC: OnceLock<Vec<Entry>> = OnceLock::new();
+    STATIC.get_or_init(|| {
+        let mut all = Vec::new();
+        for p in inventory::iter::<StaticPlugin> {
+            let mut r = Registrar::new(p.origin, OriginKind::Crate, hostlog::host_logger());
+            __run_registration(&mut r, p.register);
+            match r.failure {
+                Some(f) => hostlog::error(&format!("crate `{}` registers nothing: {f}", p.origin)),
+                None => all.extend(r.entries),
+            }
+        }
+        all
+    })
+}
+
+/// The registration of `name` as a `kind` (static first, then dynamic).
+fn find(kind: Kind, name: &str) -> Option<Entry> {
+    static_entries()
+        .iter()
+        .find(|e| e.kind() == kind && e.name == name)
+        .cloned()
+        .or_else(|| dynamic::find(kind, name))
+}
+
+/// How an entry shows in listings.
+pub(crate) fn registration_of(e: &Entry) -> Registration {
+    Registration {
+        kind: e.kind(),
+        name: e.name,
+        origin: match e.origin_kind {
+            OriginKind::Crate => Origin::Crate(e.origin),
+            OriginKind::Library | OriginKind::InProcess => Origin::Library(e.origin),
+        },
+        has_schema: e.schema.is_some(),
     }
+}
+
+/// The configuration schema of registered type `name` of `kind`: `Ok(None)` when it is
+/// registered without one (a raw factory), an unknown-name error when nothing is.
+pub fn schema(kind: Kind, name: &str) -> Result<Option<schemars::Schema>, PluginError> {
+    if kind == Kind::State {
+        if let Some(s) = crate::fsm::builtin_schema(name) {
+            return Ok(Some(s));
+        }
+    }
+    let e = find(kind, name).ok_or_else(|| unknown(kind, name))?;
+    Ok(e.schema.map(|f| f()))
 }
 
 fn unknown(kind: Kind, name: &str) -> PluginError {
@@ -423,19 +435,37 @@ fn unknown(kind: Kind, name: &str) -> PluginError {
 }
 
 /// The registered task factory for `type_name` (static or dynamic).
-pub fn task_factory(type_name: &str) -> Option<&'static TaskRegistration> {
-    inventory::iter::<TaskRegistration>
-        .into_iter()
-        .find(|r| r.type_name == type_name)
-        .or_else(|| dynamic::find_task(type_name))
+pub fn task_factory(type_name: &str) -> Option<TaskRegistration> {
+    match find(Kind::Task, type_name)? {
+        Entry {
+            name,
+            origin,
+            make: Maker::Task(make),
+            ..
+        } => Some(TaskRegistration {
+            type_name: name,
+            origin,
+            make,
+        }),
+        _ => None,
+    }
 }
 
 /// The registered constraint factory for `type_name` (static or dynamic).
-pub fn constraint_factory(type_name: &str) -> Option<&'static ConstraintRegistration> {
-    inventory::iter::<ConstraintRegistration>
-        .into_iter()
-        .find(|r| r.type_name == type_name)
-        .or_else(|| dynamic::find_constraint(type_name))
+pub fn constraint_factory(type_name: &str) -> Option<ConstraintRegistration> {
+    match find(Kind::Constraint, type_name)? {
+        Entry {
+            name,
+            origin,
+            make: Maker::Constraint(make),
+            ..
+        } => Some(ConstraintRegistration {
+            type_name: name,
+            origin,
+            make,
+        }),
+        _ => None,
+    }
 }
 
 /// Every registered task type name (static and dynamic), sorted.
@@ -500,47 +530,44 @@ pub fn make_observer(
     name: &str,
     config: &Table,
 ) -> Result<Box<dyn Observer>, PluginError> {
-    if let Some(r) = inventory::iter::<ObserverRegistration>
-        .into_iter()
-        .find(|r| r.type_name == type_name)
-    {
-        return Ok((r.make)(name, config)?);
+    match find(Kind::Observer, type_name) {
+        Some(Entry {
+            make: Maker::Observer(make),
+            ..
+        }) => {
+            // The pipeline's `type` is the registry's business, not the observer's.
+            let mut own = config.clone();
+            own.remove("type");
+            Ok(make(name, &own)?)
+        }
+        _ => Err(unknown(Kind::Observer, type_name)),
     }
-    let make =
-        dynamic::find_observer(type_name).ok_or_else(|| unknown(Kind::Observer, type_name))?;
-    Ok(make(name, config)?)
 }
 
 /// The robot module registered under `name` (static or dynamic).
 pub fn robot_module(name: &str) -> Result<Box<dyn RobotModule>, PluginError> {
-    if let Some(m) = crate::robot::find_robot_module(name) {
-        return Ok(m);
+    match find(Kind::Robot, name) {
+        Some(Entry {
+            make: Maker::Robot(make),
+            ..
+        }) => Ok(make()),
+        _ => Err(unknown(Kind::Robot, name)),
     }
-    let make = dynamic::find_robot(name).ok_or_else(|| unknown(Kind::Robot, name))?;
-    Ok(make())
 }
 
 /// Registers every static and dynamic state type into `factory` (built-ins not included:
-/// see [`state_factory`]). Static states are wrapped so that a panic names their crate.
+/// see [`state_factory`]). Every state is wrapped so that a panic names its origin.
 pub fn register_states(factory: &mut StateFactory<Controller>) -> Result<(), PluginError> {
-    for r in inventory::iter::<StateRegistration> {
-        let (make, type_name, origin) = (r.make, r.type_name, r.origin);
-        factory
-            .register(type_name, move |spec| {
-                Ok(guard::GuardedState::wrap(
-                    make(spec)?,
-                    type_name,
-                    origin,
-                    guard::OriginKind::Crate,
-                ))
-            })
-            .map_err(|e| duplicate_state(e, type_name, origin))?;
-    }
-    for d in dynamic::states() {
-        let make = d.make.clone();
-        factory
-            .register(d.type_name, move |spec| make(spec))
-            .map_err(|e| duplicate_state(e, d.type_name, d.origin))?;
+    let stat = static_entries()
+        .iter()
+        .filter(|e| e.kind() == Kind::State)
+        .cloned();
+    for e in stat.chain(dynamic::entries_of(Kind::State)) {
+        if let Maker::State(make) = e.make {
+            factory
+                .register(e.name, move |spec| make(spec))
+                .map_err(|err| duplicate_state(err, e.name, e.origin))?;
+        }
     }
     Ok(())
 }
@@ -587,42 +614,15 @@ pub fn registrations() -> Vec<Registration> {
 
 /// The built-in and compile-time registrations, unsorted.
 pub(crate) fn static_registrations() -> Vec<Registration> {
-    let mut v = Vec::new();
-    let stat = |kind, name, origin| Registration {
-        kind,
-        name,
-        origin: Origin::Crate(origin),
-    };
-    v.extend(
-        inventory::iter::<RobotModuleEntry>
-            .into_iter()
-            .map(|r| stat(Kind::Robot, r.name, r.origin)),
-    );
-    v.extend(
-        inventory::iter::<TaskRegistration>
-            .into_iter()
-            .map(|r| stat(Kind::Task, r.type_name, r.origin)),
-    );
-    v.extend(
-        inventory::iter::<ConstraintRegistration>
-            .into_iter()
-            .map(|r| stat(Kind::Constraint, r.type_name, r.origin)),
-    );
-    v.extend(["Meta", "Parallel", "Pause"].map(|name| Registration {
-        kind: Kind::State,
-        name,
-        origin: Origin::Builtin,
-    }));
-    v.extend(
-        inventory::iter::<StateRegistration>
-            .into_iter()
-            .map(|r| stat(Kind::State, r.type_name, r.origin)),
-    );
-    v.extend(
-        inventory::iter::<ObserverRegistration>
-            .into_iter()
-            .map(|r| stat(Kind::Observer, r.type_name, r.origin)),
-    );
+    let mut v: Vec<Registration> = ["Meta", "Parallel", "Pause"]
+        .map(|name| Registration {
+            kind: Kind::State,
+            name,
+            origin: Origin::Builtin,
+            has_schema: crate::fsm::builtin_schema(name).is_some(),
+        })
+        .into();
+    v.extend(static_entries().iter().map(registration_of));
     v
 }
 

@@ -5,70 +5,89 @@ use std::sync::Arc;
 
 use super::guard::{describe_origin, panic_message, GuardedObserver, GuardedState, OriginKind};
 use super::hostlog::{self, HostLogger};
+use super::kinds::{self, ConstraintType, ObserverType, RobotType, StateType, TaskType};
 use super::{
-    ConstraintFactory, ConstraintRegistration, ObserverFactory, RobotModuleFactory, StateCtor,
-    TaskFactory, TaskRegistration,
+    ConstraintFactory, Kind, ObserverFactory, RobotModuleFactory, SchemaFn, StateCtor,
+    TaskFactory,
 };
 use crate::config::ConfigError;
 use crate::controller::Controller;
 use crate::fsm::StateConstructor;
 use crate::observers::Observer;
-use crate::robot::RobotModuleEntry;
 
 /// Builds an observer; closures, so that a plugin's observers can be wrapped.
 pub(crate) type ObserverMaker =
     Arc<dyn Fn(&str, &toml::Table) -> Result<Box<dyn Observer>, ConfigError> + Send + Sync>;
 
-/// A state type registered at run time (its constructor already wraps panics).
+/// How a registered type is built; one variant per [`Kind`].
 #[derive(Clone)]
-pub(crate) struct RuntimeState {
-    pub(crate) type_name: &'static str,
-    pub(crate) origin: &'static str,
-    pub(crate) make: StateConstructor<Controller>,
+pub(crate) enum Maker {
+    Robot(RobotModuleFactory),
+    Task(TaskFactory),
+    Constraint(ConstraintFactory),
+    State(StateConstructor<Controller>),
+    Observer(ObserverMaker),
 }
 
-/// An observer type registered at run time.
+impl Maker {
+    pub(crate) fn kind(&self) -> Kind {
+        match self {
+            Maker::Robot(_) => Kind::Robot,
+            Maker::Task(_) => Kind::Task,
+            Maker::Constraint(_) => Kind::Constraint,
+            Maker::State(_) => Kind::State,
+            Maker::Observer(_) => Kind::Observer,
+        }
+    }
+}
+
+/// One registered type: its name, where it comes from, its schema and how it is built.
 #[derive(Clone)]
-pub(crate) struct RuntimeObserver {
-    pub(crate) type_name: &'static str,
+pub(crate) struct Entry {
+    pub(crate) name: &'static str,
     pub(crate) origin: &'static str,
-    pub(crate) make: ObserverMaker,
+    pub(crate) origin_kind: OriginKind,
+    pub(crate) schema: Option<SchemaFn>,
+    pub(crate) make: Maker,
+}
+
+impl Entry {
+    pub(crate) fn kind(&self) -> Kind {
+        self.make.kind()
+    }
 }
 
 /// Collects one plugin's registrations: robot modules, tasks, constraints, FSM states and
-/// observers. The host creates it, the plugin's `tact_plugin_register` fills it, and the
+/// observers. The host creates it, the plugin's registration function fills it, and the
 /// host commits its content to the process-wide registry once every name checked out.
 ///
-/// Registration is explicit here, not through `inventory`: `inventory` collects the
-/// registrations of the binary it is linked into, and a library opened at run time has
-/// its own, invisible collection.
+/// The same function fills it for a static crate (`register_plugin!`, run by the host at
+/// first use) and for a dynamic library (`export_plugin!`, run when the library is
+/// loaded): `inventory` only sees the binary it is linked into, so a library's
+/// registrations cannot go through it.
+///
+/// Typed registrations (`task::<T>()` and siblings) read the manifest table as the type's
+/// `Config` and keep its schema; the `_fn` forms take a raw factory and have no schema
+/// (for types whose configuration is not typed yet).
 pub struct Registrar {
     origin: &'static str,
-    dynamic: bool,
+    kind: OriginKind,
     logger: HostLogger,
-    pub(crate) tasks: Vec<TaskRegistration>,
-    pub(crate) constraints: Vec<ConstraintRegistration>,
-    pub(crate) states: Vec<RuntimeState>,
-    pub(crate) observers: Vec<RuntimeObserver>,
-    pub(crate) robots: Vec<RobotModuleEntry>,
+    pub(crate) entries: Vec<Entry>,
     pub(crate) failure: Option<String>,
     /// The host's [`crate::datastore::key_hash_probe`], for the plugin's copy to compare.
     datastore_probe: u64,
 }
 
 impl Registrar {
-    /// A registrar for the plugin at `origin` (a library path, or a label for in-process
-    /// registration).
-    pub(crate) fn new(origin: &'static str, dynamic: bool, logger: HostLogger) -> Self {
+    /// A registrar for the plugin at `origin` (a crate name, a library path, or a label
+    /// for in-process registration).
+    pub(crate) fn new(origin: &'static str, kind: OriginKind, logger: HostLogger) -> Self {
         Self {
             origin,
-            dynamic,
+            kind,
             logger,
-            tasks: Vec::new(),
-            constraints: Vec::new(),
-            states: Vec::new(),
-            observers: Vec::new(),
-            robots: Vec::new(),
+            entries: Vec::new(),
             failure: None,
             datastore_probe: crate::datastore::key_hash_probe(),
         }
@@ -84,40 +103,68 @@ impl Registrar {
         self.logger
     }
 
-    /// Registers a robot module under `name` (`robot = "name"` in manifests).
-    pub fn robot(&mut self, name: &'static str, make: RobotModuleFactory) {
-        self.robots.push(RobotModuleEntry {
+    fn push(&mut self, name: &'static str, schema: Option<SchemaFn>, make: Maker) {
+        self.entries.push(Entry {
             name,
             origin: self.origin,
+            origin_kind: self.kind,
+            schema,
             make,
         });
     }
 
-    /// Registers a task type (`type = "type_name"` in a task table).
-    pub fn task(&mut self, type_name: &'static str, make: TaskFactory) {
-        self.tasks.push(TaskRegistration {
-            type_name,
-            origin: self.origin,
-            make,
-        });
+    /// Registers robot module `T` (`module = T::TYPE_NAME` in manifests).
+    pub fn robot<T: RobotType>(&mut self) {
+        self.push(T::TYPE_NAME, None, Maker::Robot(kinds::make_robot::<T>));
     }
 
-    /// Registers a constraint type.
-    pub fn constraint(&mut self, type_name: &'static str, make: ConstraintFactory) {
-        self.constraints.push(ConstraintRegistration {
-            type_name,
-            origin: self.origin,
-            make,
-        });
+    /// Registers a robot module under `name` with a constructor.
+    pub fn robot_fn(&mut self, name: &'static str, make: RobotModuleFactory) {
+        self.push(name, None, Maker::Robot(make));
     }
 
-    /// Registers an FSM state type (`base = "type_name"` in a state table).
-    ///
+    /// Registers task type `T` (`type = T::TYPE_NAME` in a task table).
+    pub fn task<T: TaskType>(&mut self) {
+        let schema: SchemaFn = kinds::schema::<T::Config>;
+        self.push(T::TYPE_NAME, Some(schema), Maker::Task(kinds::make_task::<T>));
+    }
+
+    /// Registers a task type under `type_name` with a raw factory (no schema).
+    pub fn task_fn(&mut self, type_name: &'static str, make: TaskFactory) {
+        self.push(type_name, None, Maker::Task(make));
+    }
+
+    /// Registers constraint type `T`.
+    pub fn constraint<T: ConstraintType>(&mut self) {
+        let schema: SchemaFn = kinds::schema::<T::Config>;
+        self.push(
+            T::TYPE_NAME,
+            Some(schema),
+            Maker::Constraint(kinds::make_constraint::<T>),
+        );
+    }
+
+    /// Registers a constraint type under `type_name` with a raw factory (no schema).
+    pub fn constraint_fn(&mut self, type_name: &'static str, make: ConstraintFactory) {
+        self.push(type_name, None, Maker::Constraint(make));
+    }
+
+    /// Registers FSM state type `T` (`base = T::TYPE_NAME` in a state table).
+    pub fn state<T: StateType>(&mut self) {
+        let schema: SchemaFn = kinds::schema::<T::Config>;
+        self.state_with(T::TYPE_NAME, Some(schema), kinds::make_state::<T>);
+    }
+
+    /// Registers an FSM state type under `type_name` with a raw constructor (no schema).
+    pub fn state_fn(&mut self, type_name: &'static str, make: StateCtor) {
+        self.state_with(type_name, None, make);
+    }
+
     /// Every state it builds is wrapped so that a panic in it becomes an error naming the
     /// state, its type and this plugin (see the `guard` module for why the wrapping
     /// must happen here, in the plugin's own code).
-    pub fn state(&mut self, type_name: &'static str, make: StateCtor) {
-        let (origin, kind) = (self.origin, self.origin_kind());
+    fn state_with(&mut self, type_name: &'static str, schema: Option<SchemaFn>, make: StateCtor) {
+        let (origin, kind) = (self.origin, self.kind);
         let make: StateConstructor<Controller> = Arc::new(move |spec| {
             let built = catch_unwind(AssertUnwindSafe(|| make(spec))).map_err(|payload| {
                 crate::fsm::StateError::new(
@@ -131,68 +178,62 @@ impl Registrar {
             })??;
             Ok(GuardedState::wrap(built, type_name, origin, kind))
         });
-        self.states.push(RuntimeState {
-            type_name,
-            origin,
-            make,
-        });
+        self.push(type_name, schema, Maker::State(make));
     }
 
-    /// Registers an observer type (`type = "type_name"` in the observer pipeline).
-    pub fn observer(&mut self, type_name: &'static str, make: ObserverFactory) {
-        let (origin, kind) = (self.origin, self.origin_kind());
-        let make: ObserverMaker = Arc::new(move |name, config| {
-            let built = catch_unwind(AssertUnwindSafe(|| make(name, config))).map_err(|p| {
-                ConfigError {
-                    owner: format!("observer '{name}'"),
-                    key: "type".into(),
-                    message: format!(
-                        "the constructor of `{type_name}` from {} panicked: {}",
-                        describe_origin(origin, kind),
-                        panic_message(p.as_ref())
-                    ),
-                }
-            })??;
-            Ok(GuardedObserver::wrap(built, origin, kind))
-        });
-        self.observers.push(RuntimeObserver {
-            type_name,
-            origin,
-            make,
-        });
+    /// Registers observer type `T` (`type = T::TYPE_NAME` in the observer pipeline).
+    pub fn observer<T: ObserverType>(&mut self) {
+        let schema: SchemaFn = kinds::schema::<T::Config>;
+        self.observer_with(T::TYPE_NAME, Some(schema), kinds::make_observer::<T>);
     }
 
-    fn origin_kind(&self) -> OriginKind {
-        if self.dynamic {
-            OriginKind::Library
+    /// Registers an observer type under `type_name` with a raw factory (no schema).
+    pub fn observer_fn(&mut self, type_name: &'static str, make: ObserverFactory) {
+        self.observer_with(type_name, None, make);
+    }
+
+    fn observer_with(
+        &mut self,
+        type_name: &'static str,
+        schema: Option<SchemaFn>,
+        make: ObserverFactory,
+    ) {
+        let (origin, kind) = (self.origin, self.kind);
+        let make: ObserverMaker = if kind == OriginKind::Crate {
+            // Linked into the binary: one copy of everything, panics unwind to the runner.
+            Arc::new(make)
         } else {
-            OriginKind::InProcess
-        }
+            Arc::new(move |name, config| {
+                let built = catch_unwind(AssertUnwindSafe(|| make(name, config))).map_err(|p| {
+                    ConfigError {
+                        owner: kinds::owner("observer", name),
+                        key: "type".into(),
+                        message: format!(
+                            "the constructor of `{type_name}` from {} panicked: {}",
+                            describe_origin(origin, kind),
+                            panic_message(p.as_ref())
+                        ),
+                    }
+                })??;
+                Ok(GuardedObserver::wrap(built, origin, kind))
+            })
+        };
+        self.push(type_name, schema, Maker::Observer(make));
     }
 
     /// The names registered so far, with their kinds.
-    pub fn names(&self) -> Vec<(super::Kind, &'static str)> {
-        use super::Kind;
-        let mut v = Vec::new();
-        v.extend(self.robots.iter().map(|r| (Kind::Robot, r.name)));
-        v.extend(self.tasks.iter().map(|r| (Kind::Task, r.type_name)));
-        v.extend(
-            self.constraints
-                .iter()
-                .map(|r| (Kind::Constraint, r.type_name)),
-        );
-        v.extend(self.states.iter().map(|r| (Kind::State, r.type_name)));
-        v.extend(self.observers.iter().map(|r| (Kind::Observer, r.type_name)));
-        v
+    pub fn names(&self) -> Vec<(Kind, &'static str)> {
+        self.entries.iter().map(|e| (e.kind(), e.name)).collect()
     }
 }
 
-/// What `export_plugin!`'s `tact_plugin_register` runs, inside the plugin: routes the
-/// plugin's log lines to the host, then calls the plugin's function, turning a panic into
-/// a registration failure the host reports.
+/// What `export_plugin!`'s `tact_plugin_register` and the host's run of a
+/// `register_plugin!` function execute, inside the plugin: routes the plugin's log lines
+/// to the host, then calls the plugin's function, turning a panic into a registration
+/// failure the host reports.
 #[doc(hidden)]
 pub fn __run_registration(registrar: &mut Registrar, register: fn(&mut Registrar)) {
-    if registrar.dynamic {
+    if registrar.kind == OriginKind::Library {
         hostlog::install_in_plugin(registrar.logger, registrar.origin);
     }
     // Runs in the plugin's copy of the framework, the registrar's probe came from tact's.
@@ -221,10 +262,10 @@ mod tests {
 
     #[test]
     fn a_plugin_hashing_datastore_keys_differently_is_refused() {
-        let mut same = Registrar::new("libsame.so", false, hostlog::host_logger());
+        let mut same = Registrar::new("libsame.so", OriginKind::InProcess, hostlog::host_logger());
         __run_registration(&mut same, nothing);
         assert_eq!(same.failure, None, "the same copy hashes alike");
-        let mut r = Registrar::new("libother.so", false, hostlog::host_logger());
+        let mut r = Registrar::new("libother.so", OriginKind::InProcess, hostlog::host_logger());
         // What a plugin built against another foldhash would see: another probe.
         r.datastore_probe ^= 1;
         __run_registration(&mut r, nothing);

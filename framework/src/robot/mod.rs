@@ -11,4 +11,4 @@ pub use instance::{Robot, RobotError, RobotShape, RobotSurface};
 pub use module::{
     CollisionShape, DeviceDecl, DeviceKind, RobotModule, SelfCollisionPair, ShapeGeometry, Surface,
 };
-pub use registry::{find_robot_module, robot_module_names, RobotModuleEntry};
+pub use registry::{find_robot_module, robot_module_names};

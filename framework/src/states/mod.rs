@@ -9,9 +9,10 @@ pub use devices::{DeviceCommand, DeviceCommandState, Image, Say, Show, Speech};
 pub use meta_tasks::MetaTasks;
 pub use posture::PostureState;
 
-crate::register_state!("Posture", |spec| Ok(Box::new(PostureState::new(
-    &spec.name
-))));
-crate::register_state!("MetaTasks", |spec| Ok(Box::new(MetaTasks::new(&spec.name))));
-crate::register_state!("Say", |spec| Ok(Box::new(Say::new(&spec.name))));
-crate::register_state!("Show", |spec| Ok(Box::new(Show::new(&spec.name))));
+/// Registers the framework's generic states.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.state_fn("Posture", |spec| Ok(Box::new(PostureState::new(&spec.name))));
+    r.state_fn("MetaTasks", |spec| Ok(Box::new(MetaTasks::new(&spec.name))));
+    r.state_fn("Say", |spec| Ok(Box::new(Say::new(&spec.name))));
+    r.state_fn("Show", |spec| Ok(Box::new(Show::new(&spec.name))));
+}

@@ -1,7 +1,6 @@
 //! Building tasks and constraints from TOML tables by registered type name.
 
-use crate::config::{Config, ConfigError};
-use crate::fsm::closest_name;
+use crate::config::{unknown_tail, Config, ConfigError};
 use crate::plugin::{constraint_factory, constraint_types, task_factory, task_types};
 use crate::qp::completion::Completion;
 use crate::qp::constraint::Constraint;
@@ -9,19 +8,24 @@ use crate::qp::task::Task;
 use toml::Table;
 
 fn unknown(c: &Config, kind: &str, name: &str, known: Vec<&str>) -> ConfigError {
-    let hint = closest_name(name, known.iter().copied())
-        .map(|n| format!(" (did you mean '{n}'?)"))
-        .unwrap_or_default();
     c.error(
         "type",
-        format!(
-            "unknown {kind} type '{name}'{hint}; registered: {}",
-            known.join(", ")
-        ),
+        format!("unknown {kind} type `{name}`{}", unknown_tail(name, &known)),
     )
 }
 
+/// `table` without the keys the manifest reads itself: the factory sees only its own.
+fn own_keys(table: &Table, manifest_keys: &[&str]) -> Table {
+    let mut t = table.clone();
+    for k in manifest_keys {
+        t.remove(*k);
+    }
+    t
+}
+
 /// A task from `{ type = "...", ..., completion = {...} }`, and its completion criterion.
+///
+/// The task's factory gets the table without `type` and `completion`.
 pub fn task_from_config(
     name: &str,
     table: &Table,
@@ -41,11 +45,11 @@ pub fn task_from_config(
             c.error(&key, m)
         })?),
     };
-    let task = (reg.make)(name, table)?;
+    let task = (reg.make)(name, &own_keys(table, &["type", "completion"]))?;
     Ok((task, completion))
 }
 
-/// A constraint from `{ type = "...", ... }`.
+/// A constraint from `{ type = "...", ... }`; its factory gets the table without `type`.
 pub fn constraint_from_config(
     name: &str,
     table: &Table,
@@ -54,5 +58,5 @@ pub fn constraint_from_config(
     let type_name = c.str("type")?;
     let reg = constraint_factory(type_name)
         .ok_or_else(|| unknown(&c, "constraint", type_name, constraint_types()))?;
-    (reg.make)(name, table)
+    (reg.make)(name, &own_keys(table, &["type"]))
 }

@@ -173,4 +173,7 @@ fn from_config(
     Ok(Box::new(task))
 }
 
-crate::register_task!("com", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("com", from_config);
+}

@@ -250,5 +250,8 @@ fn look_at_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>,
     build(name, table, "look_at")
 }
 
-crate::register_task!("gaze", gaze_from_config);
-crate::register_task!("look_at", look_at_from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("gaze", gaze_from_config);
+    r.task_fn("look_at", look_at_from_config);
+}

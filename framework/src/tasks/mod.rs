@@ -19,7 +19,19 @@ pub use common::{
 };
 pub use gaze::GazeTask;
 pub use pbvs::PbvsTask;
-pub use posture::{PostureTask, SavedStiffness};
+pub use posture::{JointTarget, PostureTask, PostureTaskConfig, SavedStiffness};
 pub use relative::RelativeTransformTask;
 pub use transform::{OrientationTask, PositionTask, TransformTask};
 pub use wrench::{AssistiveTorqueTask, ContactRef, WrenchTask};
+
+/// Registers the task types of this catalogue.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    admittance::register(r);
+    com::register(r);
+    gaze::register(r);
+    pbvs::register(r);
+    posture::register(r);
+    relative::register(r);
+    transform::register(r);
+    wrench::register(r);
+}

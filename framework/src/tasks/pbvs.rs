@@ -187,4 +187,7 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
     Ok(Box::new(task))
 }
 
-crate::register_task!("pbvs", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("pbvs", from_config);
+}

@@ -1,6 +1,13 @@
 //! Joint-space posture task.
 
-use crate::config::{ranges, Range};
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::Deserialize;
+
+use crate::config::typed::{bounds, Num};
+use crate::config::{ConfigError, Range};
+use crate::plugin::TaskType;
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use nalgebra::DVector;
 
@@ -234,24 +241,10 @@ impl PostureTask {
 }
 
 impl Task for PostureTask {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn type_name(&self) -> &'static str {
-        "posture"
-    }
+    crate::task_common!();
 
     fn dim(&self) -> usize {
         self.joints.len()
-    }
-
-    fn gains(&self) -> &TaskGains {
-        &self.gains
-    }
-
-    fn gains_mut(&mut self) -> &mut TaskGains {
-        &mut self.gains
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError> {
@@ -278,41 +271,59 @@ impl Task for PostureTask {
     }
 }
 
-/// A joint target (rad or m) before the joint is known: finite, and within 1e3 (over a
-/// hundred turns), beyond which it is a unit mistake whatever the joint.
-const JOINT_TARGET: Range = Range::closed(-1e3, 1e3, "rad or m");
+crate::bound!(
+    /// A joint target (rad or m) before the joint is known: within 1e3 (over a hundred
+    /// turns), beyond which it is a unit mistake whatever the joint.
+    pub JointTarget = Range::closed(-1e3, 1e3, "rad or m")
+);
 
-/// Builds a posture task from TOML: `robot`, `joints` (optional), `stiffness` (1),
-/// `weight` (10), `target` (table joint → rad, optional).
-fn from_config(
-    name: &str,
-    table: &toml::Table,
-) -> Result<Box<dyn Task>, crate::config::ConfigError> {
-    let c = crate::config::Config::new(format!("task '{name}'"), table);
-    c.check_keys(&[
-        "type",
-        "robot",
-        "joints",
-        "stiffness",
-        "weight",
-        "target",
-        "completion",
-    ])?;
-    let mut task = PostureTask::new(name, c.str("robot")?).with_gains(
-        c.f64_in("stiffness", 1.0, ranges::STIFFNESS)?,
-        c.f64_in("weight", 10.0, ranges::WEIGHT)?,
-    );
-    if let Some(joints) = c.opt_string_list("joints")? {
-        task.selected = Some(joints);
-    }
-    if let Some(t) = c.opt_table("target")? {
-        for key in t.table().keys() {
-            // Checked against the joint's limits at the first update, when the robot is known.
-            task.set_target(key, t.required_f64_in(key, JOINT_TARGET)?);
-            task.configured.push(key.clone());
-        }
-    }
-    Ok(Box::new(task))
+/// The keys of a `posture` task.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PostureTaskConfig {
+    /// The robot whose joints are driven.
+    pub robot: String,
+    /// The joints driven (default: every actuated joint).
+    #[serde(default)]
+    pub joints: Option<Vec<String>>,
+    /// Convergence stiffness of every joint (damping 2√K).
+    #[serde(default = "posture_stiffness")]
+    pub stiffness: Num<bounds::Stiffness>,
+    /// Task weight.
+    #[serde(default = "posture_weight")]
+    pub weight: Num<bounds::Weight>,
+    /// Target per joint name (default: the posture at the first update); checked against
+    /// the joint's limits when the robot is known.
+    #[serde(default)]
+    pub target: BTreeMap<String, Num<JointTarget>>,
 }
 
-crate::register_task!("posture", from_config);
+/// mc_rtc's posture stiffness.
+fn posture_stiffness() -> Num<bounds::Stiffness> {
+    Num::constant(1.0)
+}
+
+/// mc_rtc's posture weight.
+fn posture_weight() -> Num<bounds::Weight> {
+    Num::constant(10.0)
+}
+
+impl TaskType for PostureTask {
+    const TYPE_NAME: &'static str = "posture";
+    type Config = PostureTaskConfig;
+
+    fn build(name: &str, c: PostureTaskConfig) -> Result<Self, ConfigError> {
+        let mut task = PostureTask::new(name, &c.robot).with_gains(*c.stiffness, *c.weight);
+        task.selected = c.joints;
+        for (joint, value) in c.target {
+            task.set_target(&joint, *value);
+            task.configured.push(joint);
+        }
+        Ok(task)
+    }
+}
+
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task::<PostureTask>();
+}

@@ -232,4 +232,7 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
     Ok(Box::new(task))
 }
 
-crate::register_task!("relative_transform", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("relative_transform", from_config);
+}

@@ -275,7 +275,6 @@ macro_rules! frame_task {
             Ok(Box::new(task))
         }
 
-        crate::register_task!($type_name, $factory);
     };
 }
 
@@ -298,3 +297,10 @@ frame_task!(
     /// stiffness 2, weight 500. TOML keys as for `transform` (`dim_weight` of 3 numbers).
     OrientationTask, "orientation", Part::Orientation, 3, 2.0, 500.0, orientation_from_config
 );
+
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("transform", transform_from_config);
+    r.task_fn("position", position_from_config);
+    r.task_fn("orientation", orientation_from_config);
+}

@@ -203,7 +203,6 @@ fn wrench_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, 
     Ok(Box::new(task))
 }
 
-crate::register_task!("wrench", wrench_from_config);
 
 /// Direct objective `‖τ_a + J_hpᵀ f_rh‖` (SPEC eq. 5.19): the contact force produces the
 /// assistive torque τ_a on selected joints of a human.
@@ -428,4 +427,8 @@ fn assistive_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task
     Ok(Box::new(task))
 }
 
-crate::register_task!("assistive_torque", assistive_from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("wrench", wrench_from_config);
+    r.task_fn("assistive_torque", assistive_from_config);
+}

@@ -1,9 +1,20 @@
 //! `Pause`: waits for a duration.
 
+use schemars::JsonSchema;
+use serde::Deserialize;
 use toml::Table;
 
-use crate::config::ranges;
+use crate::config::typed::{bounds, Num};
 use crate::fsm::{FsmContext, State, StateConfig, StateError};
+
+/// The keys of a `Pause` state.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PauseConfig {
+    /// How long to wait (may come from a later `configure`, required by `start`).
+    #[serde(default)]
+    pub duration: Option<Num<bounds::Duration>>,
+}
 
 /// Waits `duration` seconds (config key `duration`, in [0, 1e6]), then outputs `"OK"`.
 ///
@@ -43,7 +54,13 @@ impl Pause {
     }
 
     fn duration(&self) -> Result<f64, StateError> {
-        self.config.required_f64_in("duration", ranges::DURATION)
+        let c: PauseConfig = self.config.parse()?;
+        c.duration
+            .map(Num::get)
+            .ok_or_else(|| {
+                let range = <bounds::Duration as crate::config::typed::Bound>::RANGE;
+                self.config.error("duration", format!("missing ({range} is required)"))
+            })
     }
 }
 
@@ -54,12 +71,8 @@ impl<C: FsmContext> State<C> for Pause {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&["duration"])?;
-        // `duration` may arrive in a later configure call; check it only if present.
-        if self.config.get("duration").is_some() {
-            self.duration()?;
-        }
-        Ok(())
+        // `duration` may arrive in a later configure call: only `start` requires it.
+        self.config.parse::<PauseConfig>().map(|_| ())
     }
 
     fn start(&mut self, ctx: &mut C) -> Result<(), StateError> {

@@ -432,4 +432,7 @@ impl Observer for PostureCompliance {
     }
 }
 
-tact_framework::register_observer!(PostureCompliance::TYPE_NAME, PostureCompliance::from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.observer_fn(PostureCompliance::TYPE_NAME, PostureCompliance::from_config);
+}

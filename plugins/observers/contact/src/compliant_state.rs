@@ -419,6 +419,7 @@ impl State<Controller> for CompliantPosture {
     }
 }
 
-tact_framework::register_state!(CompliantPosture::TYPE_NAME, |spec| Ok(Box::new(
-    CompliantPosture::new(&spec.name)
-)));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn(CompliantPosture::TYPE_NAME, |spec| Ok(Box::new( CompliantPosture::new(&spec.name) )));
+}

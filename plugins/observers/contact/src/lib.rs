@@ -14,3 +14,13 @@ pub mod model;
 pub mod model_set;
 pub mod motion;
 pub mod observer;
+
+/// Registers this crate's types.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    compliance::register(r);
+    compliant_state::register(r);
+    motion::register(r);
+    observer::register(r);
+}
+
+tact_framework::register_plugin!(register);

@@ -597,9 +597,10 @@ impl State<Controller> for RandomJointMotion {
     }
 }
 
-tact_framework::register_state!(RandomJointMotion::TYPE_NAME, |spec| Ok(Box::new(
-    RandomJointMotion::new(&spec.name)
-)));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn(RandomJointMotion::TYPE_NAME, |spec| Ok(Box::new( RandomJointMotion::new(&spec.name) )));
+}
 
 /// The posture task a state's `task` key names (default `<robot>_posture`), checked to be
 /// a posture task of the controller: its name and the task.

@@ -793,4 +793,7 @@ impl Observer for ContactObserver {
     }
 }
 
-tact_framework::register_observer!(ContactObserver::TYPE_NAME, ContactObserver::from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.observer_fn(ContactObserver::TYPE_NAME, ContactObserver::from_config);
+}

@@ -73,7 +73,19 @@ impl Human {
     }
 }
 
-tact_framework::register_robot!("human", Human::new);
+impl tact_framework::plugin::RobotType for Human {
+    const TYPE_NAME: &'static str = "human";
+    fn create() -> Self {
+        Human::new()
+    }
+}
+
+/// Registers this crate's robot module.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.robot::<Human>();
+}
+
+tact_framework::register_plugin!(register);
 
 /// A self-collision pair with 3 cm interaction and 1 cm security distances.
 fn pair(first: &str, second: &str) -> SelfCollisionPair {

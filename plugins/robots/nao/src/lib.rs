@@ -74,7 +74,19 @@ impl Nao {
     }
 }
 
-tact_framework::register_robot!("nao", Nao::new);
+impl tact_framework::plugin::RobotType for Nao {
+    const TYPE_NAME: &'static str = "nao";
+    fn create() -> Self {
+        Nao::new()
+    }
+}
+
+/// Registers this crate's robot module.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.robot::<Nao>();
+}
+
+tact_framework::register_plugin!(register);
 
 /// A self-collision pair with this module's distances.
 fn pair(first: &str, second: &str) -> SelfCollisionPair {

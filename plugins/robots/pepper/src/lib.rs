@@ -65,7 +65,19 @@ impl Pepper {
     }
 }
 
-tact_framework::register_robot!("pepper", Pepper::new);
+impl tact_framework::plugin::RobotType for Pepper {
+    const TYPE_NAME: &'static str = "pepper";
+    fn create() -> Self {
+        Pepper::new()
+    }
+}
+
+/// Registers this crate's robot module.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.robot::<Pepper>();
+}
+
+tact_framework::register_plugin!(register);
 
 impl RobotModule for Pepper {
     fn name(&self) -> &str {

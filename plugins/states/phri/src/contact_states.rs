@@ -28,12 +28,9 @@ pub use make_contact::MakeContact;
 pub use pre_contact::PreContact;
 pub use remove_contacts::RemoveContacts;
 
-tact_framework::register_state!("PreContact", |spec| Ok(Box::new(PreContact::new(
-    &spec.name
-))));
-tact_framework::register_state!("MakeContact", |spec| Ok(Box::new(MakeContact::new(
-    &spec.name
-))));
-tact_framework::register_state!("RemoveContacts", |spec| Ok(Box::new(RemoveContacts::new(
-    &spec.name
-))));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn("PreContact", |spec| Ok(Box::new(PreContact::new( &spec.name ))));
+    r.state_fn("MakeContact", |spec| Ok(Box::new(MakeContact::new( &spec.name ))));
+    r.state_fn("RemoveContacts", |spec| Ok(Box::new(RemoveContacts::new( &spec.name ))));
+}

@@ -274,7 +274,8 @@ impl State<Controller> for WaitTouch {
     fn teardown(&mut self, _ctl: &mut Controller) {}
 }
 
-tact_framework::register_state!("Gripper", |spec| Ok(Box::new(GripperState::new(
-    &spec.name
-))));
-tact_framework::register_state!("WaitTouch", |spec| Ok(Box::new(WaitTouch::new(&spec.name))));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn("Gripper", |spec| Ok(Box::new(GripperState::new( &spec.name ))));
+    r.state_fn("WaitTouch", |spec| Ok(Box::new(WaitTouch::new(&spec.name))));
+}

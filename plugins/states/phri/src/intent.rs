@@ -329,6 +329,7 @@ impl State<Controller> for IntentCommunication {
     }
 }
 
-tact_framework::register_state!("IntentCommunication", |spec| Ok(Box::new(
-    IntentCommunication::new(&spec.name)
-)));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn("IntentCommunication", |spec| Ok(Box::new( IntentCommunication::new(&spec.name) )));
+}

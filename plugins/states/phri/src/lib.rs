@@ -21,3 +21,14 @@ pub mod intent;
 pub mod navigation;
 pub mod retreat;
 pub mod support;
+
+/// Registers this crate's types.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    contact_states::register(r);
+    handover::register(r);
+    intent::register(r);
+    navigation::register(r);
+    retreat::register(r);
+}
+
+tact_framework::register_plugin!(register);

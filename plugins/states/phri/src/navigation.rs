@@ -524,6 +524,7 @@ impl State<Controller> for NavigateToHuman {
     }
 }
 
-tact_framework::register_state!("NavigateToHuman", |spec| Ok(Box::new(
-    NavigateToHuman::new(&spec.name)
-)));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn("NavigateToHuman", |spec| Ok(Box::new( NavigateToHuman::new(&spec.name) )));
+}

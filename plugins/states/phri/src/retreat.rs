@@ -295,5 +295,8 @@ impl State<Controller> for ThankYou {
     fn teardown(&mut self, _ctl: &mut Controller) {}
 }
 
-tact_framework::register_state!("MoveAway", |spec| Ok(Box::new(MoveAway::new(&spec.name))));
-tact_framework::register_state!("ThankYou", |spec| Ok(Box::new(ThankYou::new(&spec.name))));
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.state_fn("MoveAway", |spec| Ok(Box::new(MoveAway::new(&spec.name))));
+    r.state_fn("ThankYou", |spec| Ok(Box::new(ThankYou::new(&spec.name))));
+}

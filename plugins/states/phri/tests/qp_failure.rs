@@ -41,7 +41,12 @@ fn infeasible_after(name: &str, table: &toml::Table) -> Result<Box<dyn Constrain
     }))
 }
 
-tact_framework::register_constraint!("test_infeasible_after", infeasible_after);
+/// This test binary's static registration, as a linked crate makes it.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.constraint_fn("test_infeasible_after", infeasible_after);
+}
+
+tact_framework::register_plugin!(register);
 
 /// The fault time (s): StandStraight takes ~2 s, the navigation runs from there to ~20 s.
 const FAULT_AT: f64 = 8.0;

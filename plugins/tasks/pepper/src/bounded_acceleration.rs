@@ -271,7 +271,10 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, C
     ))
 }
 
-tact_framework::register_constraint!("bounded_base_acceleration", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.constraint_fn("bounded_base_acceleration", from_config);
+}
 
 #[cfg(test)]
 mod tests {

@@ -238,7 +238,10 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
     Ok(Box::new(task))
 }
 
-tact_framework::register_task!("com_relative_body", from_config);
+/// Registers this file's types.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.task_fn("com_relative_body", from_config);
+}
 
 #[cfg(test)]
 mod tests {

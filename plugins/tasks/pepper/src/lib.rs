@@ -17,3 +17,11 @@ pub mod scenario;
 
 pub use bounded_acceleration::{BaseLimits, BoundedAccelerationConstraint, LinearBound};
 pub use com_relative_body::{relative_com, CoMRelativeBodyTask};
+
+/// Registers this crate's types.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    bounded_acceleration::register(r);
+    com_relative_body::register(r);
+}
+
+tact_framework::register_plugin!(register);
