@@ -185,40 +185,66 @@ fn stdout_of(args: &[&str]) -> String {
 #[test]
 fn schema_prints_the_keys_of_a_registered_type() {
     let text = stdout_of(&["plugins", "list", "--schema", "posture"]);
-    assert!(text.starts_with("task type `posture` (from tact-framework)\n"), "{text}");
+    assert!(
+        text.starts_with("task type `posture` (from tact-framework)\n"),
+        "{text}"
+    );
     // The posture task's stiffness: mc_rtc's default 1, the shared stiffness range.
-    let row = text.lines().find(|l| l.trim_start().starts_with("stiffness")).expect(&text);
+    let row = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("stiffness"))
+        .expect(&text);
     for cell in ["number", "1.0", "[0, 1e6] 1/s²", "Convergence stiffness"] {
         assert!(row.contains(cell), "{row}");
     }
-    assert!(text.lines().any(|l| l.contains("robot") && l.contains("required")), "{text}");
+    assert!(
+        text.lines()
+            .any(|l| l.contains("robot") && l.contains("required")),
+        "{text}"
+    );
 
     let json = stdout_of(&["plugins", "list", "--schema", "Pause", "--json"]);
     let schema: serde_json::Value = serde_json::from_str(&json).unwrap();
     let duration = schema["properties"]["duration"].to_string();
     assert!(duration.contains(r#""unit":"s""#), "{json}");
 
-    let out = tact(&["plugins", "list", "--schema", "postur"]);
+    let out = tact(&["plugins", "list", "--schema", "joint_limit"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(
-        stderr.contains("unknown plugin type `postur`; did you mean `posture`?; known: "),
+        stderr.contains("unknown plugin type `joint_limit`; did you mean `joint_limits`?; known: "),
         "{stderr}"
     );
     // A type registered with a raw factory says so instead of printing nothing.
     let out = tact(&["plugins", "list", "--schema", "com"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("task type `com` (from tact-framework) has no typed configuration"), "{stderr}");
+    assert!(
+        stderr.contains("task type `com` (from tact-framework) has no typed configuration"),
+        "{stderr}"
+    );
 }
 
 #[test]
 fn a_plugin_type_has_a_schema_too() {
     let lib = example_plugin().canonicalize().unwrap();
-    let text = stdout_of(&["plugins", "list", "--plugin", lib.to_str().unwrap(), "--schema", "Waver"]);
+    let text = stdout_of(&[
+        "plugins",
+        "list",
+        "--plugin",
+        lib.to_str().unwrap(),
+        "--schema",
+        "Waver",
+    ]);
     assert!(text.starts_with("state type `Waver` (from "), "{text}");
     // `period`: bounds::Period, (0, 1e6] s; its doc comment is the description.
-    let row = text.lines().find(|l| l.trim_start().starts_with("period")).expect(&text);
-    assert!(row.contains("(0, 1e6] s") && row.contains("Duration of one back-and-forth."), "{row}");
+    let row = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("period"))
+        .expect(&text);
+    assert!(
+        row.contains("(0, 1e6] s") && row.contains("Duration of one back-and-forth."),
+        "{row}"
+    );
 }
 
 #[test]

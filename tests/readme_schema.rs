@@ -12,11 +12,16 @@ fn schema_blocks(readme: &str) -> Vec<(String, String)> {
     let mut rest = readme;
     while let Some(start) = rest.find("<!-- schema: ") {
         let after = &rest[start + "<!-- schema: ".len()..];
-        let (name, body) = after.split_once(" -->").expect("an opening marker ends in ` -->`");
+        let (name, body) = after
+            .split_once(" -->")
+            .expect("an opening marker ends in ` -->`");
         let (table, tail) = body
             .split_once("<!-- /schema -->")
             .unwrap_or_else(|| panic!("the schema block `{name}` has no `<!-- /schema -->`"));
-        out.push((name.trim().to_string(), table.trim_start_matches('\n').to_string()));
+        out.push((
+            name.trim().to_string(),
+            table.trim_start_matches('\n').to_string(),
+        ));
         rest = tail;
     }
     out

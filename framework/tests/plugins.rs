@@ -495,3 +495,73 @@ fn log_lines_reach_the_host_sink() {
     );
     plugin::set_log_sink(plugin::stderr_sink);
 }
+
+/// A task factory that refuses the keys the manifest reads itself (`type`, `completion`).
+fn own_keys_only(
+    name: &str,
+    table: &Table,
+) -> Result<Box<dyn tact_framework::qp::task::Task>, tact_framework::config::ConfigError> {
+    let leaked: Vec<&String> = table
+        .keys()
+        .filter(|k| *k == "type" || *k == "completion")
+        .collect();
+    assert!(leaked.is_empty(), "the factory saw {leaked:?}");
+    assert_eq!(
+        table.get("joints").and_then(|j| j.as_array()).map(Vec::len),
+        Some(1)
+    );
+    Ok(Box::new(tact_framework::tasks::PostureTask::new(
+        name, "arm",
+    )))
+}
+
+fn register_table_probe(r: &mut Registrar) {
+    r.task_fn("table_probe", own_keys_only);
+}
+
+#[test]
+fn a_factory_sees_only_its_own_keys() {
+    plugin::register_in_process("table-probe", register_table_probe).unwrap();
+    let table: Table =
+        toml::from_str("type = \"table_probe\"\njoints = [\"j1\"]\ncompletion = { timeout = 1.0 }")
+            .unwrap();
+    let (task, completion) = tact_framework::tasks::task_from_config("probe", &table).unwrap();
+    assert_eq!(task.name(), "probe");
+    assert!(
+        completion.is_some(),
+        "the completion is still read, by the builder"
+    );
+}
+
+#[test]
+fn typed_types_keep_their_schema_and_report_keys_alike() {
+    let schema = plugin::schema(Kind::Task, "posture")
+        .unwrap()
+        .expect("posture is typed");
+    let keys = tact_framework::config::typed::keys(&schema);
+    let mut names: Vec<&str> = keys.iter().map(|k| k.key.as_str()).collect();
+    names.sort_unstable();
+    assert_eq!(names, ["joints", "robot", "stiffness", "target", "weight"]);
+    assert!(
+        plugin::schema(Kind::Task, "com").unwrap().is_none(),
+        "com has a raw factory"
+    );
+    assert!(plugin::schema(Kind::State, "Pause").unwrap().is_some());
+    assert!(plugin::schema(Kind::Task, "postur").is_err());
+
+    let bad: Table = toml::from_str("type = \"posture\"\nrobot = \"arm\"\nstifness = 1").unwrap();
+    let e = tact_framework::tasks::task_from_config("p", &bad)
+        .err()
+        .unwrap();
+    assert_eq!(
+        e.to_string(),
+        "task 'p': key `stifness`: unknown key; did you mean `stiffness`?; known: joints, robot, stiffness, target, weight"
+    );
+    let e = plugin::make_observer("Encoder", "enc", &toml::from_str("robot = 1").unwrap())
+        .err()
+        .unwrap();
+    assert_eq!(
+        e.to_string(),
+        "observer 'enc': key `robot`: unknown key; did you mean `robots`?; known: robots"
+    );
+}

@@ -136,6 +136,7 @@ fn key_table(keys: &[typed::KeyDoc]) -> String {
             let pad = w - cell.chars().count();
             let _ = write!(line, " {cell}{} ", " ".repeat(pad));
         }
+        line.push(' ');
         line.push_str(&row[4]);
         out.push_str(line.trim_end());
         out.push('\n');

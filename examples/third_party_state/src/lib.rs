@@ -133,7 +133,9 @@ impl Observer for JointAngle {
         let degrees = ctl.robots[r].q_measured[q].to_degrees();
         match ctl.datastore.get_mut::<f64>(&self.key) {
             Ok(d) => *d = degrees, // in place: no allocation once the entry exists
-            Err(_) => drop(ctl.datastore.insert(self.key.clone(), degrees)),
+            Err(_) => {
+                ctl.datastore.insert(self.key.clone(), degrees);
+            }
         }
         Ok(())
     }

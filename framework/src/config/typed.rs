@@ -292,10 +292,14 @@ impl<B: Bound> JsonSchema for ScalarOrVec<B> {
 /// Reads `table` as a `T`, refusing keys that are not in `T`'s schema first: the check
 /// that `deny_unknown_fields` cannot make for a struct with a `#[serde(flatten)]` field
 /// (such as a task's gains), with the same message.
-pub fn read<T: DeserializeOwned + JsonSchema>(owner: &str, table: &Table) -> Result<T, ConfigError> {
+pub fn read<T: DeserializeOwned + JsonSchema>(
+    owner: &str,
+    table: &Table,
+) -> Result<T, ConfigError> {
     let schema = schema_for::<T>();
     if let Some(props) = schema.get("properties").and_then(|p| p.as_object()) {
-        let known: Vec<&str> = props.keys().map(String::as_str).collect();
+        let mut known: Vec<&str> = props.keys().map(String::as_str).collect();
+        known.sort_unstable();
         if let Some(key) = table.keys().find(|k| !props.contains_key(k.as_str())) {
             return Err(unknown_key(owner, key.clone(), &known));
         }
@@ -368,7 +372,11 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
             return ConfigError {
                 owner: owner.into(),
                 key: path,
-                message: format!("expected {}, found {}", toml_expected(expected), toml_found(found)),
+                message: format!(
+                    "expected {}, found {}",
+                    toml_expected(expected),
+                    toml_found(found)
+                ),
             };
         }
     }
@@ -605,6 +613,7 @@ fn show_toml(v: &serde_json::Value) -> String {
                 a.iter().map(show_toml).collect::<Vec<_>>().join(", ")
             )
         }
+        serde_json::Value::Object(o) if o.is_empty() => "{}".into(),
         serde_json::Value::Object(o) => format!(
             "{{ {} }}",
             o.iter()
@@ -730,9 +739,8 @@ mod tests {
         let e = parse("robot = 'p'\nstifness = 1").unwrap_err();
         assert_eq!((e.owner.as_str(), e.key.as_str()), ("task 't'", "stifness"));
         assert!(
-            e.message.starts_with(
-                "unknown key; did you mean `stiffness`?; known: robot, stiffness"
-            ),
+            e.message
+                .starts_with("unknown key; did you mean `stiffness`?; known: robot, stiffness"),
             "{}",
             e.message
         );

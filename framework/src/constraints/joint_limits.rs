@@ -6,7 +6,12 @@
 //! bound keeps the next integrated position (`q + v dt + ½ a dt²`) inside the limits, so a
 //! limit is never crossed whatever the tasks ask. Velocity limits bound the next velocity.
 
-use crate::config::Range;
+use schemars::JsonSchema;
+use serde::Deserialize;
+
+use crate::config::typed::Num;
+use crate::config::{ConfigError, Range};
+use crate::plugin::ConstraintType;
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::task::{QpContext, UpdateError};
 
@@ -68,7 +73,7 @@ impl Constraint for JointLimitsConstraint {
     }
 
     fn type_name(&self) -> &'static str {
-        "joint_limits"
+        Self::TYPE_NAME
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
@@ -166,42 +171,77 @@ impl Constraint for JointLimitsConstraint {
     }
 }
 
-/// Builds joint limits from TOML: `robot`, `interaction` (0.1), `security` (0.01),
-/// `offset` (0.5 rad/s), `velocity_fraction` (1).
-fn from_config(
-    name: &str,
-    table: &toml::Table,
-) -> Result<Box<dyn Constraint>, crate::config::ConfigError> {
-    let c = crate::config::Config::new(format!("constraint '{name}'"), table);
-    c.check_keys(&[
-        "type",
-        "robot",
-        "interaction",
-        "security",
-        "offset",
-        "velocity_fraction",
-    ])?;
-    let mut k = JointLimitsConstraint::new(name, c.str("robot")?);
-    // Interaction and security distances are shares of each joint's range; the zones at
-    // both ends of a joint meet at half the range, so a larger interaction share would
-    // damp every motion everywhere.
-    const ZONE: Range = Range::closed(0.0, 0.5, "of the joint range");
-    k.damper.interaction = c.f64_in("interaction", 0.1, ZONE)?;
-    k.damper.security = c.f64_in("security", 0.01, ZONE)?;
-    if k.damper.security >= k.damper.interaction {
-        return Err(c.error("security", "must be smaller than `interaction`"));
+crate::bound!(
+    /// Interaction and security distances are shares of each joint's range; the zones at
+    /// both ends of a joint meet at half the range, so a larger interaction share would
+    /// damp every motion everywhere.
+    pub DamperZone = Range::closed(0.0, 0.5, "of the joint range")
+);
+crate::bound!(
+    /// An added damping speed, bounded like a speed limit.
+    pub DamperOffset = Range::closed(0.0, 1e3, "rad/s")
+);
+crate::bound!(
+    /// A share of the URDF velocity limits: above 1 would let the controller exceed them,
+    /// and 0 would forbid any motion.
+    pub VelocityFraction = Range::above(0.0, 1.0, "")
+);
+
+/// The keys of a `joint_limits` constraint.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimitsConstraintConfig {
+    /// The robot whose joint limits are kept.
+    pub robot: String,
+    /// Distance to a limit (share of the joint's range) where the velocity damper starts.
+    #[serde(default = "interaction")]
+    pub interaction: Num<DamperZone>,
+    /// Distance to a limit (share of the joint's range) the damper keeps; below `interaction`.
+    #[serde(default = "security")]
+    pub security: Num<DamperZone>,
+    /// Speed added to the damper's bound, so that a joint at rest may leave the zone.
+    #[serde(default = "offset")]
+    pub offset: Num<DamperOffset>,
+    /// Share of the URDF velocity limits the joints may reach.
+    #[serde(default = "velocity_fraction")]
+    pub velocity_fraction: Num<VelocityFraction>,
+}
+
+fn interaction() -> Num<DamperZone> {
+    Num::constant(0.1)
+}
+fn security() -> Num<DamperZone> {
+    Num::constant(0.01)
+}
+fn offset() -> Num<DamperOffset> {
+    Num::constant(0.5)
+}
+fn velocity_fraction() -> Num<VelocityFraction> {
+    Num::constant(1.0)
+}
+
+impl ConstraintType for JointLimitsConstraint {
+    const TYPE_NAME: &'static str = "joint_limits";
+    type Config = JointLimitsConstraintConfig;
+
+    fn build(name: &str, c: JointLimitsConstraintConfig) -> Result<Self, ConfigError> {
+        let mut k = JointLimitsConstraint::new(name, &c.robot);
+        if *c.security >= *c.interaction {
+            return Err(ConfigError {
+                owner: format!("constraint '{name}'"),
+                key: "security".into(),
+                message: "must be smaller than `interaction`".into(),
+            });
+        }
+        k.damper.interaction = *c.interaction;
+        k.damper.security = *c.security;
+        k.damper.offset = *c.offset;
+        k.velocity_fraction = *c.velocity_fraction;
+        Ok(k)
     }
-    // An added damping speed, bounded like a speed limit.
-    const OFFSET: Range = Range::closed(0.0, 1e3, "rad/s");
-    k.damper.offset = c.f64_in("offset", 0.5, OFFSET)?;
-    // A share of the URDF velocity limits: above 1 would let the controller exceed them,
-    // and 0 would forbid any motion.
-    const VELOCITY_FRACTION: Range = Range::above(0.0, 1.0, "");
-    k.velocity_fraction = c.f64_in("velocity_fraction", 1.0, VELOCITY_FRACTION)?;
-    Ok(Box::new(k))
 }
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut crate::plugin::Registrar) {
-    r.constraint_fn("joint_limits", from_config);
+    r.constraint::<JointLimitsConstraint>();
 }

@@ -10,7 +10,10 @@ pub use bounded_speed::{BoundedSpeedConstraint, SpeedFrame};
 pub use collision::{CollisionConstraint, CollisionPair, EnvironmentShape, PairStatus};
 pub use contact::{contact_kinematics, ContactConstraint, ContactKinematics};
 pub use dynamics::DynamicsConstraint;
-pub use joint_limits::{JointLimitsConstraint, VelocityDamper};
+pub use joint_limits::{
+    DamperOffset, DamperZone, JointLimitsConstraint, JointLimitsConstraintConfig, VelocityDamper,
+    VelocityFraction,
+};
 
 /// Registers the constraint types of this catalogue.
 pub(crate) fn register(r: &mut crate::plugin::Registrar) {

@@ -1,12 +1,14 @@
 //! `Encoder`: publishes each robot's measured joint state into the datastore.
 
 use nalgebra::DVector;
-use toml::Table;
+use schemars::JsonSchema;
+use serde::Deserialize;
 
 use super::{Observer, ObserverError};
-use crate::config::{Config, ConfigError};
+use crate::config::ConfigError;
 use crate::controller::Controller;
 use crate::datastore::DataStore;
+use crate::plugin::ObserverType;
 
 /// Copies each robot's measured configuration and velocity (what the interface read from
 /// the encoders) into the datastore, as `DVector<f64>`:
@@ -49,15 +51,6 @@ impl Encoder {
     /// The datastore key of robot `robot`'s measured velocity.
     pub fn v_key(robot: &str) -> String {
         format!("{robot}.encoders.v")
-    }
-
-    /// Builds the observer from its TOML config (`robots`, optional).
-    pub fn from_config(name: &str, config: &Table) -> Result<Box<dyn Observer>, ConfigError> {
-        let c = Config::new(format!("observer '{name}'"), config);
-        c.check_keys(&["type", "name", "robots"])?;
-        let mut e = Encoder::new(name);
-        e.robots = c.opt_string_list("robots")?;
-        Ok(Box::new(e))
     }
 
     fn update_keys(&mut self, ctl: &Controller) -> Result<(), ObserverError> {
@@ -105,7 +98,7 @@ impl Observer for Encoder {
     }
 
     fn type_name(&self) -> &'static str {
-        "Encoder"
+        Self::TYPE_NAME
     }
 
     fn reset(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
@@ -144,7 +137,27 @@ impl Observer for Encoder {
     }
 }
 
+/// The keys of an `Encoder` observer.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct EncoderConfig {
+    /// The robots whose measured state is published (default: every robot).
+    #[serde(default)]
+    pub robots: Option<Vec<String>>,
+}
+
+impl ObserverType for Encoder {
+    const TYPE_NAME: &'static str = "Encoder";
+    type Config = EncoderConfig;
+
+    fn build(name: &str, config: EncoderConfig) -> Result<Self, ConfigError> {
+        let mut e = Encoder::new(name);
+        e.robots = config.robots;
+        Ok(e)
+    }
+}
+
 /// Registers this file's types.
 pub(crate) fn register(r: &mut crate::plugin::Registrar) {
-    r.observer_fn("Encoder", Encoder::from_config);
+    r.observer::<Encoder>();
 }

@@ -10,7 +10,7 @@
 
 mod encoder;
 
-pub use encoder::Encoder;
+pub use encoder::{Encoder, EncoderConfig};
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 

@@ -6,9 +6,9 @@ use std::sync::{Mutex, MutexGuard};
 
 use super::abi::{stamp_matches, ABI_STAMP};
 use super::dynlib::Library;
+use super::guard::OriginKind;
 use super::hostlog::host_logger;
 use super::libfile::check_library_file;
-use super::guard::OriginKind;
 use super::registrar::{Entry, Registrar};
 use super::{Kind, PluginError, Registration};
 

@@ -76,7 +76,10 @@ pub(crate) fn owner(kind: &str, name: &str) -> String {
     format!("{kind} '{name}'")
 }
 
-pub(crate) fn make_task<T: TaskType>(name: &str, table: &Table) -> Result<Box<dyn Task>, ConfigError> {
+pub(crate) fn make_task<T: TaskType>(
+    name: &str,
+    table: &Table,
+) -> Result<Box<dyn Task>, ConfigError> {
     let config = typed::read::<T::Config>(&owner("task", name), table)?;
     Ok(Box::new(T::build(name, config)?))
 }

@@ -7,8 +7,7 @@ use super::guard::{describe_origin, panic_message, GuardedObserver, GuardedState
 use super::hostlog::{self, HostLogger};
 use super::kinds::{self, ConstraintType, ObserverType, RobotType, StateType, TaskType};
 use super::{
-    ConstraintFactory, Kind, ObserverFactory, RobotModuleFactory, SchemaFn, StateCtor,
-    TaskFactory,
+    ConstraintFactory, Kind, ObserverFactory, RobotModuleFactory, SchemaFn, StateCtor, TaskFactory,
 };
 use crate::config::ConfigError;
 use crate::controller::Controller;
@@ -126,7 +125,11 @@ impl Registrar {
     /// Registers task type `T` (`type = T::TYPE_NAME` in a task table).
     pub fn task<T: TaskType>(&mut self) {
         let schema: SchemaFn = kinds::schema::<T::Config>;
-        self.push(T::TYPE_NAME, Some(schema), Maker::Task(kinds::make_task::<T>));
+        self.push(
+            T::TYPE_NAME,
+            Some(schema),
+            Maker::Task(kinds::make_task::<T>),
+        );
     }
 
     /// Registers a task type under `type_name` with a raw factory (no schema).
@@ -204,17 +207,18 @@ impl Registrar {
             Arc::new(make)
         } else {
             Arc::new(move |name, config| {
-                let built = catch_unwind(AssertUnwindSafe(|| make(name, config))).map_err(|p| {
-                    ConfigError {
-                        owner: kinds::owner("observer", name),
-                        key: "type".into(),
-                        message: format!(
-                            "the constructor of `{type_name}` from {} panicked: {}",
-                            describe_origin(origin, kind),
-                            panic_message(p.as_ref())
-                        ),
-                    }
-                })??;
+                let built =
+                    catch_unwind(AssertUnwindSafe(|| make(name, config))).map_err(|p| {
+                        ConfigError {
+                            owner: kinds::owner("observer", name),
+                            key: "type".into(),
+                            message: format!(
+                                "the constructor of `{type_name}` from {} panicked: {}",
+                                describe_origin(origin, kind),
+                                panic_message(p.as_ref())
+                            ),
+                        }
+                    })??;
                 Ok(GuardedObserver::wrap(built, origin, kind))
             })
         };

@@ -11,7 +11,9 @@ pub use posture::PostureState;
 
 /// Registers the framework's generic states.
 pub(crate) fn register(r: &mut crate::plugin::Registrar) {
-    r.state_fn("Posture", |spec| Ok(Box::new(PostureState::new(&spec.name))));
+    r.state_fn("Posture", |spec| {
+        Ok(Box::new(PostureState::new(&spec.name)))
+    });
     r.state_fn("MetaTasks", |spec| Ok(Box::new(MetaTasks::new(&spec.name))));
     r.state_fn("Say", |spec| Ok(Box::new(Say::new(&spec.name))));
     r.state_fn("Show", |spec| Ok(Box::new(Show::new(&spec.name))));

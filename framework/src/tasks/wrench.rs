@@ -203,7 +203,6 @@ fn wrench_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, 
     Ok(Box::new(task))
 }
 
-
 /// Direct objective `‖τ_a + J_hpᵀ f_rh‖` (SPEC eq. 5.19): the contact force produces the
 /// assistive torque τ_a on selected joints of a human.
 ///

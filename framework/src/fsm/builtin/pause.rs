@@ -55,12 +55,11 @@ impl Pause {
 
     fn duration(&self) -> Result<f64, StateError> {
         let c: PauseConfig = self.config.parse()?;
-        c.duration
-            .map(Num::get)
-            .ok_or_else(|| {
-                let range = <bounds::Duration as crate::config::typed::Bound>::RANGE;
-                self.config.error("duration", format!("missing ({range} is required)"))
-            })
+        c.duration.map(Num::get).ok_or_else(|| {
+            let range = <bounds::Duration as crate::config::typed::Bound>::RANGE;
+            self.config
+                .error("duration", format!("missing ({range} is required)"))
+        })
     }
 }
 

@@ -421,5 +421,7 @@ impl State<Controller> for CompliantPosture {
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.state_fn(CompliantPosture::TYPE_NAME, |spec| Ok(Box::new( CompliantPosture::new(&spec.name) )));
+    r.state_fn(CompliantPosture::TYPE_NAME, |spec| {
+        Ok(Box::new(CompliantPosture::new(&spec.name)))
+    });
 }

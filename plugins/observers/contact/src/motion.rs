@@ -599,7 +599,9 @@ impl State<Controller> for RandomJointMotion {
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.state_fn(RandomJointMotion::TYPE_NAME, |spec| Ok(Box::new( RandomJointMotion::new(&spec.name) )));
+    r.state_fn(RandomJointMotion::TYPE_NAME, |spec| {
+        Ok(Box::new(RandomJointMotion::new(&spec.name)))
+    });
 }
 
 /// The posture task a state's `task` key names (default `<robot>_posture`), checked to be

@@ -30,7 +30,13 @@ pub use remove_contacts::RemoveContacts;
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.state_fn("PreContact", |spec| Ok(Box::new(PreContact::new( &spec.name ))));
-    r.state_fn("MakeContact", |spec| Ok(Box::new(MakeContact::new( &spec.name ))));
-    r.state_fn("RemoveContacts", |spec| Ok(Box::new(RemoveContacts::new( &spec.name ))));
+    r.state_fn("PreContact", |spec| {
+        Ok(Box::new(PreContact::new(&spec.name)))
+    });
+    r.state_fn("MakeContact", |spec| {
+        Ok(Box::new(MakeContact::new(&spec.name)))
+    });
+    r.state_fn("RemoveContacts", |spec| {
+        Ok(Box::new(RemoveContacts::new(&spec.name)))
+    });
 }

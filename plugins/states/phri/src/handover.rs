@@ -276,6 +276,8 @@ impl State<Controller> for WaitTouch {
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.state_fn("Gripper", |spec| Ok(Box::new(GripperState::new( &spec.name ))));
+    r.state_fn("Gripper", |spec| {
+        Ok(Box::new(GripperState::new(&spec.name)))
+    });
     r.state_fn("WaitTouch", |spec| Ok(Box::new(WaitTouch::new(&spec.name))));
 }

@@ -331,5 +331,7 @@ impl State<Controller> for IntentCommunication {
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.state_fn("IntentCommunication", |spec| Ok(Box::new( IntentCommunication::new(&spec.name) )));
+    r.state_fn("IntentCommunication", |spec| {
+        Ok(Box::new(IntentCommunication::new(&spec.name)))
+    });
 }

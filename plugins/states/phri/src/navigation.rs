@@ -526,5 +526,7 @@ impl State<Controller> for NavigateToHuman {
 
 /// Registers this file's types.
 pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.state_fn("NavigateToHuman", |spec| Ok(Box::new( NavigateToHuman::new(&spec.name) )));
+    r.state_fn("NavigateToHuman", |spec| {
+        Ok(Box::new(NavigateToHuman::new(&spec.name)))
+    });
 }
