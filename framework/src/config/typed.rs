@@ -369,6 +369,8 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
     }
     if let Some(rest) = message.strip_prefix("invalid type: ") {
         if let Some((found, expected)) = rest.split_once(", expected ") {
+            // The TOML deserializer appends "\nin `key`\n": the key is in the path already.
+            let expected = expected.split('\n').next().unwrap_or(expected);
             return ConfigError {
                 owner: owner.into(),
                 key: path,
