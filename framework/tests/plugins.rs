@@ -80,8 +80,13 @@ fn panicker(spec: &StateSpec<Controller>) -> Result<Box<dyn State<Controller>>, 
     }))
 }
 
-tact_framework::register_state!("TestCounter", counter);
-tact_framework::register_state!("TestPanicker", panicker);
+/// This test binary's own static registrations, as a linked crate makes them.
+fn register_test_states(r: &mut Registrar) {
+    r.state_fn("TestCounter", counter);
+    r.state_fn("TestPanicker", panicker);
+}
+
+tact_framework::register_plugin!(register_test_states);
 
 /// Runs an FSM whose initial state is `init` for up to `max` steps.
 fn run_fsm(init: &str, states: &str, max: usize) -> Result<String, StateError> {
@@ -167,8 +172,8 @@ fn a_panicking_static_state_is_reported_with_its_crate() {
 fn in_process(r: &mut Registrar) {
     // Looking up the registry while registering must not deadlock.
     assert!(plugin::task_types().contains(&"posture"));
-    r.state("InProcessPanicker", panicker);
-    r.observer("InProcessObserver", |name, _| {
+    r.state_fn("InProcessPanicker", panicker);
+    r.observer_fn("InProcessObserver", |name, _| {
         Ok(Box::new(PanicObserver { name: name.into() }) as Box<dyn Observer>)
     });
 }
@@ -231,8 +236,8 @@ fn run_time_registrations_are_listed_and_attributed() {
 }
 
 fn clashing(r: &mut Registrar) {
-    r.state("NotAClash", counter);
-    r.task("posture", |_, _| unreachable!("never built"));
+    r.state_fn("NotAClash", counter);
+    r.task_fn("posture", |_, _| unreachable!("never built"));
 }
 
 #[test]
@@ -489,4 +494,74 @@ fn log_lines_reach_the_host_sink() {
         "{lines:?}"
     );
     plugin::set_log_sink(plugin::stderr_sink);
+}
+
+/// A task factory that refuses the keys the manifest reads itself (`type`, `completion`).
+fn own_keys_only(
+    name: &str,
+    table: &Table,
+) -> Result<Box<dyn tact_framework::qp::task::Task>, tact_framework::config::ConfigError> {
+    let leaked: Vec<&String> = table
+        .keys()
+        .filter(|k| *k == "type" || *k == "completion")
+        .collect();
+    assert!(leaked.is_empty(), "the factory saw {leaked:?}");
+    assert_eq!(
+        table.get("joints").and_then(|j| j.as_array()).map(Vec::len),
+        Some(1)
+    );
+    Ok(Box::new(tact_framework::tasks::PostureTask::new(
+        name, "arm",
+    )))
+}
+
+fn register_table_probe(r: &mut Registrar) {
+    r.task_fn("table_probe", own_keys_only);
+}
+
+#[test]
+fn a_factory_sees_only_its_own_keys() {
+    plugin::register_in_process("table-probe", register_table_probe).unwrap();
+    let table: Table =
+        toml::from_str("type = \"table_probe\"\njoints = [\"j1\"]\ncompletion = { timeout = 1.0 }")
+            .unwrap();
+    let (task, completion) = tact_framework::tasks::task_from_config("probe", &table).unwrap();
+    assert_eq!(task.name(), "probe");
+    assert!(
+        completion.is_some(),
+        "the completion is still read, by the builder"
+    );
+}
+
+#[test]
+fn typed_types_keep_their_schema_and_report_keys_alike() {
+    let schema = plugin::schema(Kind::Task, "posture")
+        .unwrap()
+        .expect("posture is typed");
+    let keys = tact_framework::config::typed::keys(&schema);
+    let mut names: Vec<&str> = keys.iter().map(|k| k.key.as_str()).collect();
+    names.sort_unstable();
+    assert_eq!(names, ["joints", "robot", "stiffness", "target", "weight"]);
+    assert!(
+        plugin::schema(Kind::Task, "com").unwrap().is_none(),
+        "com has a raw factory"
+    );
+    assert!(plugin::schema(Kind::State, "Pause").unwrap().is_some());
+    assert!(plugin::schema(Kind::Task, "postur").is_err());
+
+    let bad: Table = toml::from_str("type = \"posture\"\nrobot = \"arm\"\nstifness = 1").unwrap();
+    let e = tact_framework::tasks::task_from_config("p", &bad)
+        .err()
+        .unwrap();
+    assert_eq!(
+        e.to_string(),
+        "task 'p': key `stifness`: unknown key; did you mean `stiffness`?; known: joints, robot, stiffness, target, weight"
+    );
+    let e = plugin::make_observer("Encoder", "enc", &toml::from_str("robot = 1").unwrap())
+        .err()
+        .unwrap();
+    assert_eq!(
+        e.to_string(),
+        "observer 'enc': key `robot`: unknown key; did you mean `robots`?; known: robots"
+    );
 }

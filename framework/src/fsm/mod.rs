@@ -40,7 +40,7 @@ mod factory;
 /// readers all call it by this path.
 pub use crate::names::closest_name;
 /// The built-in states live with the others in [`crate::states`].
-pub use crate::states::{pause_steps, Meta, Parallel, Pause, Until};
+pub use crate::states::{builtin_schema, pause_steps, Meta, Parallel, Pause, PauseConfig, Until};
 pub use config::{merge_config, StateConfig};
 pub use executor::{
     validate_state, Fsm, FsmConfig, FsmError, FsmStatus, HistoryEntry, Outcome, Transition,

@@ -14,4 +14,4 @@ pub use module::{
     BaseLimits, CollisionShape, DeviceDecl, DeviceKind, MotorRatings, RobotModule,
     SelfCollisionPair, ShapeGeometry, Surface,
 };
-pub use registry::{find_robot_module, robot_module_names, RobotModuleEntry};
+pub use registry::{find_robot_module, robot_module_names};

@@ -17,12 +17,23 @@ pub use devices::{DeviceCommand, DeviceCommandState, Image, Say, Show, Speech};
 pub use meta::Meta;
 pub use meta_tasks::MetaTasks;
 pub use parallel::{Parallel, Until};
-pub use pause::{pause_steps, Pause};
+pub use pause::{pause_steps, Pause, PauseConfig};
 pub use posture::PostureState;
 
-crate::register_state!("Posture", |spec| Ok(Box::new(PostureState::new(
-    &spec.name
-))));
-crate::register_state!("MetaTasks", |spec| Ok(Box::new(MetaTasks::new(&spec.name))));
-crate::register_state!("Say", |spec| Ok(Box::new(Say::new(&spec.name))));
-crate::register_state!("Show", |spec| Ok(Box::new(Show::new(&spec.name))));
+/// Registers the framework's generic states.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.state_fn("Posture", |spec| {
+        Ok(Box::new(PostureState::new(&spec.name)))
+    });
+    r.state_fn("MetaTasks", |spec| Ok(Box::new(MetaTasks::new(&spec.name))));
+    r.state_fn("Say", |spec| Ok(Box::new(Say::new(&spec.name))));
+    r.state_fn("Show", |spec| Ok(Box::new(Show::new(&spec.name))));
+}
+
+/// The configuration schema of built-in state `name`, if it has a typed one.
+pub fn builtin_schema(name: &str) -> Option<schemars::Schema> {
+    match name {
+        "Pause" => Some(crate::config::typed::schema_for::<PauseConfig>()),
+        _ => None,
+    }
+}

@@ -204,4 +204,7 @@ fn wrench_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, 
     Ok(Box::new(task))
 }
 
-crate::register_task!("wrench", wrench_from_config);
+/// Registers the wrench task.
+pub(crate) fn register(r: &mut crate::plugin::Registrar) {
+    r.task_fn("wrench", wrench_from_config);
+}

@@ -37,6 +37,11 @@ pub use simulation::{manifest_key, Simulation};
 pub use tact_framework::robot::BaseLimits;
 pub use tracker::{TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRACKER_VISIBLE};
 
-tact_framework::register_interface!("sim", "simulation", |table, ctl, seed| {
-    Ok(Box::new(Simulation::from_config(table, ctl, seed)?))
-});
+/// Registers the simulator as the interface `sim`, configured by `[simulation]`.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.interface_fn("sim", "simulation", |table, ctl, seed| {
+        Ok(Box::new(Simulation::from_config(table, ctl, seed)?))
+    });
+}
+
+tact_framework::register_plugin!(register);

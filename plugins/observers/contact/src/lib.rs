@@ -16,3 +16,13 @@ pub mod model_set;
 pub mod motion;
 pub mod observer;
 pub mod training;
+
+/// Registers this crate's types.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    compliance::register(r);
+    compliant_state::register(r);
+    motion::register(r);
+    observer::register(r);
+}
+
+tact_framework::register_plugin!(register);

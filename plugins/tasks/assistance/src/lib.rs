@@ -231,4 +231,9 @@ fn assistive_from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task
     Ok(Box::new(task))
 }
 
-tact_framework::register_task!("assistive_torque", assistive_from_config);
+/// Registers the assistive-torque task.
+fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.task_fn("assistive_torque", assistive_from_config);
+}
+
+tact_framework::register_plugin!(register);
