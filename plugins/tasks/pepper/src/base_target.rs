@@ -126,7 +126,10 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
     Ok(Box::new(task))
 }
 
-tact_framework::register_task!("base_target", from_config);
+/// Registers the base-target task.
+pub(crate) fn register(r: &mut tact_framework::plugin::Registrar) {
+    r.task_fn("base_target", from_config);
+}
 
 #[cfg(test)]
 mod tests {

@@ -20,6 +20,7 @@ pub use com_relative_body::{relative_com, CoMRelativeBodyTask};
 
 /// Registers this crate's types.
 fn register(r: &mut tact_framework::plugin::Registrar) {
+    base_target::register(r);
     bounded_acceleration::register(r);
     com_relative_body::register(r);
 }
