@@ -37,17 +37,114 @@
 //! `intent.head_to_tablet_angle` (rad, of the latest detection; NaN before the first one),
 //! `intent.looked` (1 once the person looked, else 0).
 
+use std::collections::BTreeMap;
+
 use nalgebra::Vector3;
-use tact_framework::config::{ranges, Range};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{bounds, Num};
+use tact_framework::config::Range;
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::tasks::{ControlFrame, GazeTask, PostureTask};
 use toml::Table;
 
 use crate::support::{
-    config_error, frame_index, frame_pose, joint_table, release_joints, robot_name, say, show,
-    table_config, PersonTracker,
+    frame_index, frame_pose, joint_table, parse_config, release_joints, robot_or_first, say,
+    show, JointAngle, PersonTracker,
 };
+
+tact_framework::bound!(
+    /// The angle between the head axis and the tablet direction (deg): in [0, 180].
+    pub LookAngle = Range::closed(0.0, 180.0, "deg")
+);
+
+/// `IntentCommunication`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IntentCommunicationConfig {
+    /// The robot (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// What the robot says.
+    pub text: String,
+    /// Image shown on the tablet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image: Option<String>,
+    /// Posture targets of the arm `{ joint = rad }` (set on the posture task).
+    #[serde(default)]
+    pub gesture: BTreeMap<String, Num<JointAngle>>,
+    /// The task the gesture sets (default `<robot>_posture`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub posture_task: Option<String>,
+    /// T_I, the minimum time of the state (s).
+    #[serde(default = "default_duration")]
+    pub duration: Num<bounds::Duration>,
+    /// Head-to-tablet angle that counts as a look (deg).
+    #[serde(default = "default_look_threshold")]
+    pub look_threshold_deg: Num<LookAngle>,
+    /// No look by then (s, ≥ `duration`; default max(15, `duration`)): repeat or give up.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub look_timeout: Option<Num<bounds::Duration>>,
+    /// Say and show the message again once before giving up.
+    #[serde(default = "yes")]
+    pub repeat: bool,
+    /// Said when the state completes with `"OK"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_text: Option<String>,
+    /// Posture `{ joint = rad }` set when the state completes.
+    #[serde(default)]
+    pub final_posture: BTreeMap<String, Num<JointAngle>>,
+    /// Robot frame of the display.
+    #[serde(default = "default_tablet_frame")]
+    pub tablet_frame: String,
+    /// The tracker's camera (optical frame).
+    #[serde(default = "default_camera_frame")]
+    pub camera_frame: String,
+    /// Gaze direction in the tracked head frame (no unit, not zero).
+    #[serde(default = "default_head_axis")]
+    pub head_axis: [Num<bounds::Finite>; 3],
+    /// Keep the person's head centred in the camera (gaze task).
+    #[serde(default = "yes")]
+    pub gaze: bool,
+    /// Gaze stiffness (1/s²).
+    #[serde(default = "default_gaze_stiffness")]
+    pub gaze_stiffness: Num<bounds::Stiffness>,
+    /// Gaze weight (no unit).
+    #[serde(default = "default_gaze_weight")]
+    pub gaze_weight: Num<bounds::Weight>,
+    /// Joints the gaze task moves (the posture task lets go of them).
+    #[serde(default = "default_gaze_joints")]
+    pub gaze_joints: Vec<String>,
+}
+
+fn default_duration() -> Num<bounds::Duration> {
+    Num::constant(7.0)
+}
+fn default_look_threshold() -> Num<LookAngle> {
+    Num::constant(60.0)
+}
+fn yes() -> bool {
+    true
+}
+fn default_tablet_frame() -> String {
+    "tablet".into()
+}
+fn default_camera_frame() -> String {
+    "CameraTop_optical_frame".into()
+}
+fn default_head_axis() -> [Num<bounds::Finite>; 3] {
+    [Num::constant(1.0), Num::constant(0.0), Num::constant(0.0)]
+}
+fn default_gaze_stiffness() -> Num<bounds::Stiffness> {
+    Num::constant(3.0)
+}
+fn default_gaze_weight() -> Num<bounds::Weight> {
+    Num::constant(10.0)
+}
+fn default_gaze_joints() -> Vec<String> {
+    vec!["HeadYaw".into(), "HeadPitch".into()]
+}
 
 /// Datastore name of the head-to-tablet angle (f64, rad).
 pub const HEAD_TO_TABLET_ANGLE: &str = "intent.head_to_tablet_angle";
@@ -78,6 +175,8 @@ struct Settings {
 pub struct IntentCommunication {
     name: String,
     config: StateConfig,
+    /// The parsed table (none before `configure`: `text` is required).
+    cfg: Option<IntentCommunicationConfig>,
     settings: Option<Settings>,
     tracker: PersonTracker,
     started_at: f64,
@@ -96,6 +195,7 @@ impl IntentCommunication {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: None,
             settings: None,
             tracker: PersonTracker::default(),
             started_at: 0.0,
@@ -108,71 +208,55 @@ impl IntentCommunication {
         }
     }
 
-    /// `gaze_stiffness`, `gaze_weight` and `gaze_joints` of the gaze task.
-    fn gaze_settings(&self) -> Result<(f64, f64, Vec<String>), StateError> {
-        let c = &self.config;
-        Ok((
-            c.f64_in("gaze_stiffness", 3.0, ranges::STIFFNESS)?,
-            c.f64_in("gaze_weight", 10.0, ranges::WEIGHT)?,
-            c.opt_string_list("gaze_joints")?
-                .unwrap_or_else(|| vec!["HeadYaw".into(), "HeadPitch".into()]),
-        ))
+    /// The parsed table, or the error an unconfigured state gives (its `text` is missing).
+    fn cfg(&self) -> Result<&IntentCommunicationConfig, StateError> {
+        self.cfg
+            .as_ref()
+            .ok_or_else(|| self.config.error("text", "missing (required)"))
     }
 
     fn read_settings(&self, ctl: &Controller) -> Result<Settings, StateError> {
         let c = &self.config;
-        let robot = robot_name(c, ctl)?;
-        let text = c
-            .opt_str("text")?
-            .ok_or_else(|| c.error("text", "missing (what the robot says)"))?
-            .to_string();
-        let duration = c.f64_in("duration", 7.0, ranges::DURATION)?;
-        let look_timeout = c.f64_in("look_timeout", 15.0_f64.max(duration), ranges::DURATION)?;
+        let k = self.cfg()?;
+        let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        let duration = k.duration.get();
+        let look_timeout = k.look_timeout.map_or(15.0_f64.max(duration), Num::get);
         if look_timeout < duration {
             return Err(c.error(
                 "look_timeout",
                 format!("must be ≥ `duration` ({duration} s), got {look_timeout}"),
             ));
         }
-        // The angle between the head axis and the tablet direction is in [0, 180]°.
-        const LOOK_THRESHOLD_DEG: Range = Range::closed(0.0, 180.0, "deg");
-        let threshold_deg = c.f64_in("look_threshold_deg", 60.0, LOOK_THRESHOLD_DEG)?;
-        let tablet = c.opt_str("tablet_frame")?.unwrap_or("tablet").to_string();
-        let camera = c
-            .opt_str("camera_frame")?
-            .unwrap_or("CameraTop_optical_frame")
-            .to_string();
-        let head_axis = table_config(c)
-            .opt_finite_vector3("head_axis")
-            .map_err(|e| config_error(&self.name, e))?
-            .unwrap_or_else(Vector3::x);
+        let head_axis = Vector3::from(k.head_axis.map(Num::get));
         if head_axis.norm() < 1e-9 {
             return Err(c.error("head_axis", "must not be zero"));
         }
-        let posture_task = c
-            .opt_str("posture_task")?
-            .map(str::to_string)
+        let posture_task = k
+            .posture_task
+            .clone()
             .unwrap_or_else(|| format!("{robot}_posture"));
-        let (_, _, gaze_joints) = self.gaze_settings()?;
         let r = ctl
             .robot(&robot)
             .map_err(|e| c.error("robot", e.to_string()))?;
-        let gaze = c.opt_bool("gaze")?.unwrap_or(true);
-        if let Some(j) = gaze_joints.iter().find(|j| gaze && r.joint(j).is_none()) {
+        if let Some(j) = k
+            .gaze_joints
+            .iter()
+            .find(|j| k.gaze && r.joint(j).is_none())
+        {
             return Err(c.error("gaze_joints", format!("robot '{robot}' has no joint '{j}'")));
         }
         Ok(Settings {
-            gesture: joint_table(c, ctl, &robot, "gesture")?,
-            final_posture: joint_table(c, ctl, &robot, "final_posture")?,
-            tablet_frame: frame_index(c, ctl, &robot, "tablet_frame", &tablet)?,
-            camera_frame: frame_index(c, ctl, &robot, "camera_frame", &camera)?,
-            image: c.opt_str("image")?.map(str::to_string),
-            end_text: c.opt_str("end_text")?.map(str::to_string),
-            repeat: c.opt_bool("repeat")?.unwrap_or(true),
-            look_threshold: threshold_deg.to_radians(),
+            gesture: joint_table(c, ctl, &robot, "gesture", &k.gesture)?,
+            final_posture: joint_table(c, ctl, &robot, "final_posture", &k.final_posture)?,
+            tablet_frame: frame_index(c, ctl, &robot, "tablet_frame", &k.tablet_frame)?,
+            camera_frame: frame_index(c, ctl, &robot, "camera_frame", &k.camera_frame)?,
+            image: k.image.clone(),
+            end_text: k.end_text.clone(),
+            repeat: k.repeat,
+            look_threshold: k.look_threshold_deg.get().to_radians(),
             head_axis: head_axis.normalize(),
             robot,
-            text,
+            text: k.text.clone(),
             posture_task,
             duration,
             look_timeout,
@@ -216,26 +300,8 @@ impl State<Controller> for IntentCommunication {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&[
-            "robot",
-            "text",
-            "image",
-            "gesture",
-            "posture_task",
-            "duration",
-            "look_threshold_deg",
-            "look_timeout",
-            "repeat",
-            "end_text",
-            "final_posture",
-            "tablet_frame",
-            "camera_frame",
-            "head_axis",
-            "gaze",
-            "gaze_stiffness",
-            "gaze_weight",
-            "gaze_joints",
-        ])
+        self.cfg = Some(parse_config(&self.config)?);
+        Ok(())
     }
 
     fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
@@ -250,8 +316,13 @@ impl State<Controller> for IntentCommunication {
         self.set_posture(ctl, &s, &s.gesture)?;
         // Only detections made while the message is given count.
         self.tracker.forget_before(ctl.time);
-        if self.config.opt_bool("gaze")?.unwrap_or(true) {
-            let (k, w, joints) = self.gaze_settings()?;
+        let cfg = self.cfg()?.clone();
+        if cfg.gaze {
+            let (k, w, joints) = (
+                cfg.gaze_stiffness.get(),
+                cfg.gaze_weight.get(),
+                cfg.gaze_joints.clone(),
+            );
             let r = ctl
                 .robot(&s.robot)
                 .map_err(|e| StateError::failed(&self.name, e.to_string()))?;

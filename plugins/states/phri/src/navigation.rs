@@ -45,7 +45,10 @@
 //! detection) and `navigation.tracking` (1 while tracking, 0 while lost).
 
 use nalgebra::Vector3;
-use tact_framework::config::{ranges, Range};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{bounds, Num};
+use tact_framework::config::Range;
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::qp::completion::Completion;
@@ -54,16 +57,141 @@ use tact_framework::spatial::Transform;
 use tact_framework::tasks::{ControlFrame, GazeTask, PbvsTask};
 use toml::Table;
 
+use tact_pepper_tasks::{BaseLimits, BaseLimitsConfig};
+
 use crate::support::{
-    base_limits, base_speed, config_error, ensure_base_limits, frame_index, frame_pose, planar,
-    release_joints, robot_name, say, set_base_target, table_config, upright, yaw_of, PersonTracker,
+    base_speed, default_config, ensure_base_limits, frame_index, frame_pose, parse_config,
+    planar, release_joints, robot_or_first, say, set_base_target, upright, yaw_of,
+    PersonTracker,
 };
 
-/// A target heading (rad): a whole turn either way at most; more is a unit mistake.
-const YAW: Range = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad");
-/// Arrival thresholds on the planar error norm √(x² + y² + yaw²) (m and rad): > 0, as
-/// the error never reaches exactly 0, and ≤ 10 (larger than the rooms the robot drives in).
-const THRESHOLD: Range = Range::above(0.0, 10.0, "(m, rad)");
+tact_framework::bound!(
+    /// A target heading (rad): a whole turn either way at most; more is a unit mistake.
+    pub Yaw = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad")
+);
+tact_framework::bound!(
+    /// Arrival thresholds on the planar error norm √(x² + y² + yaw²) (m and rad): > 0, as
+    /// the error never reaches exactly 0, and ≤ 10 (larger than the rooms the robot drives
+    /// in).
+    pub PlanarThreshold = Range::above(0.0, 10.0, "(m, rad)")
+);
+
+/// `NavigateToHuman`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NavigateToHumanConfig {
+    /// The mobile robot (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// Frame the PBVS task drives.
+    #[serde(default = "default_base_frame")]
+    pub base_frame: String,
+    /// The tracker's camera (optical frame).
+    #[serde(default = "default_camera_frame")]
+    pub camera_frame: String,
+    /// The base task to replace (a `transform` task; default `<robot>_base` if it exists).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_task: Option<String>,
+    /// Target position `[x, y]` in the pelvis frame (m).
+    #[serde(default = "default_target_position")]
+    pub target_position: [Num<bounds::Finite>; 2],
+    /// Target heading in the pelvis frame (rad).
+    #[serde(default = "default_target_yaw")]
+    pub target_yaw: Num<Yaw>,
+    /// Poses in the pelvis frame driven to first, in order (a way round the person's feet).
+    #[serde(default)]
+    pub waypoints: Vec<WaypointConfig>,
+    /// A waypoint is passed when ‖(x, y, yaw)‖ of the error to it is ≤ this (m, rad).
+    #[serde(default = "default_waypoint_threshold")]
+    pub waypoint_threshold: Num<PlanarThreshold>,
+    /// Done when ‖(x, y, yaw)‖ of the PBVS error is ≤ this (m, rad).
+    #[serde(default = "default_threshold")]
+    pub threshold: Num<PlanarThreshold>,
+    /// PBVS stiffness (1/s²).
+    #[serde(default = "default_stiffness")]
+    pub stiffness: Num<bounds::Stiffness>,
+    /// PBVS weight (no unit).
+    #[serde(default = "default_weight")]
+    pub weight: Num<bounds::Weight>,
+    /// Use this `pbvs` task of the controller instead of one of the state's own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pbvs_task: Option<String>,
+    /// Gaze stiffness (1/s²).
+    #[serde(default = "default_stiffness")]
+    pub gaze_stiffness: Num<bounds::Stiffness>,
+    /// Gaze weight (no unit).
+    #[serde(default = "default_weight")]
+    pub gaze_weight: Num<bounds::Weight>,
+    /// Joints the gaze task moves (the posture task lets go of them).
+    #[serde(default = "default_gaze_joints")]
+    pub gaze_joints: Vec<String>,
+    /// The posture task that lets go of the gaze joints (default `<robot>_posture`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub posture_task: Option<String>,
+    /// Base limits if the manifest has no `bounded_base_acceleration` on the robot.
+    #[serde(default)]
+    pub base_limits: BaseLimitsConfig,
+    /// No detection for this long (s) means tracking is lost.
+    #[serde(default = "default_lost_timeout")]
+    pub lost_timeout: Num<bounds::Duration>,
+    /// Said once when tracking is lost.
+    #[serde(default = "default_lost_text")]
+    pub lost_text: String,
+    /// How long to wait (s) for the person to reappear.
+    #[serde(default = "default_lost_wait")]
+    pub lost_wait: Num<bounds::Duration>,
+    /// Give up with `"Timeout"` after this long (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timeout: Option<Num<bounds::Period>>,
+}
+
+/// One waypoint of `NavigateToHuman`: a pose in the pelvis frame.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointConfig {
+    /// Position `[x, y]` in the pelvis frame (m).
+    pub position: [Num<bounds::Finite>; 2],
+    /// Heading in the pelvis frame (rad; default the `target_yaw`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw: Option<Num<Yaw>>,
+}
+
+fn default_base_frame() -> String {
+    "base_link".into()
+}
+fn default_camera_frame() -> String {
+    "CameraTop_optical_frame".into()
+}
+fn default_target_position() -> [Num<bounds::Finite>; 2] {
+    [Num::constant(0.1), Num::constant(-0.45)]
+}
+fn default_target_yaw() -> Num<Yaw> {
+    Num::constant(1.3)
+}
+fn default_waypoint_threshold() -> Num<PlanarThreshold> {
+    Num::constant(0.15)
+}
+fn default_threshold() -> Num<PlanarThreshold> {
+    Num::constant(0.08)
+}
+fn default_stiffness() -> Num<bounds::Stiffness> {
+    Num::constant(3.0)
+}
+fn default_weight() -> Num<bounds::Weight> {
+    Num::constant(100.0)
+}
+fn default_gaze_joints() -> Vec<String> {
+    vec!["HeadYaw".into(), "HeadPitch".into()]
+}
+fn default_lost_timeout() -> Num<bounds::Duration> {
+    Num::constant(0.5)
+}
+fn default_lost_text() -> String {
+    "I cannot see you anymore.".into()
+}
+fn default_lost_wait() -> Num<bounds::Duration> {
+    Num::constant(5.0)
+}
 
 /// Datastore name of the PBVS error norm (f64).
 pub const ERROR_NORM: &str = "navigation.error_norm";
@@ -104,6 +232,7 @@ struct Settings {
 pub struct NavigateToHuman {
     name: String,
     config: StateConfig,
+    cfg: NavigateToHumanConfig,
     settings: Option<Settings>,
     phase: Phase,
     tracker: PersonTracker,
@@ -141,6 +270,7 @@ impl NavigateToHuman {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: default_config(),
             settings: None,
             phase: Phase::Waiting,
             tracker: PersonTracker::default(),
@@ -159,110 +289,58 @@ impl NavigateToHuman {
         }
     }
 
-    /// `stiffness`, `weight` (the PBVS task's), `gaze_stiffness`, `gaze_weight`.
-    fn gains(&self) -> Result<(f64, f64, f64, f64), StateError> {
-        let c = &self.config;
-        Ok((
-            c.f64_in("stiffness", 3.0, ranges::STIFFNESS)?,
-            c.f64_in("weight", 100.0, ranges::WEIGHT)?,
-            c.f64_in("gaze_stiffness", 3.0, ranges::STIFFNESS)?,
-            c.f64_in("gaze_weight", 100.0, ranges::WEIGHT)?,
-        ))
-    }
-
     fn read_settings(&self, ctl: &Controller) -> Result<Settings, StateError> {
         let c = &self.config;
-        let robot = robot_name(c, ctl)?;
-        let base_name = c.opt_str("base_frame")?.unwrap_or("base_link").to_string();
-        let camera_name = c
-            .opt_str("camera_frame")?
-            .unwrap_or("CameraTop_optical_frame")
-            .to_string();
-        let base_frame = frame_index(c, ctl, &robot, "base_frame", &base_name)?;
-        let camera_frame = frame_index(c, ctl, &robot, "camera_frame", &camera_name)?;
-        let base_task = match c.opt_str("base_task")? {
+        let k = &self.cfg;
+        let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        let base_frame = frame_index(c, ctl, &robot, "base_frame", &k.base_frame)?;
+        let camera_frame = frame_index(c, ctl, &robot, "camera_frame", &k.camera_frame)?;
+        let base_task = match &k.base_task {
             Some(t) => {
                 if !ctl.has_task(t) {
                     return Err(c.error("base_task", format!("no task named '{t}'")));
                 }
-                Some(t.to_string())
+                Some(t.clone())
             }
             None => {
                 let t = format!("{robot}_base");
                 ctl.has_task(&t).then_some(t)
             }
         };
-        let tc = table_config(c);
-        let position = tc
-            .opt_finite_list("target_position")
-            .map_err(|e| config_error(&self.name, e))?
-            .unwrap_or_else(|| vec![0.1, -0.45]);
-        if position.len() != 2 {
-            return Err(c.error(
-                "target_position",
-                format!("expected [x, y] (m), got {} numbers", position.len()),
-            ));
-        }
-        let yaw = c.f64_in("target_yaw", 1.3, YAW)?;
-        let mut waypoints = Vec::new();
-        if let Some(v) = c.get("waypoints") {
-            let items = v
-                .as_array()
-                .ok_or_else(|| c.error("waypoints", "expected an array of { position, yaw }"))?;
-            for (i, item) in items.iter().enumerate() {
-                let key = format!("waypoints[{i}]");
-                let t = item
-                    .as_table()
-                    .ok_or_else(|| c.error(&key, "expected a table { position = [x, y], yaw }"))?;
-                let w = tact_framework::config::Config::new(
-                    format!("state '{}' `{key}`", self.name),
-                    t,
-                );
-                let bad = |e: tact_framework::config::ConfigError| {
-                    StateError::config(&self.name, format!("{key}.{}", e.key), e.message)
-                };
-                w.check_keys(&["position", "yaw"]).map_err(bad)?;
-                let p = w
-                    .opt_finite_array("position", 2)
-                    .map_err(bad)?
-                    .ok_or_else(|| c.error(&format!("{key}.position"), "missing ([x, y] m)"))?;
-                let yaw = w.f64_in("yaw", yaw, YAW).map_err(bad)?;
-                waypoints.push(planar(p[0], p[1], yaw, 0.0));
-            }
-        }
-        let waypoint_threshold = c.f64_in("waypoint_threshold", 0.15, THRESHOLD)?;
-        let threshold = c.f64_in("threshold", 0.08, THRESHOLD)?;
-        let timeout = c.opt_f64_in("timeout", ranges::PERIOD)?;
-        let gaze_joints = c
-            .opt_string_list("gaze_joints")?
-            .unwrap_or_else(|| vec!["HeadYaw".into(), "HeadPitch".into()]);
+        let yaw = k.target_yaw.get();
+        let waypoints = k
+            .waypoints
+            .iter()
+            .map(|w| {
+                let yaw = w.yaw.map_or(yaw, Num::get);
+                planar(w.position[0].get(), w.position[1].get(), yaw, 0.0)
+            })
+            .collect();
         let r = ctl
             .robot(&robot)
             .map_err(|e| c.error("robot", e.to_string()))?;
-        if let Some(j) = gaze_joints.iter().find(|j| r.joint(j).is_none()) {
+        if let Some(j) = k.gaze_joints.iter().find(|j| r.joint(j).is_none()) {
             return Err(c.error("gaze_joints", format!("robot '{robot}' has no joint '{j}'")));
         }
+        let [x, y] = k.target_position.map(Num::get);
         Ok(Settings {
-            posture_task: c
-                .opt_str("posture_task")?
-                .map(str::to_string)
+            posture_task: k
+                .posture_task
+                .clone()
                 .unwrap_or_else(|| format!("{robot}_posture")),
-            gaze_joints,
+            gaze_joints: k.gaze_joints.clone(),
             robot,
             base_frame,
             camera_frame,
             base_task,
-            target: planar(position[0], position[1], yaw, 0.0),
+            target: planar(x, y, yaw, 0.0),
             waypoints,
-            waypoint_threshold,
-            threshold,
-            lost_timeout: c.f64_in("lost_timeout", 0.5, ranges::DURATION)?,
-            lost_text: c
-                .opt_str("lost_text")?
-                .unwrap_or("I cannot see you anymore.")
-                .to_string(),
-            lost_wait: c.f64_in("lost_wait", 5.0, ranges::DURATION)?,
-            timeout,
+            waypoint_threshold: k.waypoint_threshold.get(),
+            threshold: k.threshold.get(),
+            lost_timeout: k.lost_timeout.get(),
+            lost_text: k.lost_text.clone(),
+            lost_wait: k.lost_wait.get(),
+            timeout: k.timeout.map(Num::get),
         })
     }
 
@@ -293,44 +371,22 @@ impl State<Controller> for NavigateToHuman {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&[
-            "robot",
-            "base_frame",
-            "camera_frame",
-            "base_task",
-            "target_position",
-            "target_yaw",
-            "waypoints",
-            "waypoint_threshold",
-            "threshold",
-            "stiffness",
-            "weight",
-            "pbvs_task",
-            "gaze_stiffness",
-            "gaze_weight",
-            "gaze_joints",
-            "posture_task",
-            "base_limits",
-            "lost_timeout",
-            "lost_text",
-            "lost_wait",
-            "timeout",
-        ])
+        self.cfg = parse_config(&self.config)?;
+        Ok(())
     }
 
     fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
-        self.read_settings(ctl)?;
-        self.gains()?;
-        base_limits(&self.config, "base_limits").map(|_| ())
+        self.read_settings(ctl).map(|_| ())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
         let s = self.read_settings(ctl)?;
         let c = &self.config;
-        let (stiffness, weight, gaze_stiffness, gaze_weight) = self.gains()?;
+        let k = self.cfg.clone();
+        let (stiffness, weight) = (k.stiffness.get(), k.weight.get());
         self.stiffness = stiffness;
         let gaze_joints = s.gaze_joints.clone();
-        let limits = base_limits(c, "base_limits")?;
+        let limits = BaseLimits::from(&k.base_limits);
         let base_name = ctl.robot(&s.robot).unwrap().model.frames[s.base_frame]
             .name
             .clone();
@@ -358,7 +414,7 @@ impl State<Controller> for NavigateToHuman {
         let joints: Vec<&str> = gaze_joints.iter().map(String::as_str).collect();
         // Planar base: x, y and the rotation about z.
         let planar_dims = nalgebra::DVector::from_row_slice(&[1.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
-        match c.opt_str("pbvs_task")? {
+        match k.pbvs_task.as_deref() {
             Some(t) => {
                 let task = ctl
                     .task_mut::<PbvsTask>(t)
@@ -389,7 +445,7 @@ impl State<Controller> for NavigateToHuman {
             ControlFrame::frame(&camera_name),
             ahead,
         )
-        .with_gains(gaze_stiffness, gaze_weight)
+        .with_gains(k.gaze_stiffness.get(), k.gaze_weight.get())
         .with_joints(&joints);
         ctl.add_task(Box::new(gaze), None)
             .map_err(|e| StateError::failed(&self.name, e.to_string()))?;

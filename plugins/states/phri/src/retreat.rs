@@ -24,24 +24,110 @@
 //! `robot`, `text` (`"Thank you!"`), `image` (optional, shown on the tablet), `duration`
 //! (`2.0` s); output `"OK"` after `duration`.
 
-use tact_framework::config::{ranges, Range};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{bounds, Num};
+use tact_framework::config::Range;
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::spatial::Transform;
-use toml::{Table, Value};
+use tact_pepper_tasks::{BaseLimits, BaseLimitsConfig};
+use toml::Table;
 
+use crate::navigation::{PlanarThreshold, Yaw};
 use crate::support::{
-    angle_diff, base_limits, ensure_base_limits, frame_index, frame_pose, planar, robot_name, say,
-    set_base_target, show, yaw_of,
+    angle_diff, default_config, ensure_base_limits, frame_index, frame_pose, parse_config,
+    planar, robot_or_first, say, set_base_target, show, yaw_of,
 };
 
-/// A relative base translation (m): 100 m either way is beyond any room.
-const STEP: Range = Range::closed(-100.0, 100.0, "m");
-/// A relative heading change (rad): a whole turn either way at most.
-const YAW: Range = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad");
-/// Arrival threshold on √(x² + y² + yaw²) (m and rad): > 0, as the error never reaches
-/// exactly 0, and ≤ 10 (larger than the rooms the robot drives in).
-const THRESHOLD: Range = Range::above(0.0, 10.0, "(m, rad)");
+tact_framework::bound!(
+    /// A relative base translation (m): 100 m either way is beyond any room.
+    pub StepLength = Range::closed(-100.0, 100.0, "m")
+);
+
+/// `MoveAway`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MoveAwayConfig {
+    /// The mobile robot (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The base task to retarget (a `transform` task; default `<robot>_base`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_task: Option<String>,
+    /// The frame that task drives.
+    #[serde(default = "default_base_frame")]
+    pub base_frame: String,
+    /// The targets, each relative to the base pose when it begins (at least one).
+    #[serde(default = "default_targets")]
+    pub targets: Vec<RelativeTargetConfig>,
+    /// A target is reached when ‖(x, y, yaw)‖ of the error is ≤ this (m, rad).
+    #[serde(default = "default_threshold")]
+    pub threshold: Num<PlanarThreshold>,
+    /// Base limits if the manifest has no `bounded_base_acceleration` on the robot.
+    #[serde(default)]
+    pub base_limits: BaseLimitsConfig,
+    /// Give up with `"Timeout"` after this long (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timeout: Option<Num<bounds::Period>>,
+}
+
+/// One `MoveAway` target, in the base frame at the moment it begins.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RelativeTargetConfig {
+    /// Translation `[x, y]` (m).
+    #[serde(default = "zero_step")]
+    pub translation: [Num<StepLength>; 2],
+    /// Heading change (rad).
+    #[serde(default = "zero_yaw")]
+    pub yaw: Num<Yaw>,
+}
+
+fn default_base_frame() -> String {
+    "base_link".into()
+}
+fn default_targets() -> Vec<RelativeTargetConfig> {
+    // mc_rtc's `MoveMobileBase` default: back off 0.3 m.
+    vec![RelativeTargetConfig {
+        translation: [Num::constant(-0.3), Num::constant(0.0)],
+        yaw: Num::constant(0.0),
+    }]
+}
+fn default_threshold() -> Num<PlanarThreshold> {
+    Num::constant(0.05)
+}
+fn zero_step() -> [Num<StepLength>; 2] {
+    [Num::constant(0.0); 2]
+}
+fn zero_yaw() -> Num<Yaw> {
+    Num::constant(0.0)
+}
+
+/// `ThankYou`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ThankYouConfig {
+    /// The robot that speaks (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// What the robot says.
+    #[serde(default = "default_text")]
+    pub text: String,
+    /// Image shown on the tablet (none by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image: Option<String>,
+    /// How long the state lasts (s).
+    #[serde(default = "default_duration")]
+    pub duration: Num<bounds::Duration>,
+}
+
+fn default_text() -> String {
+    "Thank you!".into()
+}
+fn default_duration() -> Num<bounds::Duration> {
+    Num::constant(2.0)
+}
 
 /// One relative base motion: translation (x, y) and heading change in the base frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -66,6 +152,7 @@ struct Settings {
 pub struct MoveAway {
     name: String,
     config: StateConfig,
+    cfg: MoveAwayConfig,
     settings: Option<Settings>,
     current: usize,
     target: Transform,
@@ -79,6 +166,7 @@ impl MoveAway {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: default_config(),
             settings: None,
             current: 0,
             target: Transform::identity(),
@@ -87,68 +175,13 @@ impl MoveAway {
         }
     }
 
-    fn read_steps(&self) -> Result<Vec<Step>, StateError> {
-        let c = &self.config;
-        let Some(v) = c.get("targets") else {
-            return Ok(vec![Step {
-                x: -0.3,
-                y: 0.0,
-                yaw: 0.0,
-            }]);
-        };
-        let Value::Array(items) = v else {
-            return Err(c.error("targets", "expected an array of tables"));
-        };
-        if items.is_empty() {
-            return Err(c.error("targets", "needs at least one target"));
-        }
-        let number = |v: &Value, key: &str, range: Range| -> Result<f64, StateError> {
-            let x = v
-                .as_float()
-                .or_else(|| v.as_integer().map(|i| i as f64))
-                .ok_or_else(|| c.error(key, "expected a number"))?;
-            range.check(x).map_err(|m| c.error(key, m))
-        };
-        let mut out = Vec::new();
-        for (i, item) in items.iter().enumerate() {
-            let key = format!("targets[{i}]");
-            let t = item
-                .as_table()
-                .ok_or_else(|| c.error(&key, "expected a table { translation, yaw }"))?;
-            let mut step = Step {
-                x: 0.0,
-                y: 0.0,
-                yaw: 0.0,
-            };
-            for (k, v) in t {
-                match k.as_str() {
-                    "translation" => {
-                        let a = v.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
-                            c.error(&format!("{key}.translation"), "expected [x, y] (m)")
-                        })?;
-                        step.x = number(&a[0], &format!("{key}.translation[0]"), STEP)?;
-                        step.y = number(&a[1], &format!("{key}.translation[1]"), STEP)?;
-                    }
-                    "yaw" => step.yaw = number(v, &format!("{key}.yaw"), YAW)?,
-                    other => {
-                        return Err(c.error(
-                            &format!("{key}.{other}"),
-                            "unknown key; allowed keys: translation, yaw",
-                        ))
-                    }
-                }
-            }
-            out.push(step);
-        }
-        Ok(out)
-    }
-
     fn read_settings(&self, ctl: &Controller) -> Result<Settings, StateError> {
         let c = &self.config;
-        let robot = robot_name(c, ctl)?;
-        let base_task = c
-            .opt_str("base_task")?
-            .map(str::to_string)
+        let k = &self.cfg;
+        let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        let base_task = k
+            .base_task
+            .clone()
             .unwrap_or_else(|| format!("{robot}_base"));
         if !ctl.has_task(&base_task) {
             return Err(c.error(
@@ -156,16 +189,22 @@ impl MoveAway {
                 format!("no task named '{base_task}' (a `transform` task on the base frame)"),
             ));
         }
-        let frame = c.opt_str("base_frame")?.unwrap_or("base_link").to_string();
-        let threshold = c.f64_in("threshold", 0.05, THRESHOLD)?;
-        let timeout = c.opt_f64_in("timeout", ranges::PERIOD)?;
+        let steps = k
+            .targets
+            .iter()
+            .map(|t| Step {
+                x: t.translation[0].get(),
+                y: t.translation[1].get(),
+                yaw: t.yaw.get(),
+            })
+            .collect();
         Ok(Settings {
-            base_frame: frame_index(c, ctl, &robot, "base_frame", &frame)?,
-            steps: self.read_steps()?,
+            base_frame: frame_index(c, ctl, &robot, "base_frame", &k.base_frame)?,
+            steps,
             robot,
             base_task,
-            threshold,
-            timeout,
+            threshold: k.threshold.get(),
+            timeout: k.timeout.map(Num::get),
         })
     }
 
@@ -186,25 +225,20 @@ impl State<Controller> for MoveAway {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&[
-            "robot",
-            "base_task",
-            "base_frame",
-            "targets",
-            "threshold",
-            "base_limits",
-            "timeout",
-        ])
+        self.cfg = parse_config(&self.config)?;
+        if self.cfg.targets.is_empty() {
+            return Err(self.config.error("targets", "needs at least one target"));
+        }
+        Ok(())
     }
 
     fn validate(&self, ctl: &Controller) -> Result<(), StateError> {
-        self.read_settings(ctl)?;
-        base_limits(&self.config, "base_limits").map(|_| ())
+        self.read_settings(ctl).map(|_| ())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
         let s = self.read_settings(ctl)?;
-        let limits = base_limits(&self.config, "base_limits")?;
+        let limits = BaseLimits::from(&self.cfg.base_limits);
         self.added_constraint = ensure_base_limits(ctl, &self.name, &s.robot, limits)?;
         self.started_at = ctl.time;
         self.begin(ctl, &s, 0)?;
@@ -243,6 +277,7 @@ impl State<Controller> for MoveAway {
 pub struct ThankYou {
     name: String,
     config: StateConfig,
+    cfg: ThankYouConfig,
     remaining: f64,
 }
 
@@ -252,6 +287,7 @@ impl ThankYou {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: default_config(),
             remaining: 0.0,
         }
     }
@@ -264,25 +300,17 @@ impl State<Controller> for ThankYou {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config
-            .check_keys(&["robot", "text", "image", "duration"])?;
-        // Read here so that a bad duration is reported at load, not at entry.
-        self.remaining = self.config.f64_in("duration", 2.0, ranges::DURATION)?;
+        self.cfg = parse_config(&self.config)?;
         Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        let robot = robot_name(&self.config, ctl)?;
-        let text = self
-            .config
-            .opt_str("text")?
-            .unwrap_or("Thank you!")
-            .to_string();
-        self.remaining = self.config.f64_in("duration", 2.0, ranges::DURATION)?;
-        say(ctl, &self.name, &robot, &text)?;
-        if let Some(image) = self.config.opt_str("image")? {
-            let image = image.to_string();
-            show(ctl, &self.name, &robot, &image)?;
+        let k = self.cfg.clone();
+        let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        self.remaining = k.duration.get();
+        say(ctl, &self.name, &robot, &k.text)?;
+        if let Some(image) = &k.image {
+            show(ctl, &self.name, &robot, image)?;
         }
         Ok(())
     }

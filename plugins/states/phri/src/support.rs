@@ -2,10 +2,12 @@
 //! frames, device commands, the tracker's detections placed in the world, planar poses and
 //! the mobile base's hold task and speed limits.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 
 use nalgebra::{Matrix3, Vector3};
-use tact_framework::config::{ranges, Config, ConfigError};
+use serde::de::DeserializeOwned;
+use tact_framework::config::typed::{self, Num};
+use tact_framework::config::{Config, ConfigError};
 use tact_framework::controller::Controller;
 use tact_framework::devices::{device_set_key, DeviceSet, Display, Speaker};
 use tact_framework::fsm::{StateConfig, StateError};
@@ -17,6 +19,42 @@ use tact_pepper_tasks::{BaseLimits, BoundedAccelerationConstraint};
 /// Converts a [`ConfigError`] read from a state's table into that state's error.
 pub fn config_error(state: &str, e: ConfigError) -> StateError {
     StateError::config(state, e.key, e.message)
+}
+
+/// Reads a state's merged table as its typed configuration `T`, with the state's error.
+pub fn parse_config<T: DeserializeOwned>(config: &StateConfig) -> Result<T, StateError> {
+    typed::from_table(&format!("state '{}'", config.state()), config.table())
+        .map_err(|e| config_error(config.state(), e))
+}
+
+/// `T` with every key at its default (a state's configuration before `configure`).
+///
+/// Each state's test `defaults_pass_their_own_ranges` parses the empty table, so this
+/// cannot fail for the types it is used with.
+pub fn default_config<T: DeserializeOwned>() -> T {
+    typed::from_table("default", &toml::Table::new())
+        .unwrap_or_else(|e| unreachable!("a default is out of its range: {e}"))
+}
+
+/// The configured `robot`, or the controller's first robot (typed configurations).
+pub fn robot_or_first(
+    state: &str,
+    robot: Option<&str>,
+    ctl: &Controller,
+) -> Result<String, StateError> {
+    match robot {
+        Some(r) => {
+            ctl.robot(r).map_err(|_| {
+                StateError::config(state, "robot", format!("no robot named '{r}'"))
+            })?;
+            Ok(r.to_string())
+        }
+        None => ctl
+            .robots
+            .first()
+            .map(|r| r.name.clone())
+            .ok_or_else(|| StateError::failed(state, "the controller has no robot")),
+    }
 }
 
 /// A [`Config`] view of a state's merged table (for arrays and vectors), owned by `state`.
@@ -40,25 +78,27 @@ pub fn robot_name(config: &StateConfig, ctl: &Controller) -> Result<String, Stat
     }
 }
 
-/// A table of joint angles (`{ joint = rad }`) at `key`, each joint checked on `robot`.
+tact_framework::bound!(
+    /// A joint angle (rad): any finite number; the robot's joint limits are checked where
+    /// the joint is known.
+    pub JointAngle = tact_framework::config::Range::closed(f64::MIN, f64::MAX, "rad")
+);
+
+/// A table of joint angles (`{ joint = rad }`) given at `key`, each joint checked on
+/// `robot` (it exists and the angle is within its limits).
 pub fn joint_table(
     config: &StateConfig,
     ctl: &Controller,
     robot: &str,
     key: &str,
+    table: &BTreeMap<String, Num<JointAngle>>,
 ) -> Result<Vec<(String, f64)>, StateError> {
-    let Some(t) = config.opt_table(key)? else {
-        return Ok(Vec::new());
-    };
     let r = ctl
         .robot(robot)
         .map_err(|e| StateError::failed(config.state(), e.to_string()))?;
     let mut out = Vec::new();
-    for (joint, v) in t {
-        let value = v
-            .as_float()
-            .or_else(|| v.as_integer().map(|i| i as f64))
-            .ok_or_else(|| config.error(&format!("{key}.{joint}"), "expected a number (rad)"))?;
+    for (joint, v) in table {
+        let value = v.get();
         let Some(b) = r.joint(joint) else {
             return Err(config.error(
                 &format!("{key}.{joint}"),
@@ -269,47 +309,6 @@ pub fn angle_diff(a: f64, b: f64) -> f64 {
     } else {
         d
     }
-}
-
-/// Reads optional base limits at `key` (the `bounded_base_acceleration` constraint's keys:
-/// `max_linear_speed`, `max_angular_speed`, `max_linear_acceleration`,
-/// `max_angular_acceleration`); the thesis' Pepper values by default.
-pub fn base_limits(config: &StateConfig, key: &str) -> Result<BaseLimits, StateError> {
-    let mut l = BaseLimits::default();
-    if let Some(t) = config.opt_table(key)? {
-        let c = Config::new(format!("state '{}' `{key}`", config.state()), t);
-        let bad = |e: ConfigError| {
-            StateError::config(config.state(), format!("{key}.{}", e.key), e.message)
-        };
-        c.check_keys(&[
-            "max_linear_speed",
-            "max_angular_speed",
-            "max_linear_acceleration",
-            "max_angular_acceleration",
-        ])
-        .map_err(bad)?;
-        l.max_linear_speed = c
-            .f64_in("max_linear_speed", l.max_linear_speed, ranges::SPEED)
-            .map_err(bad)?;
-        l.max_angular_speed = c
-            .f64_in("max_angular_speed", l.max_angular_speed, ranges::SPEED)
-            .map_err(bad)?;
-        l.max_linear_acceleration = c
-            .f64_in(
-                "max_linear_acceleration",
-                l.max_linear_acceleration,
-                ranges::ACCELERATION,
-            )
-            .map_err(bad)?;
-        l.max_angular_acceleration = c
-            .f64_in(
-                "max_angular_acceleration",
-                l.max_angular_acceleration,
-                ranges::ACCELERATION,
-            )
-            .map_err(bad)?;
-    }
-    Ok(l)
 }
 
 /// Makes sure the robot's base is speed- and acceleration-bounded while a state moves it:

@@ -187,3 +187,58 @@ fn the_example_values_pass() {
     )
     .unwrap();
 }
+
+/// Keys inside array tables are checked like top-level ones, with the closest known key as
+/// a hint and the full key path (`targets[1].yaww`), so a typo cannot silently fall back to
+/// a default (a waypoint without its intended `position`, a target without its turn).
+#[test]
+fn typos_inside_array_tables_are_refused_with_their_path() {
+    let run = controller_run();
+    let ctl = &run.session.runner.controller;
+    let cases = [
+        (
+            load(
+                MoveAway::new("A"),
+                "targets = [{ translation = [-0.3, 0.0] }, { yaww = -1.0 }]",
+                ctl,
+            ),
+            "targets[1].yaww",
+            "did you mean `yaw`?",
+        ),
+        (
+            load(
+                NavigateToHuman::new("N"),
+                "waypoints = [{ positon = [0.5, -0.6] }]",
+                ctl,
+            ),
+            "waypoints[0].positon",
+            "did you mean `position`?",
+        ),
+        (
+            load(
+                NavigateToHuman::new("N"),
+                "base_limits = { max_linear_sped = 0.2 }",
+                ctl,
+            ),
+            "base_limits.max_linear_sped",
+            "did you mean `max_linear_speed`?",
+        ),
+    ];
+    for (result, key, hint) in cases {
+        let e = result.expect_err(key).to_string();
+        assert!(e.contains(key) && e.contains(hint), "{key}: {e}");
+    }
+}
+
+/// Every pHRI state's defaults are inside their own ranges (a default is written in code
+/// and skips the range check of parsing): an empty table (with `text` where it is required)
+/// configures each state.
+#[test]
+fn defaults_pass_their_own_ranges() {
+    let empty = toml::Table::new();
+    NavigateToHuman::new("N").configure(&empty).unwrap();
+    MoveAway::new("A").configure(&empty).unwrap();
+    ThankYou::new("T").configure(&empty).unwrap();
+    let text: toml::Table = toml::from_str("text = \"hello\"").unwrap();
+    IntentCommunication::new("I").configure(&text).unwrap();
+}

@@ -33,7 +33,10 @@
 //! two cannot both hold; the acceleration bound wins and the base decelerates at `a_max`,
 //! which is what the wheels can do.
 
-use tact_framework::config::{ranges, Config, ConfigError};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{self, bounds, Num};
+use tact_framework::config::ConfigError;
 use tact_framework::model::RootJoint;
 use tact_framework::qp::constraint::{Constraint, ConstraintRows};
 use tact_framework::qp::task::{QpContext, UpdateError};
@@ -224,50 +227,119 @@ fn norm_rows(v: [f64; 2], l: &BaseLimits, dt: f64) -> Vec<([f64; 2], f64, f64)> 
     out
 }
 
-/// Builds the constraint from TOML: `robot`, `linear` (`"norm"` or `"per_axis"`, default
-/// `"norm"`), `max_linear_acceleration` (0.3 m/s²),
-/// `max_angular_acceleration` (0.75 rad/s²), `max_linear_speed` (0.1 m/s),
-/// `max_angular_speed` (0.5 rad/s).
-fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, ConfigError> {
-    let c = Config::new(format!("constraint '{name}'"), table);
-    c.check_keys(&[
-        "type",
-        "robot",
-        "linear",
-        "max_linear_acceleration",
-        "max_angular_acceleration",
-        "max_linear_speed",
-        "max_angular_speed",
-    ])?;
-    let d = BaseLimits::default();
-    let limits = BaseLimits {
-        max_linear_acceleration: c.f64_in(
-            "max_linear_acceleration",
-            d.max_linear_acceleration,
-            ranges::ACCELERATION,
-        )?,
-        max_angular_acceleration: c.f64_in(
-            "max_angular_acceleration",
-            d.max_angular_acceleration,
-            ranges::ACCELERATION,
-        )?,
-        max_linear_speed: c.f64_in("max_linear_speed", d.max_linear_speed, ranges::SPEED)?,
-        max_angular_speed: c.f64_in("max_angular_speed", d.max_angular_speed, ranges::SPEED)?,
-    };
-    let linear = match c.opt_str("linear")? {
-        None | Some("norm") => LinearBound::Norm,
-        Some("per_axis") => LinearBound::PerAxis,
-        Some(other) => {
-            return Err(c.error(
-                "linear",
-                format!("unknown linear bound '{other}' (expected \"norm\" or \"per_axis\")"),
-            ))
+/// The `bounded_base_acceleration` constraint's table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoundedAccelerationConstraintConfig {
+    /// The robot whose mobile base is bounded.
+    pub robot: String,
+    /// How the linear part is bounded: on the norm of (vx, vy) or on each axis.
+    #[serde(default)]
+    pub linear: LinearBoundConfig,
+    /// Bound on the linear acceleration (m/s²).
+    #[serde(default = "default_linear_acceleration")]
+    pub max_linear_acceleration: Num<bounds::Acceleration>,
+    /// Bound on the yaw acceleration (rad/s²).
+    #[serde(default = "default_angular_acceleration")]
+    pub max_angular_acceleration: Num<bounds::Acceleration>,
+    /// Bound on the linear speed (m/s).
+    #[serde(default = "default_linear_speed")]
+    pub max_linear_speed: Num<bounds::Speed>,
+    /// Bound on the yaw rate (rad/s).
+    #[serde(default = "default_angular_speed")]
+    pub max_angular_speed: Num<bounds::Speed>,
+}
+
+/// How the linear velocity and acceleration of the base are bounded, as written in TOML.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum LinearBoundConfig {
+    /// On the norms of (vx, vy) and (v̇x, v̇y).
+    #[default]
+    Norm,
+    /// On vx and vy separately (mc_pepper).
+    PerAxis,
+}
+
+impl From<LinearBoundConfig> for LinearBound {
+    fn from(l: LinearBoundConfig) -> Self {
+        match l {
+            LinearBoundConfig::Norm => LinearBound::Norm,
+            LinearBoundConfig::PerAxis => LinearBound::PerAxis,
         }
-    };
+    }
+}
+
+/// A state's `base_limits` table: the four limits of `bounded_base_acceleration`,
+/// mc_pepper's values by default.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BaseLimitsConfig {
+    /// Bound on the linear acceleration (m/s²).
+    #[serde(default = "default_linear_acceleration")]
+    pub max_linear_acceleration: Num<bounds::Acceleration>,
+    /// Bound on the yaw acceleration (rad/s²).
+    #[serde(default = "default_angular_acceleration")]
+    pub max_angular_acceleration: Num<bounds::Acceleration>,
+    /// Bound on the linear speed (m/s).
+    #[serde(default = "default_linear_speed")]
+    pub max_linear_speed: Num<bounds::Speed>,
+    /// Bound on the yaw rate (rad/s).
+    #[serde(default = "default_angular_speed")]
+    pub max_angular_speed: Num<bounds::Speed>,
+}
+
+fn default_linear_acceleration() -> Num<bounds::Acceleration> {
+    Num::constant(BaseLimits::default().max_linear_acceleration)
+}
+fn default_angular_acceleration() -> Num<bounds::Acceleration> {
+    Num::constant(BaseLimits::default().max_angular_acceleration)
+}
+fn default_linear_speed() -> Num<bounds::Speed> {
+    Num::constant(BaseLimits::default().max_linear_speed)
+}
+fn default_angular_speed() -> Num<bounds::Speed> {
+    Num::constant(BaseLimits::default().max_angular_speed)
+}
+
+impl Default for BaseLimitsConfig {
+    fn default() -> Self {
+        Self {
+            max_linear_acceleration: default_linear_acceleration(),
+            max_angular_acceleration: default_angular_acceleration(),
+            max_linear_speed: default_linear_speed(),
+            max_angular_speed: default_angular_speed(),
+        }
+    }
+}
+
+impl From<&BaseLimitsConfig> for BaseLimits {
+    fn from(c: &BaseLimitsConfig) -> Self {
+        Self {
+            max_linear_acceleration: c.max_linear_acceleration.get(),
+            max_angular_acceleration: c.max_angular_acceleration.get(),
+            max_linear_speed: c.max_linear_speed.get(),
+            max_angular_speed: c.max_angular_speed.get(),
+        }
+    }
+}
+
+/// Builds the constraint from its table ([`BoundedAccelerationConstraintConfig`]).
+fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, ConfigError> {
+    // The manifest's `type` selects this factory; it is not one of the constraint's keys.
+    let mut own = table.clone();
+    own.remove("type");
+    let c: BoundedAccelerationConstraintConfig =
+        typed::from_table(&format!("constraint '{name}'"), &own)?;
     Ok(Box::new(
-        BoundedAccelerationConstraint::new(name, c.str("robot")?)
-            .with_limits(limits)
-            .with_linear_bound(linear),
+        BoundedAccelerationConstraint::new(name, &c.robot)
+            .with_limits(BaseLimits {
+                max_linear_acceleration: c.max_linear_acceleration.get(),
+                max_angular_acceleration: c.max_angular_acceleration.get(),
+                max_linear_speed: c.max_linear_speed.get(),
+                max_angular_speed: c.max_angular_speed.get(),
+            })
+            .with_linear_bound(c.linear.into()),
     ))
 }
 
@@ -322,5 +394,18 @@ mod tests {
             let t: toml::Table = toml::from_str(&format!("robot = \"p\"\n{text}")).unwrap();
             assert_eq!(from_config("base", &t).err().unwrap().key, key, "{text}");
         }
+        // A misspelt limit was refused before too; now with the closest key as a hint.
+        let t: toml::Table = toml::from_str("robot = \"p\"\nmax_linear_sped = 1").unwrap();
+        let e = from_config("base", &t).err().unwrap();
+        assert!(e.message.contains("did you mean `max_linear_speed`?"), "{e}");
+    }
+
+    #[test]
+    fn defaults_pass_their_own_ranges() {
+        // Defaults written in code skip `Num::new`; parsing the smallest tables checks them.
+        let t: toml::Table = toml::from_str("robot = \"p\"").unwrap();
+        typed::check_default::<BoundedAccelerationConstraintConfig>(&t).unwrap();
+        let l: BaseLimitsConfig = typed::check_default(&toml::Table::new()).unwrap();
+        assert_eq!(BaseLimits::from(&l), BaseLimits::default());
     }
 }

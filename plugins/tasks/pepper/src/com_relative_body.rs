@@ -17,11 +17,13 @@
 //! to the current `c − p`, giving a zero error.
 
 use nalgebra::{DMatrix, DVector, Vector3};
-use tact_framework::config::{Config, ConfigError};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{self, bounds, Bound, Num};
+use tact_framework::config::ConfigError;
 use tact_framework::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use tact_framework::robot::Robot;
 use tact_framework::spatial::Transform;
-use tact_framework::tasks::read_gains;
 
 /// Holds `c − p_body` (world axes) at a target; mc_pepper keeps the CoM xy above the base.
 #[derive(Clone, Debug)]
@@ -211,30 +213,149 @@ impl Task for CoMRelativeBodyTask {
     }
 }
 
-/// Builds the task from TOML: `robot`, `body` ("base_link"), `target` ([0, 0, 0], m,
-/// world axes, `c − p_body`), `stiffness` (3, scalar or [3]), `damping` (2√K, scalar or
-/// [3]), `weight` (1e4), `dim_weight` ([1, 1, 0]).
+/// The `com_relative_body` task's table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CoMRelativeBodyTaskConfig {
+    /// The robot whose centre of mass is held.
+    pub robot: String,
+    /// The frame or link the CoM is expressed relative to.
+    #[serde(default = "default_body")]
+    pub body: String,
+    /// The target `c − p_body` in world axes (m).
+    #[serde(default = "default_target")]
+    pub target: [Num<bounds::Finite>; 3],
+    /// Stiffness K (1/s²): one number, or one per world axis; damping defaults to 2√K.
+    #[serde(default = "default_stiffness")]
+    pub stiffness: PerAxis<bounds::Stiffness>,
+    /// Damping D (1/s): one number, or one per world axis (default 2√K).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<PerAxis<bounds::Damping>>,
+    /// Task weight (no unit).
+    #[serde(default = "default_weight")]
+    pub weight: Num<bounds::Weight>,
+    /// Per-axis weights (no unit): one number, or one per world axis; 0 frees an axis.
+    #[serde(default = "default_dim_weight")]
+    pub dim_weight: PerAxis<bounds::Weight>,
+}
+
+fn default_body() -> String {
+    "base_link".into()
+}
+fn default_target() -> [Num<bounds::Finite>; 3] {
+    [Num::constant(0.0); 3]
+}
+fn default_stiffness() -> PerAxis<bounds::Stiffness> {
+    PerAxis::All(Num::constant(3.0))
+}
+fn default_weight() -> Num<bounds::Weight> {
+    Num::constant(1e4)
+}
+fn default_dim_weight() -> PerAxis<bounds::Weight> {
+    PerAxis::Each([Num::constant(1.0), Num::constant(1.0), Num::constant(0.0)])
+}
+
+/// One number for the three world axes, or one number per axis (`[x, y, z]`).
+#[derive(Debug, Clone, Copy)]
+pub enum PerAxis<B: Bound> {
+    /// The same value on every axis.
+    All(Num<B>),
+    /// One value per axis.
+    Each([Num<B>; 3]),
+}
+
+impl<B: Bound> PerAxis<B> {
+    /// The three values.
+    pub fn values(&self) -> Vector3<f64> {
+        match self {
+            PerAxis::All(v) => Vector3::repeat(**v),
+            PerAxis::Each(v) => Vector3::new(*v[0], *v[1], *v[2]),
+        }
+    }
+}
+
+impl<'de, B: Bound> Deserialize<'de> for PerAxis<B> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit<B>(std::marker::PhantomData<B>);
+        impl<'de, B: Bound> serde::de::Visitor<'de> for Visit<B> {
+            type Value = PerAxis<B>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a number or an array of 3 numbers")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Num::new(v).map(PerAxis::All).map_err(E::custom)
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut read = |i: usize| -> Result<Num<B>, A::Error> {
+                    seq.next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &self))
+                };
+                let out = [read(0)?, read(1)?, read(2)?];
+                if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    return Err(serde::de::Error::invalid_length(4, &self));
+                }
+                Ok(PerAxis::Each(out))
+            }
+        }
+        d.deserialize_any(Visit(std::marker::PhantomData))
+    }
+}
+
+impl<B: Bound> Serialize for PerAxis<B> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            PerAxis::All(v) => v.serialize(s),
+            PerAxis::Each(v) => v.serialize(s),
+        }
+    }
+}
+
+impl<B: Bound> JsonSchema for PerAxis<B> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "PerAxis".into()
+    }
+
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let one = Num::<B>::json_schema(g);
+        schemars::json_schema!({
+            "anyOf": [one, { "type": "array", "items": one, "minItems": 3, "maxItems": 3 }]
+        })
+    }
+}
+
+/// Builds the task from its table ([`CoMRelativeBodyTaskConfig`]).
 fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigError> {
-    let c = Config::new(format!("task '{name}'"), table);
-    c.check_keys(&[
-        "type",
-        "robot",
-        "body",
-        "target",
-        "stiffness",
-        "damping",
-        "weight",
-        "dim_weight",
-        "completion",
-    ])?;
-    let mut task = CoMRelativeBodyTask::new(name, c.str("robot")?);
-    if let Some(body) = c.opt_str("body")? {
-        task.body = body.to_string();
-    }
-    if let Some(t) = c.opt_finite_vector3("target")? {
-        task.target = t;
-    }
-    read_gains(&c, &mut task.gains)?;
+    // `type` selects this factory and `completion` is read by the manifest: neither is one
+    // of the task's own keys.
+    let mut own = table.clone();
+    own.remove("type");
+    own.remove("completion");
+    let c: CoMRelativeBodyTaskConfig = typed::from_table(&format!("task '{name}'"), &own)?;
+    let mut task = CoMRelativeBodyTask::new(name, &c.robot)
+        .with_body(&c.body)
+        .with_target(Vector3::new(c.target[0].get(), c.target[1].get(), c.target[2].get()))
+        .with_dim_weight(c.dim_weight.values());
+    let k = c.stiffness.values();
+    let g = &mut task.gains;
+    g.stiffness = DVector::from_column_slice(k.as_slice());
+    g.damping = match &c.damping {
+        Some(d) => DVector::from_column_slice(d.values().as_slice()),
+        None => g.stiffness.map(|x| 2.0 * x.sqrt()),
+    };
+    g.weight = c.weight.get();
     Ok(Box::new(task))
 }
 
@@ -299,5 +420,16 @@ mod tests {
             .unwrap();
         assert_eq!(e.key, "dim_weight[1]");
         assert!(from_config("com", &table("body = \"base_link\"")).is_err());
+    }
+
+    #[test]
+    fn defaults_pass_their_own_ranges() {
+        // Defaults written in code skip `Num::new`; parsing the smallest table checks them.
+        let c: CoMRelativeBodyTaskConfig =
+            typed::check_default(&table("robot = \"pepper\"")).unwrap();
+        assert_eq!(c.dim_weight.values(), Vector3::new(1.0, 1.0, 0.0));
+        let keys = typed::keys(&typed::schema_for::<CoMRelativeBodyTaskConfig>());
+        let stiffness = keys.iter().find(|k| k.key == "stiffness").unwrap();
+        assert_eq!(stiffness.unit, "1/s²", "{stiffness:?}");
     }
 }

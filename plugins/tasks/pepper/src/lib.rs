@@ -15,5 +15,8 @@ mod bounded_acceleration;
 mod com_relative_body;
 pub mod scenario;
 
-pub use bounded_acceleration::{BaseLimits, BoundedAccelerationConstraint, LinearBound};
-pub use com_relative_body::{relative_com, CoMRelativeBodyTask};
+pub use bounded_acceleration::{
+    BaseLimits, BaseLimitsConfig, BoundedAccelerationConstraint,
+    BoundedAccelerationConstraintConfig, LinearBound, LinearBoundConfig,
+};
+pub use com_relative_body::{relative_com, CoMRelativeBodyTask, CoMRelativeBodyTaskConfig};
