@@ -119,6 +119,13 @@ fn bad_manifests_report_file_line_and_key() {
             "did you mean `duration`?",
         ),
         ("[controller\ndt = 1".to_string(), 1, "invalid TOML"),
+        // A datastore key that names a column the log has anyway (the posture task's error
+        // norm): refused by `manifest check`, not only when `run` creates the log.
+        (
+            format!("{GOOD}\n[log]\ndatastore = [\"task.pepper_posture.error_norm\"]\n"),
+            22,
+            "key `log.datastore[0]`: \"task.pepper_posture.error_norm\" is already a column of the run log",
+        ),
         // A key of a nested simulation table is located at its own line (25), not at the
         // `[simulation]` header (21); `manifest check` builds the simulator to see it.
         (

@@ -273,12 +273,49 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
             };
         }
     }
+    // serde: "invalid type: string \"x\", expected f64": said as the other readers say it.
+    if let Some(rest) = message.strip_prefix("invalid type: ") {
+        if let Some((found, expected)) = rest.rsplit_once(", expected ") {
+            return ConfigError {
+                owner: owner.into(),
+                key: path,
+                message: format!(
+                    "expected {}, found {}",
+                    toml_expected(expected),
+                    toml_found(found)
+                ),
+            };
+        }
+    }
     ConfigError {
         owner: owner.into(),
         key: path,
-        message: message
-            .replace("invalid type: ", "expected ")
-            .replace(", expected", "; expected"),
+        message: message.replace(", expected", "; expected"),
+    }
+}
+
+/// What serde expected (`f64`, `a sequence`), in TOML's words (`a number`, `an array`).
+fn toml_expected(expected: &str) -> String {
+    match expected {
+        "f64" | "f32" => "a number".into(),
+        "a sequence" => "an array".into(),
+        "a map" => "a table".into(),
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a non-negative integer".into(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "an integer".into(),
+        e if e.starts_with("struct ") => "a table".into(),
+        e => e.to_string(),
+    }
+}
+
+/// What serde found (`string "x"`, `integer `3``, `sequence`), as TOML's type name.
+fn toml_found(found: &str) -> &str {
+    let kind = found.split([' ', '`']).next().unwrap_or(found);
+    match kind {
+        "floating" => "float",
+        "sequence" => "array",
+        "map" => "table",
+        "string" | "integer" | "boolean" => kind,
+        _ => found,
     }
 }
 
@@ -639,7 +676,9 @@ mod tests {
 
         let e = parse("robot = 3").unwrap_err();
         assert_eq!(e.key, "robot");
-        assert!(e.message.contains("expected"), "{}", e.message);
+        assert_eq!(e.message, "expected a string, found integer");
+        let e = parse("robot = 'p'\nstiffness = 'stiff'").unwrap_err();
+        assert_eq!(e.message, "expected a number, found string");
     }
 
     #[test]

@@ -15,7 +15,7 @@
 mod logging;
 mod session;
 
-pub use logging::RunLogger;
+pub use logging::{builtin_log_columns, RunLogger};
 pub use session::{state_factory, Session, SessionError, SessionOptions};
 
 use crate::controller::{Controller, StepError};

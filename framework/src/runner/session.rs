@@ -55,20 +55,6 @@ pub fn state_factory() -> Result<StateFactory<Controller>, SessionError> {
     crate::plugin::state_factory().map_err(|e| SessionError::Other(e.to_string()))
 }
 
-/// Task names that states declare in `tasks` tables (MetaTasks), so the log has columns
-/// for them from the start.
-fn declared_tasks(manifest: &Manifest) -> Vec<String> {
-    let mut out = Vec::new();
-    if let Some(toml::Value::Table(states)) = manifest.table.get("states") {
-        for (_, s) in states {
-            if let Some(toml::Value::Table(tasks)) = s.get("tasks") {
-                out.extend(tasks.keys().cloned());
-            }
-        }
-    }
-    out
-}
-
 impl Session {
     /// Loads `path` and builds everything.
     pub fn open(path: impl AsRef<Path>, options: &SessionOptions) -> Result<Session, SessionError> {
@@ -153,7 +139,7 @@ impl Session {
                 let created = RunLogger::with_spec(
                     dir,
                     &loaded.controller,
-                    &declared_tasks(&manifest),
+                    &manifest.declared_tasks(),
                     &loaded.log,
                     meta,
                     options.force,

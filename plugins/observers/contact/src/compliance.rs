@@ -78,10 +78,10 @@ pub fn compliant_target(q_d_prev: f64, qdot_d_prev: f64, r: f64, gains: Complian
 
 /// K_c (rad of target per rad of residual): Table 2.1's largest is 17; at 100 a residual
 /// at the thesis' 0.015 rad threshold already moves the target 1.5 rad in one step.
-const K_C: Range = Range::closed(0.0, 100.0, "rad/rad");
+pub(crate) const K_C: Range = Range::closed(0.0, 100.0, "rad/rad");
 /// K_v (s): K_v q̇_d leads the target by the distance travelled in K_v seconds at the
 /// commanded speed; Table 2.1's largest is 0.08 s, and a lead of 1 s is already a jump.
-const K_V: Range = Range::closed(0.0, 1.0, "s");
+pub(crate) const K_V: Range = Range::closed(0.0, 1.0, "s");
 
 /// Reads a gains table `key = { joint = [K_c, K_v], … }` (`None` when absent), in the
 /// table's key order.
@@ -111,7 +111,18 @@ pub fn read_gains(
 }
 
 /// What a joint in contact does.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Deserialize,
+    serde::Serialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum ComplianceMode {
     /// Eq. 2.1 with the configured gains: yield to the push.
     #[default]

@@ -28,18 +28,87 @@
 //! The state reads `contact.<robot>` (published by a `ContactObserver` on the robot, which
 //! runs before the FSM each cycle) and fails, naming it, when the report is missing.
 
-use tact_framework::config::{ranges, Config, ConfigError, Range};
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{self, bounds, Num};
+use tact_framework::config::{ranges, ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError};
 use tact_framework::tasks::{PostureTask, SavedStiffness};
-use toml::{Table, Value};
+use toml::Table;
 
-use crate::compliance::{compliant_target, read_gains, ComplianceGains, ComplianceMode, TABLE_2_1};
+use crate::compliance::{compliant_target, ComplianceGains, ComplianceMode, K_C, K_V, TABLE_2_1};
 use crate::observer::{ContactObserver, ContactReport};
 
-/// The posture task's stiffness while the state runs (1/s²): the task range, except 0,
-/// which would leave the arm without a spring to its goal.
-const STIFFNESS: Range = Range::above(0.0, ranges::STIFFNESS.max, "1/s²");
+tact_framework::bound!(
+    /// The posture task's stiffness while the state runs (1/s²): the task range, except 0,
+    /// which would leave the arm without a spring to its goal.
+    pub PostureStiffness = Range::above(0.0, ranges::STIFFNESS.max, "1/s²")
+);
+tact_framework::bound!(
+    /// A joint angle (rad): any finite number; the joint's limits are checked where the
+    /// robot is known.
+    pub JointAngle = Range::closed(f64::MIN, f64::MAX, "rad")
+);
+tact_framework::bound!(
+    /// The compliance gain K_c ([`K_C`]).
+    pub PositionGain = K_C
+);
+tact_framework::bound!(
+    /// The compliance gain K_v ([`K_V`]).
+    pub VelocityGain = K_V
+);
+
+/// `CompliantPosture`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CompliantPostureConfig {
+    /// The robot (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The posture task the state retargets (default `<robot>_posture`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub task: Option<String>,
+    /// Goals `{ joint = rad }`; without it the state only applies compliance.
+    #[serde(default)]
+    pub posture: BTreeMap<String, Num<JointAngle>>,
+    /// Ramp speed of the targets (rad/s); without it they step to the goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<Num<bounds::Speed>>,
+    /// Done when every goal is within this of the command (rad).
+    #[serde(default = "default_threshold")]
+    pub threshold: Num<bounds::AngleThreshold>,
+    /// The posture task's stiffness while the state runs (1/s², restored at the end).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<Num<PostureStiffness>>,
+    /// Gains `{ joint = [K_c (rad/rad), K_v (s)] }` (default: Table 2.1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains: Option<BTreeMap<String, (Num<PositionGain>, Num<VelocityGain>)>>,
+    /// What a joint in contact does: `comply` (eq. 2.1) or `stop` (freeze).
+    #[serde(default)]
+    pub mode: ComplianceMode,
+}
+
+fn default_threshold() -> Num<bounds::AngleThreshold> {
+    Num::constant(0.05)
+}
+
+impl Default for CompliantPostureConfig {
+    fn default() -> Self {
+        Self {
+            robot: None,
+            task: None,
+            posture: BTreeMap::new(),
+            speed: None,
+            threshold: default_threshold(),
+            stiffness: None,
+            gains: None,
+            mode: ComplianceMode::Comply,
+        }
+    }
+}
 
 /// One joint the state moves.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,6 +126,7 @@ struct Goal {
 pub struct CompliantPosture {
     name: String,
     config: StateConfig,
+    cfg: CompliantPostureConfig,
     task: String,
     robot: String,
     goals: Vec<Goal>,
@@ -80,23 +150,12 @@ impl CompliantPosture {
     /// Output when contact stopped the motion (stop mode).
     pub const CONTACT: &'static str = "Contact";
 
-    /// The configuration keys this state accepts.
-    pub const KEYS: [&'static str; 8] = [
-        "robot",
-        "task",
-        "posture",
-        "speed",
-        "threshold",
-        "stiffness",
-        "gains",
-        "mode",
-    ];
-
     /// A state named `name`.
     pub fn new(name: &str) -> Self {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: CompliantPostureConfig::default(),
             task: String::new(),
             robot: String::new(),
             goals: Vec::new(),
@@ -131,8 +190,8 @@ impl CompliantPosture {
 
     /// The robot the state drives: `robot`, or the controller's first.
     fn robot_name(&self, ctl: &Controller) -> Result<String, StateError> {
-        let robot = match self.config.opt_str("robot")? {
-            Some(r) => r.to_string(),
+        let robot = match &self.cfg.robot {
+            Some(r) => r.clone(),
             None => ctl
                 .robots
                 .first()
@@ -165,11 +224,14 @@ impl CompliantPosture {
         ctl: &Controller,
         robot: &str,
     ) -> Result<Vec<(String, usize, usize, ComplianceGains)>, StateError> {
-        let c = Config::new(format!("state '{}'", self.name), self.config.table());
-        let mode = ComplianceMode::read(&c, "mode").map_err(|e| self.config_error(e))?;
-        let gains = read_gains(&c, "gains")
-            .map_err(|e| self.config_error(e))?
-            .unwrap_or_else(|| TABLE_2_1.iter().map(|(j, g)| (j.to_string(), *g)).collect());
+        let mode = self.cfg.mode;
+        let gains: Vec<(String, ComplianceGains)> = match &self.cfg.gains {
+            Some(g) => g
+                .iter()
+                .map(|(j, (kc, kv))| (j.clone(), ComplianceGains::new(kc.get(), kv.get())))
+                .collect(),
+            None => TABLE_2_1.iter().map(|(j, g)| (j.to_string(), *g)).collect(),
+        };
         let mut out = Vec::with_capacity(gains.len());
         for (joint, g) in gains {
             let (qi, vi) = self.indices(ctl, robot, &format!("gains.{joint}"), &joint)?;
@@ -210,27 +272,14 @@ impl CompliantPosture {
     /// The `posture` goals on `robot`, each inside its joint's limits (a goal the
     /// joint-limit constraint keeps out of reach would leave the state waiting forever).
     fn read_goals(&self, ctl: &Controller, robot: &str) -> Result<Vec<Goal>, StateError> {
-        let Some(value) = self.config.get("posture") else {
-            return Ok(Vec::new());
-        };
-        let Value::Table(t) = value else {
-            return Err(self.config.error(
-                "posture",
-                format!("expected a table joint → rad, found {}", value.type_str()),
-            ));
-        };
         let r = ctl
             .robot(robot)
             .map_err(|e| self.config.error("robot", e.to_string()))?;
         let q = &r.q;
-        let mut goals = Vec::with_capacity(t.len());
-        for (joint, v) in t {
+        let mut goals = Vec::with_capacity(self.cfg.posture.len());
+        for (joint, goal) in &self.cfg.posture {
             let key = format!("posture.{joint}");
-            let goal = v
-                .as_float()
-                .or_else(|| v.as_integer().map(|i| i as f64))
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| self.config.error(&key, "expected a number (rad)"))?;
+            let goal = goal.get();
             let (q_index, _) = self.indices(ctl, robot, &key, joint)?;
             if let Some(j) = r.joint(joint).map(|b| &r.model.joints[b]) {
                 if !(j.lower..=j.upper).contains(&goal) {
@@ -281,16 +330,19 @@ impl State<Controller> for CompliantPosture {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)?;
-        // Read here so that a bad value is reported at load, not at entry.
-        self.speed = self.config.opt_f64_in("speed", ranges::SPEED)?;
-        self.threshold = self
-            .config
-            .f64_in("threshold", 0.05, ranges::ANGLE_THRESHOLD)?;
-        self.config.opt_f64_in("stiffness", STIFFNESS)?;
-        let c = Config::new(format!("state '{}'", self.name), self.config.table());
-        self.mode = ComplianceMode::read(&c, "mode").map_err(|e| self.config_error(e))?;
-        read_gains(&c, "gains").map_err(|e| self.config_error(e))?;
+        let cfg: CompliantPostureConfig =
+            typed::from_table(&format!("state '{}'", self.name), self.config.table())
+                .map_err(|e| self.config_error(e))?;
+        if cfg.gains.as_ref().is_some_and(BTreeMap::is_empty) {
+            return Err(self.config.error(
+                "gains",
+                "the table is empty; omit it for the Table 2.1 gains",
+            ));
+        }
+        self.speed = cfg.speed.map(Num::get);
+        self.threshold = cfg.threshold.get();
+        self.mode = cfg.mode;
+        self.cfg = cfg;
         Ok(())
     }
 
@@ -309,7 +361,7 @@ impl State<Controller> for CompliantPosture {
         self.goals = self.read_goals(ctl, &self.robot)?;
         self.contact_time = None;
         self.yielded.clear();
-        if let Some(k) = self.config.opt_f64_in("stiffness", STIFFNESS)? {
+        if let Some(k) = self.cfg.stiffness.map(Num::get) {
             self.previous_gains = ctl
                 .task_mut::<PostureTask>(&self.task)
                 .map_err(|e| self.config.error("task", e.to_string()))?

@@ -762,6 +762,10 @@ mod step_by_step {
             ),
             // K_c above 100 (Table 2.1's largest is 17).
             ("gains = { LShoulderRoll = [1e3, 0.0] }", "LShoulderRoll[0]"),
+            // A gain of a joint Pepper lacks (LElbowRoll misspelt).
+            ("gains = { LElbowRol = [0.0, 0.0] }", "gains.LElbowRol"),
+            // A gain given as a table instead of [K_c, K_v].
+            ("gains = { LElbowRoll = { kc = 1.0 } }", "gains.LElbowRoll"),
             ("threshold = nan", "threshold"),
             ("stiffness = 1e18", "stiffness"),
         ] {

@@ -10,13 +10,84 @@
 //! hand presses `LeftHandTouch`, `WaitTouch` outputs `OK`, and a `Gripper` state opens
 //! `LeftGripper` so the bottle comes out easily.
 
-use tact_framework::config::{ranges, Range};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{bounds, Num};
+use tact_framework::config::Range;
 use tact_framework::controller::Controller;
 use tact_framework::devices::{device_set_key, DeviceSet, Gripper, TouchSensor};
 use tact_framework::fsm::{State, StateConfig, StateError};
 use toml::Table;
 
-use crate::contact_states::common::{device_set, number, robot_name, GRIPPER_SPEED};
+use crate::contact_states::common::{device_set, GRIPPER_SPEED};
+use crate::support::{parse_config, robot_or_first};
+
+tact_framework::bound!(
+    /// A gripper opening: 0 closed … 1 open.
+    pub Opening = Range::closed(0.0, 1.0, "")
+);
+tact_framework::bound!(
+    /// A gripper speed ([`GRIPPER_SPEED`]).
+    pub GripperSpeed = GRIPPER_SPEED
+);
+tact_framework::bound!(
+    /// The tolerance is a share of the gripper's travel: > 0, as the reported opening
+    /// never equals the target exactly, and at most all of it.
+    pub GripperTolerance = Range::above(0.0, 1.0, "")
+);
+
+/// `Gripper`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GripperStateConfig {
+    /// The robot (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The gripper device (e.g. `LeftGripper`).
+    pub device: String,
+    /// The opening to reach (0 closed … 1 open).
+    pub opening: Num<Opening>,
+    /// Opening speed (ratio/s).
+    #[serde(default = "default_gripper_speed")]
+    pub speed: Num<GripperSpeed>,
+    /// Wait until the gripper gets there (else output `"OK"` at once).
+    #[serde(default = "yes")]
+    pub wait: bool,
+    /// Distance from the target (opening ratio) at which the gripper counts as there;
+    /// Pepper's hand servo stops a few hundredths short of small steps.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: Num<GripperTolerance>,
+    /// Output `"Timeout"` after this long (s).
+    #[serde(default = "default_gripper_timeout")]
+    pub timeout: Num<bounds::Duration>,
+}
+
+fn default_gripper_speed() -> Num<GripperSpeed> {
+    Num::constant(Gripper::DEFAULT_SPEED)
+}
+fn yes() -> bool {
+    true
+}
+fn default_tolerance() -> Num<GripperTolerance> {
+    Num::constant(DEFAULT_GRIPPER_TOLERANCE)
+}
+fn default_gripper_timeout() -> Num<bounds::Duration> {
+    Num::constant(DEFAULT_GRIPPER_TIMEOUT)
+}
+
+/// `WaitTouch`'s table.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WaitTouchConfig {
+    /// The robot (default: the controller's first robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The touch-sensor device (e.g. `LeftHandTouch`).
+    pub sensor: String,
+    /// Output `"Timeout"` after this long (s); none: wait for ever.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timeout: Option<Num<bounds::Period>>,
+}
 
 /// Default time a gripper may take to reach its opening (s): a full stroke at the
 /// default speed takes 1 s.
@@ -36,6 +107,8 @@ pub const DEFAULT_GRIPPER_TOLERANCE: f64 = 0.05;
 pub struct GripperState {
     name: String,
     config: StateConfig,
+    /// The parsed table (none before `configure`: `device` and `opening` are required).
+    cfg: Option<GripperStateConfig>,
     robot: String,
     device: String,
     wait: bool,
@@ -44,49 +117,18 @@ pub struct GripperState {
 }
 
 impl GripperState {
-    /// The keys the state accepts.
-    pub const KEYS: [&'static str; 7] = [
-        "robot",
-        "device",
-        "opening",
-        "speed",
-        "wait",
-        "tolerance",
-        "timeout",
-    ];
-
     /// A gripper state named `name`.
     pub fn new(name: &str) -> Self {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: None,
             robot: String::new(),
             device: String::new(),
             wait: true,
             timeout: DEFAULT_GRIPPER_TIMEOUT,
             elapsed: 0.0,
         }
-    }
-}
-
-impl GripperState {
-    /// `opening`, `speed`, `tolerance` and `timeout`, each checked against its range.
-    fn numbers(&self) -> Result<(f64, f64, f64, f64), StateError> {
-        let c = &self.config;
-        let opening = c
-            .get("opening")
-            .and_then(number)
-            .filter(|x| (0.0..=1.0).contains(x))
-            .ok_or_else(|| c.error("opening", "expected a ratio in [0, 1] (0 closed, 1 open)"))?;
-        // The tolerance is a share of the gripper's travel: > 0, as the reported opening
-        // never equals the target exactly, and at most all of it.
-        const TOLERANCE: Range = Range::above(0.0, 1.0, "");
-        Ok((
-            opening,
-            c.f64_in("speed", Gripper::DEFAULT_SPEED, GRIPPER_SPEED)?,
-            c.f64_in("tolerance", DEFAULT_GRIPPER_TOLERANCE, TOLERANCE)?,
-            c.f64_in("timeout", DEFAULT_GRIPPER_TIMEOUT, ranges::DURATION)?,
-        ))
     }
 }
 
@@ -97,22 +139,20 @@ impl State<Controller> for GripperState {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)?;
-        // Read here so that a bad value is reported at load, not at entry.
-        self.numbers()?;
+        self.cfg = Some(parse_config(&self.config)?);
         Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        let c = &self.config;
-        let robot = robot_name(c, ctl)?;
-        let device = c
-            .opt_str("device")?
-            .ok_or_else(|| c.error("device", "missing (a gripper device, e.g. \"LeftGripper\")"))?
-            .to_string();
-        let (opening, speed, tolerance, timeout) = self.numbers()?;
-        self.wait = c.opt_bool("wait")?.unwrap_or(true);
-        self.timeout = timeout;
+        let k = self
+            .cfg
+            .clone()
+            .ok_or_else(|| self.config.error("device", "missing (required)"))?;
+        let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        let device = k.device.clone();
+        let (opening, speed, tolerance) = (k.opening.get(), k.speed.get(), k.tolerance.get());
+        self.wait = k.wait;
+        self.timeout = k.timeout.get();
         let set = device_set(ctl, &self.name, &robot)?;
         let g = set
             .get_mut::<Gripper>(&device)
@@ -169,6 +209,8 @@ enum TouchSource {
 pub struct WaitTouch {
     name: String,
     config: StateConfig,
+    /// The parsed table (none before `configure`: `sensor` is required).
+    cfg: Option<WaitTouchConfig>,
     robot: String,
     sensor: String,
     source: Option<TouchSource>,
@@ -177,14 +219,12 @@ pub struct WaitTouch {
 }
 
 impl WaitTouch {
-    /// The keys the state accepts.
-    pub const KEYS: [&'static str; 3] = ["robot", "sensor", "timeout"];
-
     /// A WaitTouch state named `name`.
     pub fn new(name: &str) -> Self {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
+            cfg: None,
             robot: String::new(),
             sensor: String::new(),
             source: None,
@@ -220,20 +260,18 @@ impl State<Controller> for WaitTouch {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.config.check_keys(&Self::KEYS)?;
-        // Read here so that a bad value is reported at load, not at entry.
-        self.config.opt_f64_in("timeout", ranges::PERIOD)?;
+        self.cfg = Some(parse_config(&self.config)?);
         Ok(())
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        let c = &self.config;
-        let robot = robot_name(c, ctl)?;
-        let sensor = c
-            .opt_str("sensor")?
-            .ok_or_else(|| c.error("sensor", "missing (a touch sensor, e.g. \"LeftHandTouch\")"))?
-            .to_string();
-        self.timeout = c.opt_f64_in("timeout", ranges::PERIOD)?;
+        let k = self
+            .cfg
+            .clone()
+            .ok_or_else(|| self.config.error("sensor", "missing (required)"))?;
+        let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        let sensor = k.sensor.clone();
+        self.timeout = k.timeout.map(Num::get);
         let key = format!("{robot}.touch.{sensor}");
         self.source = Some(
             match ctl.datastore.get::<DeviceSet>(&device_set_key(&robot)) {

@@ -330,9 +330,16 @@ impl<B: Bound> JsonSchema for PerAxis<B> {
 
     fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
         let one = Num::<B>::json_schema(g);
-        schemars::json_schema!({
+        let mut s = schemars::json_schema!({
             "anyOf": [one, { "type": "array", "items": one, "minItems": 3, "maxItems": 3 }]
-        })
+        });
+        // The unit and range hold for every value, however many are given.
+        for key in ["unit", "minimum", "exclusiveMinimum", "maximum"] {
+            if let Some(v) = one.get(key) {
+                s.insert(key.into(), v.clone());
+            }
+        }
+        s
     }
 }
 
