@@ -232,6 +232,11 @@ pub fn from_value<T: DeserializeOwned>(owner: &str, value: Value) -> Result<T, C
 
 /// Turns serde's message into ours: the key at fault and what was expected.
 fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
+    // toml's errors end with "\nin `key`\n": the key is given apart, in `path`.
+    let message = match message.find("\nin `") {
+        Some(i) => message[..i].to_string(),
+        None => message,
+    };
     let join = |base: &str, key: &str| {
         if base.is_empty() {
             key.to_string()

@@ -144,7 +144,10 @@ impl Manifest {
             } else {
                 return Err(self.error(
                     &format!("{path}.friction"),
-                    format!("must be a finite number ≥ 0, found {} (contact)", c.friction),
+                    format!(
+                        "must be a finite number ≥ 0, found {} (contact)",
+                        c.friction
+                    ),
                 ));
             },
             generators: c.generators as usize,

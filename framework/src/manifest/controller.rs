@@ -52,8 +52,9 @@ impl Manifest {
     /// The `[controller]` section (every key at its default when absent).
     pub(super) fn controller_section(&self) -> Result<ControllerConfig, ManifestError> {
         match self.table.get("controller") {
-            Some(Value::Table(t)) => typed::from_table("[controller]", t)
-                .map_err(|e| self.config_error("controller", e)),
+            Some(Value::Table(t)) => {
+                typed::from_table("[controller]", t).map_err(|e| self.config_error("controller", e))
+            }
             Some(other) => Err(self.error(
                 "controller",
                 format!("expected a table, found {}", other.type_str()),

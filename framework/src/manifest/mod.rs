@@ -544,4 +544,3 @@ pub(super) fn without_name(t: &Table) -> Table {
     t.remove("name");
     t
 }
-

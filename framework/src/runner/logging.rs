@@ -78,64 +78,64 @@ impl Builtin {
     /// The columns of `ctl`'s robots and tasks (and of `extra_tasks`, which states add).
     fn columns(ctl: &Controller, extra_tasks: &[String]) -> Result<Self, LogError> {
         let mut s = LogSchema::new();
-            let mut robots = Vec::new();
-            for r in &ctl.robots {
-                let names: Vec<String> = r
-                    .reference_joints
-                    .iter()
-                    .map(|&b| r.model.joints[b].name.clone())
-                    .collect();
-                let n = &r.name;
-                let base = if r.model.root() == RootJoint::Fixed {
-                    None
-                } else {
-                    let mut pose = |p: &str| -> Result<(NumRange, NumId), LogError> {
-                        Ok((
-                            s.numbers(&format!("{n}.{p}"), &["x", "y"], "m")?,
-                            s.number(&format!("{n}.{p}.yaw"), "rad")?,
-                        ))
-                    };
-                    Some([pose("base")?, pose("base_measured")?])
-                };
-                robots.push(RobotColumns {
-                    q_d: s.numbers(&format!("{n}.q_d"), &names, "rad")?,
-                    q: s.numbers(&format!("{n}.q"), &names, "rad")?,
-                    qdot_d: s.numbers(&format!("{n}.qdot_d"), &names, "rad/s")?,
-                    qddot_d: s.numbers(&format!("{n}.qddot_d"), &names, "rad/s²")?,
-                    qdot: s.numbers(&format!("{n}.qdot"), &names, "rad/s")?,
-                    tau_d: s.numbers(&format!("{n}.tau_d"), &names, "N·m")?,
-                    base,
-                });
-            }
-            let mut tasks = Vec::new();
-            let mut names: Vec<(String, Option<usize>)> = ctl
-                .tasks()
+        let mut robots = Vec::new();
+        for r in &ctl.robots {
+            let names: Vec<String> = r
+                .reference_joints
                 .iter()
-                .map(|t| (t.task.name().to_string(), Some(t.task.dim())))
+                .map(|&b| r.model.joints[b].name.clone())
                 .collect();
-            for extra in extra_tasks {
-                if !names.iter().any(|(n, _)| n == extra) {
-                    names.push((extra.clone(), None));
-                }
-            }
-            for (name, dim) in names {
-                let error = match dim {
-                    Some(d) if d > 0 && d <= 6 => {
-                        Some(s.indexed(&format!("task.{name}.error"), d, "")?)
-                    }
-                    _ => None,
+            let n = &r.name;
+            let base = if r.model.root() == RootJoint::Fixed {
+                None
+            } else {
+                let mut pose = |p: &str| -> Result<(NumRange, NumId), LogError> {
+                    Ok((
+                        s.numbers(&format!("{n}.{p}"), &["x", "y"], "m")?,
+                        s.number(&format!("{n}.{p}.yaw"), "rad")?,
+                    ))
                 };
-                tasks.push(TaskColumns {
-                    error_norm: s.number(&format!("task.{name}.error_norm"), "")?,
-                    speed_norm: s.number(&format!("task.{name}.speed_norm"), "")?,
-                    error,
-                    name,
-                });
+                Some([pose("base")?, pose("base_measured")?])
+            };
+            robots.push(RobotColumns {
+                q_d: s.numbers(&format!("{n}.q_d"), &names, "rad")?,
+                q: s.numbers(&format!("{n}.q"), &names, "rad")?,
+                qdot_d: s.numbers(&format!("{n}.qdot_d"), &names, "rad/s")?,
+                qddot_d: s.numbers(&format!("{n}.qddot_d"), &names, "rad/s²")?,
+                qdot: s.numbers(&format!("{n}.qdot"), &names, "rad/s")?,
+                tau_d: s.numbers(&format!("{n}.tau_d"), &names, "N·m")?,
+                base,
+            });
+        }
+        let mut tasks = Vec::new();
+        let mut names: Vec<(String, Option<usize>)> = ctl
+            .tasks()
+            .iter()
+            .map(|t| (t.task.name().to_string(), Some(t.task.dim())))
+            .collect();
+        for extra in extra_tasks {
+            if !names.iter().any(|(n, _)| n == extra) {
+                names.push((extra.clone(), None));
             }
-            let fsm_state = s.state("fsm.state")?;
-            let active = s.state("qp.active_constraints")?;
-            let qp_failure = s.event("event.qp_failure")?;
-            let devices = s.event("event.devices")?;
+        }
+        for (name, dim) in names {
+            let error = match dim {
+                Some(d) if d > 0 && d <= 6 => {
+                    Some(s.indexed(&format!("task.{name}.error"), d, "")?)
+                }
+                _ => None,
+            };
+            tasks.push(TaskColumns {
+                error_norm: s.number(&format!("task.{name}.error_norm"), "")?,
+                speed_norm: s.number(&format!("task.{name}.speed_norm"), "")?,
+                error,
+                name,
+            });
+        }
+        let fsm_state = s.state("fsm.state")?;
+        let active = s.state("qp.active_constraints")?;
+        let qp_failure = s.event("event.qp_failure")?;
+        let devices = s.event("event.devices")?;
         Ok(Self {
             schema: s,
             robots,

@@ -20,7 +20,7 @@ use tact_framework::fsm::{State, StateConfig, StateError};
 use toml::Table;
 
 use crate::contact_states::common::{device_set, GRIPPER_SPEED};
-use crate::support::{parse_config, robot_or_first};
+use crate::support::{default_config, parse_config, robot_or_first};
 
 tact_framework::bound!(
     /// A gripper opening: 0 closed … 1 open.
@@ -43,10 +43,12 @@ pub struct GripperStateConfig {
     /// The robot (default: the controller's first robot).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<String>,
-    /// The gripper device (e.g. `LeftGripper`).
-    pub device: String,
-    /// The opening to reach (0 closed … 1 open).
-    pub opening: Num<Opening>,
+    /// The gripper device (e.g. `LeftGripper`; required, checked at start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub device: Option<String>,
+    /// The opening to reach (0 closed … 1 open; required, checked at start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub opening: Option<Num<Opening>>,
     /// Opening speed (ratio/s).
     #[serde(default = "default_gripper_speed")]
     pub speed: Num<GripperSpeed>,
@@ -82,8 +84,9 @@ pub struct WaitTouchConfig {
     /// The robot (default: the controller's first robot).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<String>,
-    /// The touch-sensor device (e.g. `LeftHandTouch`).
-    pub sensor: String,
+    /// The touch-sensor device (e.g. `LeftHandTouch`; required, checked at start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<String>,
     /// Output `"Timeout"` after this long (s); none: wait for ever.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timeout: Option<Num<bounds::Period>>,
@@ -107,7 +110,7 @@ pub const DEFAULT_GRIPPER_TOLERANCE: f64 = 0.05;
 pub struct GripperState {
     name: String,
     config: StateConfig,
-    /// The parsed table (none before `configure`: `device` and `opening` are required).
+    /// The parsed table (none before `configure`).
     cfg: Option<GripperStateConfig>,
     robot: String,
     device: String,
@@ -144,13 +147,17 @@ impl State<Controller> for GripperState {
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        let k = self
-            .cfg
-            .clone()
-            .ok_or_else(|| self.config.error("device", "missing (required)"))?;
+        let k = self.cfg.clone().unwrap_or_else(default_config);
         let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
-        let device = k.device.clone();
-        let (opening, speed, tolerance) = (k.opening.get(), k.speed.get(), k.tolerance.get());
+        let device = k.device.clone().ok_or_else(|| {
+            self.config
+                .error("device", "missing (a gripper device, e.g. \"LeftGripper\")")
+        })?;
+        let opening = k
+            .opening
+            .ok_or_else(|| self.config.error("opening", "missing (0 closed … 1 open)"))?
+            .get();
+        let (speed, tolerance) = (k.speed.get(), k.tolerance.get());
         self.wait = k.wait;
         self.timeout = k.timeout.get();
         let set = device_set(ctl, &self.name, &robot)?;
@@ -209,7 +216,7 @@ enum TouchSource {
 pub struct WaitTouch {
     name: String,
     config: StateConfig,
-    /// The parsed table (none before `configure`: `sensor` is required).
+    /// The parsed table (none before `configure`).
     cfg: Option<WaitTouchConfig>,
     robot: String,
     sensor: String,
@@ -265,12 +272,12 @@ impl State<Controller> for WaitTouch {
     }
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
-        let k = self
-            .cfg
-            .clone()
-            .ok_or_else(|| self.config.error("sensor", "missing (required)"))?;
+        let k = self.cfg.clone().unwrap_or_else(default_config);
         let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
-        let sensor = k.sensor.clone();
+        let sensor = k.sensor.clone().ok_or_else(|| {
+            self.config
+                .error("sensor", "missing (a touch sensor, e.g. \"LeftHandTouch\")")
+        })?;
         self.timeout = k.timeout.map(Num::get);
         let key = format!("{robot}.touch.{sensor}");
         self.source = Some(

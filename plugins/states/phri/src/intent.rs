@@ -50,8 +50,8 @@ use tact_framework::tasks::{ControlFrame, GazeTask, PostureTask};
 use toml::Table;
 
 use crate::support::{
-    frame_index, frame_pose, joint_table, parse_config, release_joints, robot_or_first, say,
-    show, JointAngle, PersonTracker,
+    default_config, frame_index, frame_pose, joint_table, parse_config, release_joints,
+    robot_or_first, say, show, JointAngle, PersonTracker,
 };
 
 tact_framework::bound!(
@@ -66,8 +66,9 @@ pub struct IntentCommunicationConfig {
     /// The robot (default: the controller's first robot).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<String>,
-    /// What the robot says.
-    pub text: String,
+    /// What the robot says (required; checked at load, after every `configure`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub text: Option<String>,
     /// Image shown on the tablet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub image: Option<String>,
@@ -175,8 +176,8 @@ struct Settings {
 pub struct IntentCommunication {
     name: String,
     config: StateConfig,
-    /// The parsed table (none before `configure`: `text` is required).
-    cfg: Option<IntentCommunicationConfig>,
+    /// The parsed table.
+    cfg: IntentCommunicationConfig,
     settings: Option<Settings>,
     tracker: PersonTracker,
     started_at: f64,
@@ -195,7 +196,7 @@ impl IntentCommunication {
         Self {
             name: name.into(),
             config: StateConfig::new(name),
-            cfg: None,
+            cfg: default_config(),
             settings: None,
             tracker: PersonTracker::default(),
             started_at: 0.0,
@@ -208,17 +209,19 @@ impl IntentCommunication {
         }
     }
 
-    /// The parsed table, or the error an unconfigured state gives (its `text` is missing).
+    /// The parsed table.
     fn cfg(&self) -> Result<&IntentCommunicationConfig, StateError> {
-        self.cfg
-            .as_ref()
-            .ok_or_else(|| self.config.error("text", "missing (required)"))
+        Ok(&self.cfg)
     }
 
     fn read_settings(&self, ctl: &Controller) -> Result<Settings, StateError> {
         let c = &self.config;
         let k = self.cfg()?;
         let robot = robot_or_first(&self.name, k.robot.as_deref(), ctl)?;
+        let text = k
+            .text
+            .clone()
+            .ok_or_else(|| c.error("text", "missing (what the robot says)"))?;
         let duration = k.duration.get();
         let look_timeout = k.look_timeout.map_or(15.0_f64.max(duration), Num::get);
         if look_timeout < duration {
@@ -256,7 +259,7 @@ impl IntentCommunication {
             look_threshold: k.look_threshold_deg.get().to_radians(),
             head_axis: head_axis.normalize(),
             robot,
-            text: k.text.clone(),
+            text,
             posture_task,
             duration,
             look_timeout,
@@ -300,7 +303,7 @@ impl State<Controller> for IntentCommunication {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        self.cfg = Some(parse_config(&self.config)?);
+        self.cfg = parse_config(&self.config)?;
         Ok(())
     }
 

@@ -60,9 +60,8 @@ use toml::Table;
 use tact_pepper_tasks::{BaseLimits, BaseLimitsConfig};
 
 use crate::support::{
-    base_speed, default_config, ensure_base_limits, frame_index, frame_pose, parse_config,
-    planar, release_joints, robot_or_first, say, set_base_target, upright, yaw_of,
-    PersonTracker,
+    base_speed, default_config, ensure_base_limits, frame_index, frame_pose, parse_config, planar,
+    release_joints, robot_or_first, say, set_base_target, upright, yaw_of, PersonTracker,
 };
 
 tact_framework::bound!(

@@ -36,8 +36,8 @@ use toml::Table;
 
 use crate::navigation::{PlanarThreshold, Yaw};
 use crate::support::{
-    angle_diff, default_config, ensure_base_limits, frame_index, frame_pose, parse_config,
-    planar, robot_or_first, say, set_base_target, show, yaw_of,
+    angle_diff, default_config, ensure_base_limits, frame_index, frame_pose, parse_config, planar,
+    robot_or_first, say, set_base_target, show, yaw_of,
 };
 
 tact_framework::bound!(

@@ -44,9 +44,8 @@ pub fn robot_or_first(
 ) -> Result<String, StateError> {
     match robot {
         Some(r) => {
-            ctl.robot(r).map_err(|_| {
-                StateError::config(state, "robot", format!("no robot named '{r}'"))
-            })?;
+            ctl.robot(r)
+                .map_err(|_| StateError::config(state, "robot", format!("no robot named '{r}'")))?;
             Ok(r.to_string())
         }
         None => ctl

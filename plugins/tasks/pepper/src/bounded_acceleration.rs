@@ -397,7 +397,10 @@ mod tests {
         // A misspelt limit was refused before too; now with the closest key as a hint.
         let t: toml::Table = toml::from_str("robot = \"p\"\nmax_linear_sped = 1").unwrap();
         let e = from_config("base", &t).err().unwrap();
-        assert!(e.message.contains("did you mean `max_linear_speed`?"), "{e}");
+        assert!(
+            e.message.contains("did you mean `max_linear_speed`?"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -353,7 +353,11 @@ fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Task>, ConfigE
     let c: CoMRelativeBodyTaskConfig = typed::from_table(&format!("task '{name}'"), &own)?;
     let mut task = CoMRelativeBodyTask::new(name, &c.robot)
         .with_body(&c.body)
-        .with_target(Vector3::new(c.target[0].get(), c.target[1].get(), c.target[2].get()))
+        .with_target(Vector3::new(
+            c.target[0].get(),
+            c.target[1].get(),
+            c.target[2].get(),
+        ))
         .with_dim_weight(c.dim_weight.values());
     let k = c.stiffness.values();
     let g = &mut task.gains;
