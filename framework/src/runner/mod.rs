@@ -22,7 +22,7 @@ mod logging;
 mod session;
 mod timing;
 
-pub use logging::{RunLogger, TIMING_SUMMARY_FILE};
+pub use logging::{builtin_log_columns, RunLogger, TIMING_SUMMARY_FILE};
 pub use session::{state_factory, Session, SessionError, SessionOptions};
 pub use timing::{Phase, PhaseTimes, PhaseTiming, Samples};
 

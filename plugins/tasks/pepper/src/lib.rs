@@ -15,8 +15,11 @@ mod bounded_acceleration;
 mod com_relative_body;
 
 pub use base_target::BaseTargetTask;
-pub use bounded_acceleration::{BaseLimits, BoundedAccelerationConstraint, LinearBound};
-pub use com_relative_body::{relative_com, CoMRelativeBodyTask};
+pub use bounded_acceleration::{
+    BaseLimits, BaseLimitsConfig, BoundedAccelerationConstraint,
+    BoundedAccelerationConstraintConfig, LinearBound, LinearBoundConfig,
+};
+pub use com_relative_body::{relative_com, CoMRelativeBodyTask, CoMRelativeBodyTaskConfig};
 
 /// Registers this crate's types.
 fn register(r: &mut tact_framework::plugin::Registrar) {
