@@ -22,6 +22,7 @@ use tact_framework::robot::{find_robot_module, Robot};
 
 // Links the Pepper module, whose registration the in-process test needs.
 use tact_pepper as _;
+use tact_sim as _;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

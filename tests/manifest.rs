@@ -209,7 +209,7 @@ fn run_refuses_a_late_state_error_before_its_first_step() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{err}");
     assert!(
-        err.contains("key `fsm.configs.MoveAway.timout`: state `MoveAway`: unknown key (did you mean `timeout`?)"),
+        err.contains("key `fsm.configs.MoveAway.timout`: state `MoveAway`: unknown key; did you mean `timeout`?"),
         "{err}"
     );
     assert!(!log.exists(), "a log was started");

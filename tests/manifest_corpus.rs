@@ -20,6 +20,7 @@ use tact_human as _;
 use tact_pepper as _;
 use tact_pepper_tasks as _;
 use tact_phri as _;
+use tact_sim as _;
 
 fn corpus() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/manifest_corpus")

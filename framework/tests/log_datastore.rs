@@ -222,7 +222,7 @@ fn bad_log_sections_name_the_line_and_key() {
         (
             "[log]\ndatastore = \"a\"\n",
             16,
-            "key `log.datastore`: expected an array of strings",
+            "key `log.datastore`: expected an array, found string",
         ),
         (
             "[log]\ndatastor = [\"a\"]\n",

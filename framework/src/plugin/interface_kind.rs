@@ -38,7 +38,9 @@ pub const KINEMATIC_INTERFACE: &str = "kinematic";
 
 /// Registers the built-in `kinematic` interface.
 pub(crate) fn register(r: &mut Registrar) {
-    r.interface(KINEMATIC_INTERFACE, |_, _, _| Ok(Box::new(KinematicInterface)));
+    r.interface(KINEMATIC_INTERFACE, |_, _, _| {
+        Ok(Box::new(KinematicInterface))
+    });
 }
 
 /// The interface type registered under `name` (static or dynamic).

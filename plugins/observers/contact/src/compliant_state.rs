@@ -61,6 +61,9 @@ tact_framework::bound!(
     pub VelocityGain = K_V
 );
 
+/// A joint's `(kp, kd)` pair in `CompliantPosture.gains`.
+pub type JointGains = (Num<PositionGain>, Num<VelocityGain>);
+
 /// `CompliantPosture`'s table.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -85,7 +88,7 @@ pub struct CompliantPostureConfig {
     pub stiffness: Option<Num<PostureStiffness>>,
     /// Gains `{ joint = [K_c (rad/rad), K_v (s)] }` (default: Table 2.1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gains: Option<BTreeMap<String, (Num<PositionGain>, Num<VelocityGain>)>>,
+    pub gains: Option<BTreeMap<String, JointGains>>,
     /// What a joint in contact does: `comply` (eq. 2.1) or `stop` (freeze).
     #[serde(default)]
     pub mode: ComplianceMode,

@@ -103,9 +103,7 @@ fn bad_targets_are_reported() {
         ("targets = []", "at least one"),
         ("base_task = \"nope\"", "no task named 'nope'"),
     ] {
-        let mut run = Run::open(&manifest(away), 1);
-        run.run(3.0, |_| {});
-        let msg = format!("{:?}", run.session.runner.ending());
+        let msg = Run::error_of(&manifest(away), 3.0);
         assert!(msg.contains(needle), "{away}: {msg}");
     }
 }

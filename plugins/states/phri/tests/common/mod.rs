@@ -119,6 +119,21 @@ impl Run {
         Run::open_with(text, seed, false)
     }
 
+    /// The error a manifest stops with: at load (every state is configured and validated
+    /// when the manifest is opened), else when the run ends within `max_time` (s).
+    pub fn error_of(text: &str, max_time: f64) -> String {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.toml");
+        std::fs::write(&path, text).unwrap();
+        let session = match Session::open(&path, &SessionOptions::default()) {
+            Ok(s) => s,
+            Err(e) => return e.to_string(),
+        };
+        let mut run = Run { session, dir };
+        run.run(max_time, |_| {});
+        format!("{:?}", run.session.runner.ending())
+    }
+
     fn open_with(text: &str, seed: u64, log: bool) -> Run {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("m.toml");
