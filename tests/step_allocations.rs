@@ -4,6 +4,8 @@
 //! it (its tasks, their names), and the state that ends returns its output as a `String`
 //! (the `State` trait's signature), both of which allocate by design.
 
+// One counting allocator for both test crates (framework/tests/alloc).
+#[path = "../framework/tests/alloc/mod.rs"]
 mod alloc;
 
 use std::path::Path;

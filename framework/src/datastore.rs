@@ -187,6 +187,13 @@ impl DataStore {
         self.entries.contains_key(name)
     }
 
+    /// The value stored under `name` if there is one of type `T`, for callers to whom a
+    /// missing entry is normal: unlike [`DataStore::get`] it builds no error (whose
+    /// closest-name search walks every key), so it is cheap in the control step.
+    pub fn find<T: Any>(&self, name: &str) -> Option<&T> {
+        self.entries.get(name)?.value.downcast_ref::<T>()
+    }
+
     /// Whether an entry `name` exists and holds a `T`.
     pub fn contains_type<T: Any>(&self, name: &str) -> bool {
         self.entries.get(name).is_some_and(|e| e.value.is::<T>())
@@ -296,5 +303,14 @@ mod tests {
                 closest: Some("pepper.encoders.q".into()),
             }
         );
+    }
+
+    #[test]
+    fn find_returns_a_stored_value_and_none_for_a_missing_or_other_type() {
+        let mut ds = DataStore::new();
+        ds.insert("a.b", 2.0_f64);
+        assert_eq!(ds.find::<f64>("a.b"), Some(&2.0));
+        assert_eq!(ds.find::<bool>("a.b"), None);
+        assert_eq!(ds.find::<f64>("a.c"), None);
     }
 }

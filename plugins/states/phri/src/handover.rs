@@ -253,7 +253,7 @@ impl WaitTouch {
                 Ok(s.is_touched() || s.presses() > *presses_at_start)
             }
             Some(TouchSource::Datastore(key)) => {
-                Ok(ctl.datastore.get::<bool>(key).copied().unwrap_or(false))
+                Ok(ctl.datastore.find::<bool>(key).copied().unwrap_or(false))
             }
             None => Err(StateError::failed(&self.name, "run before start")),
         }

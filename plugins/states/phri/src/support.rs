@@ -245,9 +245,9 @@ impl PersonTracker {
     /// published; returns true when there was a new one.
     pub fn update(&mut self, ctl: &Controller, now: f64, camera: Transform) -> bool {
         self.history.push(now, camera);
-        let (Ok(pelvis), Ok(head)) = (
-            ctl.datastore.get::<TrackedFrame>(TRACKER_PELVIS),
-            ctl.datastore.get::<TrackedFrame>(TRACKER_HEAD),
+        let (Some(pelvis), Some(head)) = (
+            ctl.datastore.find::<TrackedFrame>(TRACKER_PELVIS),
+            ctl.datastore.find::<TrackedFrame>(TRACKER_HEAD),
         ) else {
             return false;
         };

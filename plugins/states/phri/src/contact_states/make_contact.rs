@@ -386,7 +386,7 @@ impl MakeContact {
             Detection::Observer => run
                 .contact_keys
                 .iter()
-                .any(|k| ctl.datastore.get::<bool>(k).copied().unwrap_or(false)),
+                .any(|k| ctl.datastore.find::<bool>(k).copied().unwrap_or(false)),
             Detection::Relative(threshold) => {
                 run.residual_keys.iter().zip(&run.baseline).any(|(k, r0)| {
                     ctl.datastore
@@ -705,7 +705,7 @@ impl State<Controller> for MakeContact {
                 if t >= run.settle - 1e-9 {
                     // The baseline of relative detection: the residuals of the arm at rest.
                     for (k, r0) in run.residual_keys.iter().zip(run.baseline.iter_mut()) {
-                        if let Ok(r) = ctl.datastore.get::<f64>(k) {
+                        if let Some(r) = ctl.datastore.find::<f64>(k) {
                             *r0 = *r;
                         }
                     }
