@@ -78,6 +78,7 @@ fn run(bencher: divan::Bencher, at_goal: bool, broad_phase: bool) {
         dt: 0.012,
         time: 0.0,
         contacts: &[],
+        free_motion: &Default::default(),
     };
     let mut rows = ConstraintRows::new(layout.len());
     bencher.bench_local(|| {

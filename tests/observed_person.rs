@@ -152,6 +152,7 @@ fn rows(k: &mut CollisionConstraint, robots: &[Robot], layout: &VariableLayout) 
         dt: 0.012,
         time: 0.0,
         contacts: &[],
+        free_motion: &Default::default(),
     };
     let mut rows = ConstraintRows::new(layout.len());
     k.update(&ctx, &mut rows).unwrap();

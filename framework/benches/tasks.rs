@@ -78,6 +78,7 @@ fn bench_update(bencher: divan::Bencher, mut task: Box<dyn Task>) {
         dt: 0.01,
         time: 0.0,
         contacts: &[],
+        free_motion: &Default::default(),
     };
     let mut rows = TaskRows::new(task.dim(), layout.len());
     task.update(&ctx, &mut rows).unwrap();

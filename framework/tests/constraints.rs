@@ -418,6 +418,7 @@ fn contact_jacobian_and_bias_match_finite_differences() {
             dt: 0.005,
             time: 0.0,
             contacts: &states,
+            free_motion: &Default::default(),
         };
         let s = &states[0];
         let kin = contact_kinematics(&ctx, s);
@@ -495,6 +496,7 @@ fn contact_rows_in_the_qp_are_the_held_directions() {
         dt,
         time: 0.0,
         contacts: &states,
+        free_motion: &Default::default(),
     };
     let kin = contact_kinematics(&ctx, &states[0]);
     let mut c = Controller::new(dt);
@@ -574,6 +576,7 @@ fn fixed_contact_run(gains: Option<(f64, f64)>) -> (f64, f64, f64, f64, f64) {
             dt,
             time: 0.0,
             contacts: &states,
+            free_motion: &Default::default(),
         };
         let kin = contact_kinematics(&ctx, &states[0]);
         let acc = &kin.jacobian * &c.robots[0].a + kin.bias;

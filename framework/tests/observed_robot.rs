@@ -88,6 +88,7 @@ fn rows_of(k: &mut CollisionConstraint, robots: &mut [Robot], dt: f64) -> QpProb
         dt,
         time: 0.0,
         contacts: &[],
+        free_motion: &Default::default(),
     };
     let mut rows = ConstraintRows::new(layout.len());
     k.update(&ctx, &mut rows).unwrap();

@@ -137,6 +137,7 @@ fn rows_of(task: &mut dyn Task, robots: &[Robot]) -> Result<TaskRows, UpdateErro
         dt: DT,
         time: 0.0,
         contacts: &[],
+        free_motion: &Default::default(),
     };
     let mut rows = TaskRows::new(task.dim(), layout.len());
     task.update(&ctx, &mut rows)?;

@@ -23,13 +23,18 @@
 //!  "solve_us": {"median": 20.3, "p99": 35.9, "max": 60.0},
 //!  "total_us": {"median": 52.0, "p99": 80.7, "max": 150.3},
 //!  "cycle_us": {"median": 60.2, "p99": 95.1, "max": 170.0},
+//!  "write_us": {"median": 0.3, "p99": 0.6, "max": 2.0},
+//!  "controller_cycle_us": {"median": 59.9, "p99": 94.6, "max": 169.1},
 //!  "phases": [{"phase": "read", "median_us": 0.4, "p99_us": 0.9, "samples": 2000}, ...]}
 //! ```
 //!
 //! `build_us` covers kinematics, task and constraint updates and assembly; `solve_us`
 //! the QP solve; `total_us` the whole QP step (build + solve + checks, integration and
 //! inverse dynamics); `cycle_us` the whole cycle (interface, observers, FSM, step; a
-//! simulator's physics is in the interface's `write`). `phases` splits the cycle (see
+//! simulator's physics is in the interface's `write`); `write_us` the interface's `write`
+//! alone and `controller_cycle_us` the cycle without it, per cycle: what the controller
+//! itself costs, since on a robot `write` only sends the command while a simulator's runs
+//! the plant's physics there. `phases` splits the cycle (see
 //! `tact_framework::runner::Phase`). The solver is warm-started across steps as in
 //! control. `states` lists the FSM states the timed cycles ran in.
 //!
@@ -43,7 +48,41 @@ use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use serde_json::json;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+use tact_framework::controller::Controller;
+use tact_framework::interface::{Interface, InterfaceError};
 use tact_framework::runner::{Ending, Session, SessionOptions};
+
+/// The session's interface, with the duration of its last `write` kept (µs, as `f64`
+/// bits) so that the bench can take the plant's physics out of a cycle.
+struct TimedWrite {
+    inner: Box<dyn Interface>,
+    last_write_us: Arc<AtomicU64>,
+}
+
+impl Interface for TimedWrite {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn start(&mut self, ctl: &mut Controller) -> Result<(), InterfaceError> {
+        self.inner.start(ctl)
+    }
+    fn read(&mut self, ctl: &mut Controller) -> Result<(), InterfaceError> {
+        self.inner.read(ctl)
+    }
+    fn write(&mut self, ctl: &mut Controller) -> Result<(), InterfaceError> {
+        let t0 = Instant::now();
+        let r = self.inner.write(ctl);
+        let us = t0.elapsed().as_secs_f64() * 1e6;
+        self.last_write_us.store(us.to_bits(), Ordering::Relaxed);
+        r
+    }
+    fn stop(&mut self, ctl: &mut Controller) {
+        self.inner.stop(ctl)
+    }
+}
 
 /// `tact bench` subcommands.
 #[derive(Debug, Subcommand)]
@@ -123,6 +162,15 @@ fn step(args: &StepArgs) -> Result<()> {
     // The bench decides how long it runs; the end of the FSM is checked below.
     runner.duration = None;
     runner.controller.set_solver(args.solver.make());
+    let last_write_us = Arc::new(AtomicU64::new(0));
+    let inner = std::mem::replace(
+        &mut runner.interface,
+        Box::new(tact_framework::interface::KinematicInterface),
+    );
+    runner.interface = Box::new(TimedWrite {
+        inner,
+        last_write_us: last_write_us.clone(),
+    });
     let state = |r: &tact_framework::runner::Runner| {
         r.fsm
             .as_ref()
@@ -136,13 +184,14 @@ fn step(args: &StepArgs) -> Result<()> {
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
+    let (mut write, mut own_cycle) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let mut states: Vec<String> = Vec::new();
     let mut ended = None;
     for i in 0..(args.warmup + args.steps) {
         if i == args.warmup {
             runner.reset_phase_times();
         }
-        let t0 = std::time::Instant::now();
+        let t0 = Instant::now();
         let go_on = runner.cycle()?;
         let dt = t0.elapsed().as_secs_f64() * 1e6;
         if i >= args.warmup && go_on {
@@ -151,6 +200,9 @@ fn step(args: &StepArgs) -> Result<()> {
             solve.push(t.solve_us);
             total.push(t.total_us);
             cycle.push(dt);
+            let w = f64::from_bits(last_write_us.load(Ordering::Relaxed));
+            write.push(w);
+            own_cycle.push(dt - w);
             if let Some(s) = state(runner) {
                 if !states.contains(&s) {
                     states.push(s);
@@ -189,6 +241,8 @@ fn step(args: &StepArgs) -> Result<()> {
         "solve_us": summary(&mut solve),
         "total_us": summary(&mut total),
         "cycle_us": summary(&mut cycle),
+        "write_us": summary(&mut write),
+        "controller_cycle_us": summary(&mut own_cycle),
         "phases": runner.phase_times().summary().iter().map(|p| json!({
             "phase": p.phase, "median_us": p.median_us, "p99_us": p.p99_us, "samples": p.samples,
         })).collect::<Vec<_>>(),

@@ -24,7 +24,8 @@
 //! `d_free + ½ dt² ∇d_free · q̈`, where `d_free` is the distance measured at the
 //! configurations `q ⊕ q̇ dt` the robots reach with zero acceleration, and `∇d_free` its
 //! gradient there (`n_freeᵀ(J_b − J_a)` at those witness points). Measuring the free motion
-//! (forward kinematics and Jacobians per robot, one more distance query per pair) instead of
+//! (forward kinematics and Jacobians per robot, shared by every constraint of the step through
+//! [`crate::qp::free_motion`], one more distance query per pair) instead of
 //! the Taylor term `nᵀ(J̇_b − J̇_a)q̇` matters: that term leaves out the normal's rotation and
 //! the witness points' sliding, ~1e-4 m per step for shapes sliding past each other at
 //! ~1 m/s, and a gradient taken at the current state misses q̇·q̈ cross terms. What is left
@@ -59,6 +60,7 @@ use crate::collision::{distance, distance_lower_bound, max_displacement, Shape};
 use crate::config::{ranges, Config, ConfigError, Range};
 use crate::dynamics;
 use crate::qp::constraint::{Constraint, ConstraintRows};
+use crate::qp::free_motion::FreeMotionRobot;
 use crate::qp::task::{QpContext, UpdateError};
 use crate::robot::{Robot, ShapeGeometry};
 use crate::spatial::Transform;
@@ -468,9 +470,12 @@ impl Constraint for CollisionConstraint {
             self.resolved = Some(resolved);
         }
         let mut resolved = self.resolved.take().unwrap_or_default();
-        let dt = ctx.dt;
-        // Placements of the robots after one step at zero acceleration, `q ⊕ q̇ dt`; their
-        // Jacobians only once a pair needs them (`pair_rows`).
+        // Placements of the robots after one step at zero acceleration, `q ⊕ q̇ dt`, shared
+        // with the step's other constraints; their Jacobians only once a pair needs them
+        // (`pair_rows`).
+        let mut free = ctx
+            .free_motion
+            .robots(ctx.robots, std::iter::once(ra).chain(rb), ctx.dt);
         let mut scratch = std::mem::take(&mut self.scratch);
         scratch
             .robots
@@ -485,17 +490,13 @@ impl Constraint for CollisionConstraint {
                 }
             };
             let s = &mut scratch.robots[k];
-            if s.future.o_mi.len() != robot.model.nbodies() || s.q.len() != robot.q.len() {
+            if s.jac.ncols() != robot.model.nv {
                 *s = RobotScratch::new(r, robot);
             }
-            s.q.copy_from(&robot.q);
-            robot.model.integrate_into(&robot.q, &robot.v, dt, &mut s.q);
-            dynamics::forward_kinematics(&robot.model, &mut s.future, &s.q);
-            s.jacobians = false;
             s.poses.clear();
             s.poses.resize(robot.shapes.len(), None);
         }
-        let result = self.pair_rows(ctx, rows, &mut resolved, &mut scratch, ra, rb);
+        let result = self.pair_rows(ctx, rows, &mut resolved, &mut scratch, &mut free, ra, rb);
         self.resolved = Some(resolved);
         self.scratch = scratch;
         result
@@ -507,11 +508,6 @@ impl Constraint for CollisionConstraint {
 struct RobotScratch {
     /// Index of the robot in the context.
     robot: usize,
-    /// `q ⊕ q̇ dt`.
-    q: nalgebra::DVector<f64>,
-    /// Kinematics at `q`: placements, and joint Jacobians once `jacobians` is set.
-    future: dynamics::Data,
-    jacobians: bool,
     /// Per shape, its world pose now and after the free motion, once a pair asked for it
     /// (a shape is in many pairs).
     poses: Vec<Option<(Transform, Transform)>>,
@@ -523,9 +519,6 @@ impl RobotScratch {
     fn new(r: usize, robot: &Robot) -> Self {
         Self {
             robot: r,
-            q: robot.q.clone(),
-            future: dynamics::Data::new(&robot.model),
-            jacobians: false,
             poses: Vec::new(),
             jac: DMatrix::zeros(6, robot.model.nv),
         }
@@ -553,7 +546,13 @@ impl Scratch {
     }
 
     /// World poses (now, after the free motion) of shape `shape` of robot `r`.
-    fn poses(&mut self, ctx: &QpContext, r: usize, shape: usize) -> (Transform, Transform) {
+    fn poses(
+        &mut self,
+        ctx: &QpContext,
+        free: &[FreeMotionRobot],
+        r: usize,
+        shape: usize,
+    ) -> (Transform, Transform) {
         let k = self.of(r);
         let s = &mut self.robots[k];
         if let Some(p) = s.poses[shape] {
@@ -563,7 +562,7 @@ impl Scratch {
         let sh = &robot.shapes[shape];
         let now = robot.frame_pose(sh.frame).compose(&sh.placement);
         let later =
-            dynamics::frame_placement(&robot.model, &s.future, sh.frame).compose(&sh.placement);
+            dynamics::frame_placement(&robot.model, free[r].data(), sh.frame).compose(&sh.placement);
         s.poses[shape] = Some((now, later));
         (now, later)
     }
@@ -583,6 +582,7 @@ impl CollisionConstraint {
         rows: &mut ConstraintRows,
         resolved: &mut [Resolved],
         scratch: &mut Scratch,
+        fm: &mut [FreeMotionRobot],
         ra: usize,
         rb: Option<usize>,
     ) -> Result<(), UpdateError> {
@@ -603,9 +603,9 @@ impl CollisionConstraint {
                     (&e.shape, None, Some(e.pose))
                 }
             };
-            let (pose_a_now, pose_a_later) = scratch.poses(ctx, ra, pair.first);
+            let (pose_a_now, pose_a_later) = scratch.poses(ctx, fm, ra, pair.first);
             let (pose_b_now, pose_b_later) = match body_b {
-                Some((r, _, shape)) => scratch.poses(ctx, r, shape),
+                Some((r, _, shape)) => scratch.poses(ctx, fm, r, shape),
                 None => {
                     let p = static_pose.unwrap_or_default();
                     (p, p)
@@ -721,11 +721,8 @@ impl CollisionConstraint {
                     kb.expect("the second robot's scratch")
                 };
                 let f = &mut scratch.robots[k];
-                if !f.jacobians {
-                    dynamics::compute_joint_jacobians(&robot.model, &mut f.future);
-                    f.jacobians = true;
-                }
-                point_jacobian_in(&robot.model, &f.future, frame, &point, &mut f.jac);
+                let future = fm[r].data_with_jacobians();
+                point_jacobian_in(&robot.model, future, frame, &point, &mut f.jac);
                 add_gradient(hard_row, ctx, r, &f.jac, &nf, sign);
             }
             let damper = (-pair.xi * (d - ds) / (di - ds) - d_dot) / dt - bias;

@@ -78,6 +78,8 @@ pub struct Controller {
     constraints: Vec<Box<dyn Constraint>>,
     contacts: Vec<Contact>,
     contact_states: Vec<ContactState>,
+    /// The robots' free-motion kinematics, shared by the step's constraints.
+    free_motion: crate::qp::free_motion::FreeMotion,
     solver: Box<dyn QpSolver + Send>,
     /// Control period (s).
     pub dt: f64,
@@ -165,6 +167,7 @@ impl Controller {
             constraints: Vec::new(),
             contacts: Vec::new(),
             contact_states: Vec::new(),
+            free_motion: Default::default(),
             solver: Box::new(ActiveSetSolver::new()),
             dt,
             time: 0.0,

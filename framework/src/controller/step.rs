@@ -213,6 +213,7 @@ impl Controller {
             dt: self.dt,
             time: self.time,
             contacts: &self.contact_states,
+            free_motion: &self.free_motion,
         };
         for entry in &mut self.tasks {
             entry.rows.reshape(entry.task.dim(), n);

@@ -5,20 +5,20 @@
 //! [`Registrar::agent_fn`](super::Registrar::agent_fn), from a linked crate or a dynamic
 //! plugin alike; a simulator builds agents with [`make_agent`].
 
-use super::registrar::{Entry, Maker};
+use super::registrar::{AgentMaker, Entry, Maker};
 use super::{Kind, PluginError};
-use crate::agent::{AgentFactory, AgentSetup, SimAgent};
+use crate::agent::{AgentSetup, SimAgent};
 use toml::Table;
 
 /// A registered simulation agent type.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct AgentRegistration {
     /// Name used in manifests (`type = "seated_person"`).
     pub type_name: &'static str,
     /// Crate or library that registered it.
     pub origin: &'static str,
-    /// The factory.
-    pub make: AgentFactory,
+    /// The factory; the agents it builds are guarded against panics.
+    make: AgentMaker,
 }
 
 /// The agent type registered under `type_name`, or an error listing the registered ones
@@ -39,6 +39,17 @@ pub fn find_agent(type_name: &str) -> Result<AgentRegistration, PluginError> {
     }
 }
 
+impl AgentRegistration {
+    /// Builds an agent from its table (without `type`).
+    pub fn make(
+        &self,
+        config: &Table,
+        setup: &AgentSetup<'_>,
+    ) -> Result<Box<dyn SimAgent>, crate::config::ConfigError> {
+        (self.make)(config, setup)
+    }
+}
+
 /// Builds an agent of registered type `type_name` from its table (`type` removed: the
 /// registry's business, not the agent's).
 pub fn make_agent(
@@ -49,7 +60,7 @@ pub fn make_agent(
     let r = find_agent(type_name)?;
     let mut own = config.clone();
     own.remove("type");
-    Ok((r.make)(&own, setup)?)
+    Ok(r.make(&own, setup)?)
 }
 
 /// Every registered agent type name (static and dynamic), sorted.

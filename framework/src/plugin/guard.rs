@@ -1,5 +1,5 @@
-//! Wrappers that turn a panic inside a plugin's state or observer into an error naming
-//! the plugin.
+//! Wrappers that turn a panic inside a plugin's state, observer or simulation agent into
+//! an error naming the plugin.
 //!
 //! Why the wrapper, when the FSM executor already catches panics: a dynamic plugin has
 //! its own copy of the Rust standard library, and a panic raised by one copy cannot be
@@ -14,6 +14,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use toml::Table;
 
+use crate::agent::{AgentError, AgentStep, SceneEvent, SimAgent};
 use crate::controller::Controller;
 use crate::fsm::{State, StateError, StateErrorKind};
 use crate::observers::{Observer, ObserverError};
@@ -231,5 +232,94 @@ impl Observer for GuardedObserver {
 
     fn run(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
         self.call("run", |o| o.run(ctl))
+    }
+}
+
+/// A simulation agent from a registered type, with panics caught inside the plugin that
+/// built it: a panic in `step` becomes an [`AgentError`] naming the agent type and its
+/// plugin, and the agent is never called again (the simulator's `write` fails, the run
+/// goes to its safe stop).
+pub(crate) struct GuardedAgent {
+    inner: Box<dyn SimAgent>,
+    origin: String,
+    /// After a panic the agent's invariants are unknown: it is never called again.
+    poisoned: bool,
+}
+
+impl GuardedAgent {
+    /// Wraps `inner`, registered by `origin`.
+    pub(crate) fn wrap(
+        inner: Box<dyn SimAgent>,
+        origin: &str,
+        kind: OriginKind,
+    ) -> Box<dyn SimAgent> {
+        Box::new(GuardedAgent {
+            inner,
+            origin: describe_origin(origin, kind),
+            poisoned: false,
+        })
+    }
+
+    fn panicked(&self, what: &str, payload: &(dyn Any + Send)) -> String {
+        format!(
+            "agent type `{}` from {} panicked in `{what}`: {}",
+            self.inner.type_name(),
+            self.origin,
+            panic_message(payload)
+        )
+    }
+}
+
+impl SimAgent for GuardedAgent {
+    fn type_name(&self) -> &'static str {
+        self.inner.type_name()
+    }
+
+    fn driven_robot(&self) -> Option<usize> {
+        self.inner.driven_robot()
+    }
+
+    fn tracked_frames(&self) -> Option<(usize, usize)> {
+        self.inner.tracked_frames()
+    }
+
+    fn on_event(&mut self, time: f64, event: &SceneEvent<'_>) {
+        if self.poisoned {
+            return;
+        }
+        // AssertUnwindSafe: a panicked agent is poisoned and never called again.
+        let inner = &mut self.inner;
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| inner.on_event(time, event))) {
+            self.poisoned = true;
+            // `on_event` returns nothing: the next `step` reports the failure.
+            super::hostlog::error(&self.panicked("on_event", payload.as_ref()));
+        }
+    }
+
+    fn step(&mut self, step: &mut AgentStep<'_>) -> Result<(), AgentError> {
+        if self.poisoned {
+            return Err(AgentError(format!(
+                "agent type `{}` from {} is not called again after it panicked",
+                self.inner.type_name(),
+                self.origin
+            )));
+        }
+        let inner = &mut self.inner;
+        match catch_unwind(AssertUnwindSafe(|| inner.step(step))) {
+            Ok(result) => result,
+            Err(payload) => {
+                self.poisoned = true;
+                Err(AgentError(self.panicked("step", payload.as_ref())))
+            }
+        }
+    }
+
+    // The agent's own type, so that reports and tests that downcast it still find it.
+    fn as_any(&self) -> &dyn Any {
+        self.inner.as_any()
+    }
+
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self.inner.as_any_mut()
     }
 }

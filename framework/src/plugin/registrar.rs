@@ -3,7 +3,9 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
-use super::guard::{describe_origin, panic_message, GuardedObserver, GuardedState, OriginKind};
+use super::guard::{
+    describe_origin, panic_message, GuardedAgent, GuardedObserver, GuardedState, OriginKind,
+};
 use super::hostlog::{self, HostLogger};
 use super::kinds::{self, AgentType, ConstraintType, ObserverType, RobotType, StateType, TaskType};
 use super::{
@@ -18,6 +20,13 @@ use crate::observers::Observer;
 pub(crate) type ObserverMaker =
     Arc<dyn Fn(&str, &toml::Table) -> Result<Box<dyn Observer>, ConfigError> + Send + Sync>;
 
+/// Builds a simulation agent; closures, so that every agent can be wrapped in the guard.
+pub(crate) type AgentMaker = Arc<
+    dyn Fn(&toml::Table, &crate::agent::AgentSetup<'_>) -> Result<Box<dyn crate::agent::SimAgent>, ConfigError>
+        + Send
+        + Sync,
+>;
+
 /// How a registered type is built; one variant per [`Kind`].
 #[derive(Clone)]
 pub(crate) enum Maker {
@@ -28,8 +37,8 @@ pub(crate) enum Maker {
     Observer(ObserverMaker),
     /// An interface factory and the manifest table it reads.
     Interface(&'static str, super::InterfaceFactory),
-    /// A simulation agent factory.
-    Agent(crate::agent::AgentFactory),
+    /// A simulation agent factory, its agents guarded.
+    Agent(AgentMaker),
 }
 
 impl Maker {
@@ -223,16 +232,40 @@ impl Registrar {
     /// `[[simulation.agents]]`).
     pub fn agent<T: AgentType>(&mut self) {
         let schema: SchemaFn = kinds::schema::<T::Config>;
-        self.push(
-            T::TYPE_NAME,
-            Some(schema),
-            Maker::Agent(kinds::make_agent::<T>),
-        );
+        self.agent_with(T::TYPE_NAME, Some(schema), kinds::make_agent::<T>);
     }
 
     /// Registers a simulation agent type under `type_name` with a raw factory (no schema).
     pub fn agent_fn(&mut self, type_name: &'static str, make: crate::agent::AgentFactory) {
-        self.push(type_name, None, Maker::Agent(make));
+        self.agent_with(type_name, None, make);
+    }
+
+    /// Every agent it builds is wrapped so that a panic in its constructor, `step` or
+    /// `on_event` becomes an error naming the agent type and this plugin instead of
+    /// unwinding into the simulator (across the library boundary for a dynamic plugin,
+    /// which aborts the process; see the `guard` module).
+    fn agent_with(
+        &mut self,
+        type_name: &'static str,
+        schema: Option<SchemaFn>,
+        make: crate::agent::AgentFactory,
+    ) {
+        let (origin, kind) = (self.origin, self.kind);
+        let make: AgentMaker = Arc::new(move |table, setup| {
+            let built = catch_unwind(AssertUnwindSafe(|| make(table, setup))).map_err(|p| {
+                ConfigError {
+                    owner: setup.owner.to_string(),
+                    key: "type".into(),
+                    message: format!(
+                        "the constructor of agent type `{type_name}` from {} panicked: {}",
+                        describe_origin(origin, kind),
+                        panic_message(p.as_ref())
+                    ),
+                }
+            })??;
+            Ok(GuardedAgent::wrap(built, origin, kind))
+        });
+        self.push(type_name, schema, Maker::Agent(make));
     }
 
     /// Registers observer type `T` (`type = T::TYPE_NAME` in the observer pipeline).

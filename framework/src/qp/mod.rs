@@ -16,6 +16,7 @@ pub mod assembly;
 pub mod clarabel_backend;
 pub mod completion;
 pub mod constraint;
+pub mod free_motion;
 pub mod generate;
 pub mod layout;
 pub mod problem;

@@ -26,6 +26,9 @@ pub struct QpContext<'a> {
     pub time: f64,
     /// This step's contact geometry, one entry per contact of the controller.
     pub contacts: &'a [crate::contact::ContactState],
+    /// The robots' kinematics after this step at zero acceleration, computed once for every
+    /// constraint that asks (`&FreeMotion::default()` where no controller keeps one).
+    pub free_motion: &'a super::free_motion::FreeMotion,
 }
 
 impl QpContext<'_> {

@@ -362,6 +362,11 @@ impl Runner {
         self.step_times = Samples::default();
     }
 
+    /// The device command events of the last cycle (what the log records beside its row).
+    pub fn last_events(&self) -> &[String] {
+        &self.events
+    }
+
     /// The phase timings so far.
     pub fn phase_times(&self) -> &PhaseTimes {
         &self.times

@@ -290,6 +290,9 @@ struct Resolved {
     /// Dynamics workspace for the gravity torques at the measured configuration, when a
     /// joint's features read them (`tau_g_meas`); computed once per cycle for all joints.
     measured_gravity: Option<Data>,
+    /// Buffers for the report's isolated joint and link names while no joint is in
+    /// contact, sized for the longest name: a contact coming and going allocates nothing.
+    spare_names: [String; 2],
 }
 
 /// The contact observer; see the module documentation.
@@ -638,6 +641,10 @@ impl ContactObserver {
             .iter()
             .any(|j| j.features.needs_measured_gravity())
             .then(|| Data::new(model));
+        let spare_names = [
+            String::with_capacity(longest_name(joints.iter().map(|j| j.name.as_str()))),
+            String::with_capacity(longest_name(joints.iter().map(|j| j.link.as_str()))),
+        ];
         Ok(Resolved {
             robot: robot.name.clone(),
             robot_index,
@@ -645,6 +652,7 @@ impl ContactObserver {
             features: vec![0.0; longest],
             report_key: Self::report_key(&robot.name),
             measured_gravity,
+            spare_names,
         })
     }
 
@@ -669,17 +677,28 @@ impl ContactObserver {
     }
 }
 
-/// Sets `slot` to `value`, reusing the `String` already there.
-fn set_name(slot: &mut Option<String>, value: Option<&str>) {
-    match (slot.as_mut(), value) {
-        (Some(s), Some(v)) if s != v => {
+/// Sets `slot` to `value`, reusing the `String` already there or else `spare`, where the
+/// slot's `String` goes when it is emptied.
+fn set_name(slot: &mut Option<String>, spare: &mut String, value: Option<&str>) {
+    match value {
+        Some(v) if slot.as_deref() != Some(v) => {
+            let mut s = slot.take().unwrap_or_else(|| std::mem::take(spare));
             s.clear();
             s.push_str(v);
+            *slot = Some(s);
         }
-        (Some(_), Some(_)) => {}
-        (None, Some(v)) => *slot = Some(v.to_string()),
-        (_, None) => *slot = None,
+        Some(_) => {}
+        None => {
+            if let Some(s) = slot.take() {
+                *spare = s;
+            }
+        }
     }
+}
+
+/// Length (bytes) of the longest of `names`.
+fn longest_name<'a>(names: impl Iterator<Item = &'a str>) -> usize {
+    names.map(str::len).max().unwrap_or(0)
 }
 
 impl Observer for ContactObserver {
@@ -816,8 +835,17 @@ impl Observer for ContactObserver {
         report.threshold = threshold;
         report.any = isolated.is_some();
         let iso = isolated.map(|(_, _, k)| &res.joints[k]);
-        set_name(&mut report.isolated_joint, iso.map(|j| j.name.as_str()));
-        set_name(&mut report.isolated_link, iso.map(|j| j.link.as_str()));
+        let [spare_joint, spare_link] = &mut res.spare_names;
+        set_name(
+            &mut report.isolated_joint,
+            spare_joint,
+            iso.map(|j| j.name.as_str()),
+        );
+        set_name(
+            &mut report.isolated_link,
+            spare_link,
+            iso.map(|j| j.link.as_str()),
+        );
         match ctl.datastore.get_mut::<ContactReport>(&res.report_key) {
             Ok(slot) => *slot = report,
             Err(_) => {

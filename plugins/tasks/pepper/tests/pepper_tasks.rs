@@ -54,6 +54,7 @@ fn jacobian_and_bias_match_finite_differences() {
                 dt: 0.012,
                 time: 0.0,
                 contacts: &[],
+                free_motion: &Default::default(),
             };
             let target = Vector3::new(0.01, -0.02, 0.3);
             let mut task = CoMRelativeBodyTask::new("com", "pepper")
