@@ -1,6 +1,6 @@
 //! `Shape`: a validated convex collision shape, backed by a parry shape.
 
-use super::convert::{point_to_glam, transform_to_pose};
+use super::convert::{point_from_glam, point_to_glam, transform_to_pose};
 use crate::robot::ShapeGeometry;
 use crate::spatial::{axis_angle, Transform};
 use glamx::DPose3;
@@ -131,6 +131,13 @@ impl Shape {
     pub fn bounding_radius(&self) -> f64 {
         let (centre, radius) = self.bounding_sphere();
         centre.norm() + radius
+    }
+
+    /// The box along the world axes that holds the shape at world pose `pose`, as its
+    /// `(min, max)` corners (m): two shapes whose boxes are disjoint are apart.
+    pub fn aabb(&self, pose: &Transform) -> (Point3<f64>, Point3<f64>) {
+        let b = parry3d_f64::shape::Shape::compute_aabb(self.parry(), &self.native_pose(pose));
+        (point_from_glam(b.mins), point_from_glam(b.maxs))
     }
 
     /// The whole parry geometry, in its native frame (see [`Shape::native_pose`]).

@@ -561,8 +561,8 @@ impl Scratch {
         let robot = &ctx.robots[r];
         let sh = &robot.shapes[shape];
         let now = robot.frame_pose(sh.frame).compose(&sh.placement);
-        let later =
-            dynamics::frame_placement(&robot.model, free[r].data(), sh.frame).compose(&sh.placement);
+        let later = dynamics::frame_placement(&robot.model, free[r].data(), sh.frame)
+            .compose(&sh.placement);
         s.poses[shape] = Some((now, later));
         (now, later)
     }

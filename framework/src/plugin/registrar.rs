@@ -22,7 +22,10 @@ pub(crate) type ObserverMaker =
 
 /// Builds a simulation agent; closures, so that every agent can be wrapped in the guard.
 pub(crate) type AgentMaker = Arc<
-    dyn Fn(&toml::Table, &crate::agent::AgentSetup<'_>) -> Result<Box<dyn crate::agent::SimAgent>, ConfigError>
+    dyn Fn(
+            &toml::Table,
+            &crate::agent::AgentSetup<'_>,
+        ) -> Result<Box<dyn crate::agent::SimAgent>, ConfigError>
         + Send
         + Sync,
 >;

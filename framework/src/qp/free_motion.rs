@@ -81,13 +81,21 @@ impl FreeMotionRobot {
 
     /// Placements at `q ⊕ q̇ dt`.
     pub fn data(&self) -> &Data {
-        self.data.as_ref().expect("FreeMotion::robot fills the entry")
+        self.data
+            .as_ref()
+            .expect("FreeMotion::robot fills the entry")
     }
 
     /// Placements and joint Jacobians at `q ⊕ q̇ dt` (the Jacobians computed on first use).
     pub fn data_with_jacobians(&mut self) -> &Data {
-        let model = self.model.as_ref().expect("FreeMotion::robot fills the entry");
-        let data = self.data.as_mut().expect("FreeMotion::robot fills the entry");
+        let model = self
+            .model
+            .as_ref()
+            .expect("FreeMotion::robot fills the entry");
+        let data = self
+            .data
+            .as_mut()
+            .expect("FreeMotion::robot fills the entry");
         if !self.jacobians {
             dynamics::compute_joint_jacobians(model, data);
             self.jacobians = true;

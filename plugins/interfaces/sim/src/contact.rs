@@ -11,7 +11,7 @@
 
 use super::body::PlantBody;
 use super::linalg::{add_point_force, point_velocity};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use tact_framework::collision::{distance, Shape};
 use tact_framework::dynamics;
 use tact_framework::spatial::Transform;
@@ -213,6 +213,14 @@ pub(crate) struct ContactWorld {
     pub pairs: Vec<(usize, usize)>,
     /// World poses of the shapes at the current step.
     poses: Vec<Transform>,
+    /// World-axis boxes `(min, max)` of the shapes at the current step.
+    boxes: Vec<(Point3<f64>, Point3<f64>)>,
+}
+
+/// Whether two world-axis boxes `(min, max)` are apart along some axis (touching boxes are
+/// not: their shapes may touch, which the exact query decides).
+fn boxes_apart(a: &(Point3<f64>, Point3<f64>), b: &(Point3<f64>, Point3<f64>)) -> bool {
+    (0..3).any(|k| a.1[k] < b.0[k] || b.1[k] < a.0[k])
 }
 
 impl ContactWorld {
@@ -233,10 +241,12 @@ impl ContactWorld {
             }
         }
         let poses = vec![Transform::identity(); shapes.len()];
+        let boxes = vec![(Point3::origin(), Point3::origin()); shapes.len()];
         Self {
             shapes,
             pairs,
             poses,
+            boxes,
         }
     }
 
@@ -259,10 +269,17 @@ impl ContactWorld {
                 Owner::Obstacle(_) => s.placement,
             };
         }
+        for ((s, pose), b) in self.shapes.iter().zip(&self.poses).zip(&mut self.boxes) {
+            *b = s.shape.aabb(pose);
+        }
         for &(i, j) in &self.pairs {
             let (a, b) = (&self.shapes[i], &self.shapes[j]);
             let (pa, pb) = (&self.poses[i], &self.poses[j]);
-            if (pa.translation - pb.translation).norm() > a.radius + b.radius {
+            // Broad phase: bounding spheres or world boxes apart mean the shapes are apart,
+            // which the exact query below would answer with a distance > 0 (no force).
+            if (pa.translation - pb.translation).norm() > a.radius + b.radius
+                || boxes_apart(&self.boxes[i], &self.boxes[j])
+            {
                 continue;
             }
             let prox = distance(&a.shape, pa, &b.shape, pb);

@@ -81,5 +81,9 @@ fn a_panicking_agent_fails_the_write_with_its_name_and_is_not_called_again() {
     // Poisoned: the next period is refused without calling the agent.
     let e = s.write(&mut ctl).unwrap_err().to_string();
     assert!(e.contains("not called again after it panicked"), "{e}");
-    assert_eq!(STEPS.load(Ordering::SeqCst), 3, "the agent was called again");
+    assert_eq!(
+        STEPS.load(Ordering::SeqCst),
+        3,
+        "the agent was called again"
+    );
 }
