@@ -496,7 +496,7 @@ impl Constraint for CollisionConstraint {
             s.poses.clear();
             s.poses.resize(robot.shapes.len(), None);
         }
-        let result = self.pair_rows(ctx, rows, &mut resolved, &mut scratch, &mut free, ra, rb);
+        let result = self.pair_rows(ctx, rows, &mut resolved, &mut scratch, &mut free, (ra, rb));
         self.resolved = Some(resolved);
         self.scratch = scratch;
         result
@@ -583,8 +583,7 @@ impl CollisionConstraint {
         resolved: &mut [Resolved],
         scratch: &mut Scratch,
         fm: &mut [FreeMotionRobot],
-        ra: usize,
-        rb: Option<usize>,
+        (ra, rb): (usize, Option<usize>),
     ) -> Result<(), UpdateError> {
         let dt = ctx.dt;
         let n_vars = ctx.layout.len();
