@@ -11,13 +11,21 @@
 //! - [`closed_loop`]: the offline loop (unassisted, trial 1, trial 2) with the assistive
 //!   torque applied ideally; [`report`]: its files and the JSON report.
 //!
+//! - [`agent`]: the simulation agent `frail_person` (the frail person in the simulator);
+//!   [`plugin`]: the observer `human_torque` and the FSM state `AssistTrial`, which run
+//!   the observer, predictor and eq. 5.15 inside `tact run` on the simulated person.
+//!
 //! The MQP realisation (eq. 5.16–5.19: Pepper's contact force through an admittance task)
-//! is not here yet.
+//! is not here yet: the target τ_a* is published, nothing applies it.
 
+pub mod agent;
 pub mod closed_loop;
 pub mod experience;
 pub mod limb;
 pub mod nn;
 pub mod observer;
+pub mod plugin;
 pub mod report;
 pub mod scaption;
+
+tact_framework::register_plugin!(plugin::register);

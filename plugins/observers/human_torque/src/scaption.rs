@@ -301,7 +301,21 @@ impl FrailPerson {
 
     /// The torque the person applies at time `t` in state `(q, qd)`; draws one noise sample.
     pub fn torque(&mut self, limb: &mut Limb, t: f64, q: f64, qd: f64) -> f64 {
-        let (qr, qdr, qddr) = self.reference.eval(t);
+        let reference = self.reference;
+        self.track(limb, &reference, t, q, qd)
+    }
+
+    /// The torque that tracks `reference` at its time `t` in state `(q, qd)`, saturated at
+    /// the limit; draws one noise sample.
+    pub fn track(
+        &mut self,
+        limb: &mut Limb,
+        reference: &MinimumJerk,
+        t: f64,
+        q: f64,
+        qd: f64,
+    ) -> f64 {
+        let (qr, qdr, qddr) = reference.eval(t);
         let ff = limb.inverse_dynamics(&v1(qr), &v1(qdr), &v1(qddr))[0];
         let wanted =
             ff + self.kp * (qr - q) + self.kd * (qdr - qd) + self.noise * gaussian(&mut self.rng);
