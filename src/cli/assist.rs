@@ -4,7 +4,9 @@
 //! trains the task-torque network, runs the unassisted frail motion, trial 1 (observer only)
 //! and trial 2 (experience model trained on trial 1) on the bundled human model with the
 //! assistive torque applied ideally, and writes the signals (format in
-//! `tact_human_torque::report`). `tact assist report DIR` prints the JSON report.
+//! `tact_human_torque::report`). `tact assist report DIR` prints the JSON report of such a
+//! directory or of a `tact run` log of examples/assistance/scaption.toml (a directory
+//! holding a log header; see `tact_human_torque::log_report`).
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
@@ -37,7 +39,8 @@ pub struct SimulateArgs {
 /// Arguments of `tact assist report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// A directory written by `tact assist simulate`.
+    /// A directory written by `tact assist simulate`, or a `tact run --log` directory of
+    /// the scaption scenario.
     pub dir: PathBuf,
 }
 
@@ -61,7 +64,13 @@ pub fn run(cmd: AssistCommand) -> Result<()> {
             Ok(())
         }
         AssistCommand::Report(args) => {
-            println!("{}", serde_json::to_string_pretty(&report(&args.dir)?)?);
+            let value = if args.dir.join(tact_framework::log::HEADER_FILE).is_file() {
+                let model = Model::from_urdf_str(tact_human::URDF, RootJoint::Fixed, "human.urdf")?;
+                tact_human_torque::log_report::log_report(&args.dir, model)?
+            } else {
+                report(&args.dir)?
+            };
+            println!("{}", serde_json::to_string_pretty(&value)?);
             Ok(())
         }
     }

@@ -98,7 +98,8 @@ pub struct PlotArgs {
     )]
     pub events: Vec<String>,
     /// A thesis figure preset: contact (Fig. 1.4/1.5), pbvs (Fig. 4.5), tablet-angle
-    /// (Fig. 4.7), contact-residuals (Fig. 4.8–4.9).
+    /// (Fig. 4.7), contact-residuals (Fig. 4.8–4.9), assistance-positions,
+    /// assistance-torques, assistance-force (Ch. 5).
     #[arg(long, value_name = "NAME", value_parser = figures::NAMES)]
     pub figure: Option<String>,
     /// The joint of a contact figure (repeatable for contact-residuals).

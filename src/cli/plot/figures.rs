@@ -34,7 +34,18 @@ use tact_framework::log::LogReader;
 use toml::{Table, Value};
 
 /// The presets `--figure` accepts.
-pub(super) const NAMES: [&str; 4] = ["contact", "pbvs", "tablet-angle", "contact-residuals"];
+pub(super) const NAMES: [&str; 7] = [
+    "contact",
+    "pbvs",
+    "tablet-angle",
+    "contact-residuals",
+    assistance::NAMES[0],
+    assistance::NAMES[1],
+    assistance::NAMES[2],
+];
+
+#[path = "assistance.rs"]
+mod assistance;
 
 /// The contact observer's default threshold (degrees), as in its module.
 const DEFAULT_THRESHOLD_DEG: f64 = 2.5;
@@ -62,6 +73,7 @@ pub(super) fn build(
         "pbvs" => ctx.pbvs()?,
         "tablet-angle" => ctx.tablet_angle()?,
         "contact-residuals" => ctx.contact_residuals()?,
+        n if assistance::NAMES.contains(&n) => ctx.assistance(n)?,
         other => bail!("unknown figure '{other}'; figures: {}", NAMES.join(", ")),
     };
     Ok(Plot {

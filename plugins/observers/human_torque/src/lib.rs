@@ -22,6 +22,7 @@ pub mod agent;
 pub mod closed_loop;
 pub mod experience;
 pub mod limb;
+pub mod log_report;
 pub mod nn;
 pub mod observer;
 pub mod plugin;

@@ -3,8 +3,8 @@
 //!
 //! # Datastore (all `f64` unless said)
 //! Read by the observer:
-//! - `assist.trial`: the trial running (0 or absent: none; ≥ 1: trial k), set by
-//!   `AssistTrial`;
+//! - `assist.trial`: the phase running, set by `AssistTrial`: k ≥ 1 during trial k, 0
+//!   during the unassisted motion (the observer then does nothing), −1 (or absent) between;
 //! - `assist.tau_a_applied`: the assistive torque (N·m) realised on the joint over the last
 //!   control period by whatever applies it; absent means none was applied (eq. 5.5–5.11
 //!   then take τ_a = 0);
@@ -19,7 +19,7 @@
 //! `assist.assisting` (1 from the onset), and `assist.samples`
 //! (`Vec<`[`ExperienceSample`]`>`): the trial's experience samples (eq. 5.12's training set).
 //!
-//! `AssistTrial` sets `assist.trial` for `duration` seconds, then sets it back to 0 and,
+//! `AssistTrial` sets `assist.trial` for `duration` seconds, then sets it back to −1 and,
 //! with `train = true`, trains the experience model on `assist.samples` and stores it as
 //! `assist.predictor` for the next trial.
 //!
@@ -217,7 +217,7 @@ impl Observer for HumanTorqueEstimator {
         }
         let dt = ctl.dt;
         let ds = &mut ctl.datastore;
-        let number = ds.find::<f64>(TRIAL_KEY).copied().unwrap_or(0.0);
+        let number = ds.find::<f64>(TRIAL_KEY).copied().unwrap_or(-1.0);
         let applied = ds.find::<f64>(APPLIED_KEY).copied().unwrap_or(0.0);
         if number != self.trial.number {
             self.trial = Trial {
@@ -227,7 +227,7 @@ impl Observer for HumanTorqueEstimator {
             self.predictor = ds.find::<Mlp>(PREDICTOR_KEY).cloned();
             ds.insert(SAMPLES_KEY, Vec::<ExperienceSample>::new());
         }
-        if number <= 0.0 {
+        if number < 1.0 {
             ds.insert("assist.assisting", 0.0);
             return Ok(());
         }
@@ -319,7 +319,7 @@ fn d_epochs() -> u32 {
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AssistTrialConfig {
-    /// The trial number (≥ 1).
+    /// The trial number: ≥ 1 for an assisted trial, 0 for the unassisted motion.
     pub trial: u32,
     /// How long the trial lasts (s).
     pub duration: Num<bounds::Duration>,
@@ -360,11 +360,7 @@ impl State<Controller> for AssistTrial {
 
     fn configure(&mut self, config: &Table) -> Result<(), StateError> {
         self.config.merge(config);
-        let cfg: AssistTrialConfig = self.config.parse()?;
-        if cfg.trial == 0 {
-            return Err(self.config.error("trial", "0: trials count from 1"));
-        }
-        self.cfg = Some(cfg);
+        self.cfg = Some(self.config.parse()?);
         Ok(())
     }
 
@@ -383,7 +379,7 @@ impl State<Controller> for AssistTrial {
         if self.remaining > 1e-9 {
             return Ok(None);
         }
-        ctl.datastore.insert(TRIAL_KEY, 0.0);
+        ctl.datastore.insert(TRIAL_KEY, -1.0);
         let Some(cfg) = &self.cfg else {
             return Ok(Some("OK".into()));
         };
@@ -422,7 +418,7 @@ impl State<Controller> for AssistTrial {
     }
 
     fn teardown(&mut self, ctl: &mut Controller) {
-        ctl.datastore.insert(TRIAL_KEY, 0.0);
+        ctl.datastore.insert(TRIAL_KEY, -1.0);
     }
 }
 
