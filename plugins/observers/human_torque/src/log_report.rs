@@ -285,6 +285,10 @@ pub fn log_report(dir: &Path, model: Model) -> Result<Value> {
         trials.push(json!({
             "trial": p.number,
             "onset_s": p.t[on] - p.t[0],
+            "onset_w": p.signal("w").map_or(f64::NAN, |w| w[on]),
+            "onset_tau_pred_nm": p.signal("tau_pred").map_or(f64::NAN, |v| v[on]),
+            "onset_tau_hat_nm": tau_hat[on],
+            "onset_tau_h_nm": p.tau_h[on],
             "init_guess_error_nm": (tau_hat[on] - p.tau_h[on]).abs(),
             "crossover_s": crossover,
             "tracking_rms_deg": rms,

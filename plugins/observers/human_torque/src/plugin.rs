@@ -20,8 +20,9 @@
 //! (`Vec<`[`ExperienceSample`]`>`): the trial's experience samples (eq. 5.12's training set).
 //!
 //! `AssistTrial` sets `assist.trial` for `duration` seconds, then sets it back to −1 and,
-//! with `train = true`, trains the experience model on `assist.samples` and stores it as
-//! `assist.predictor` for the next trial.
+//! with `train = true`, trains the experience model on `assist.samples` in a thread beside
+//! the control loop (`assist.training`); the next `AssistTrial` takes the model at its start
+//! (waiting for the thread only if it is not done) and stores it as `assist.predictor`.
 //!
 //! **Onset.** The controller cannot know when the person decides to move; it sees them
 //! start. A trial's assistance, its initial guess and the task error's integral start at
@@ -49,6 +50,10 @@ pub const TRIAL_KEY: &str = "assist.trial";
 pub const APPLIED_KEY: &str = "assist.tau_a_applied";
 /// Datastore key of the experience model.
 pub const PREDICTOR_KEY: &str = "assist.predictor";
+/// Datastore key of the experience model's training thread.
+pub const TRAINING_KEY: &str = "assist.training";
+/// The training thread of an experience model.
+type Training = std::thread::JoinHandle<Result<Mlp, String>>;
 /// Datastore key of the running trial's experience samples.
 pub const SAMPLES_KEY: &str = "assist.samples";
 
@@ -370,6 +375,23 @@ impl State<Controller> for AssistTrial {
             .as_ref()
             .ok_or_else(|| self.config.error("trial", "missing (required)"))?;
         self.remaining = cfg.duration.get();
+        if let Ok(handle) = ctl.datastore.take::<Training>(TRAINING_KEY) {
+            // The previous trial's model: waits only if its training is not done yet.
+            let waited = Instant::now();
+            let finished = handle.is_finished();
+            let model = handle
+                .join()
+                .map_err(|_| StateError::failed(&self.name, "the training thread panicked"))?
+                .map_err(|e| StateError::failed(&self.name, e))?;
+            if !finished {
+                eprintln!(
+                    "{}: waited {:.1} ms for the experience model",
+                    self.name,
+                    waited.elapsed().as_secs_f64() * 1e3
+                );
+            }
+            ctl.datastore.insert(PREDICTOR_KEY, model);
+        }
         ctl.datastore.insert(TRIAL_KEY, f64::from(cfg.trial));
         Ok(())
     }
@@ -387,6 +409,7 @@ impl State<Controller> for AssistTrial {
             let samples = ctl
                 .datastore
                 .find::<Vec<ExperienceSample>>(SAMPLES_KEY)
+                .cloned()
                 .ok_or_else(|| {
                     StateError::failed(
                         &self.name,
@@ -397,22 +420,23 @@ impl State<Controller> for AssistTrial {
                 epochs: cfg.epochs as usize,
                 ..TrainOptions::default()
             };
-            let started = Instant::now();
-            let model = train_predictor(samples, &opts).map_err(|e| {
-                StateError::failed(
-                    &self.name,
-                    format!("training the experience model on {} samples: {e:#}", samples.len()),
-                )
-            })?;
-            // Wall-clock time goes to stderr, not the log, so that the logs of identical
-            // runs stay identical.
-            eprintln!(
-                "{}: experience model trained on {} samples in {:.1} ms",
-                self.name,
-                samples.len(),
-                started.elapsed().as_secs_f64() * 1e3
-            );
-            ctl.datastore.insert(PREDICTOR_KEY, model);
+            let name = self.name.clone();
+            // Trained beside the control loop, which goes on; the next AssistTrial picks
+            // the model up at its start.
+            let handle: Training = std::thread::spawn(move || {
+                let started = Instant::now();
+                let model = train_predictor(&samples, &opts)
+                    .map_err(|e| format!("training the experience model on {} samples: {e:#}", samples.len()))?;
+                // Wall-clock time goes to stderr, not the log, so that the logs of
+                // identical runs stay identical.
+                eprintln!(
+                    "{name}: experience model trained on {} samples in {:.1} ms (beside the control loop)",
+                    samples.len(),
+                    started.elapsed().as_secs_f64() * 1e3
+                );
+                Ok(model)
+            });
+            ctl.datastore.insert(TRAINING_KEY, handle);
         }
         Ok(Some("OK".into()))
     }
