@@ -45,7 +45,10 @@ fn stall_angle_deg(limit: f64) -> f64 {
         limb.dynamics(&q, &nalgebra::DVector::zeros(1)).1[0]
     };
     let (mut lo, mut hi) = (0.0, 90.0);
-    assert!(gravity(hi, &mut limb) > limit, "the arm is not frail at 90°");
+    assert!(
+        gravity(hi, &mut limb) > limit,
+        "the arm is not frail at 90°"
+    );
     for _ in 0..50 {
         let mid = 0.5 * (lo + hi);
         if gravity(mid, &mut limb) > limit {
@@ -64,7 +67,12 @@ fn scaption_run_stalls_unassisted_and_trial_2_starts_on_the_experience_model() {
     std::fs::write(&manifest, short_manifest()).unwrap();
     let log = dir.path().join("log");
     let run = Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args(["run", manifest.to_str().unwrap(), "--log", log.to_str().unwrap()])
+        .args([
+            "run",
+            manifest.to_str().unwrap(),
+            "--log",
+            log.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
@@ -87,7 +95,10 @@ fn scaption_run_stalls_unassisted_and_trial_2_starts_on_the_experience_model() {
     // shoulder height (issue 17's target).
     let stall = stall_angle_deg(6.0);
     let peak = num(&report["unassisted"]["peak_deg"]);
-    assert!(peak >= stall - 1.0, "peak {peak}° below the stall angle {stall}°");
+    assert!(
+        peak >= stall - 1.0,
+        "peak {peak}° below the stall angle {stall}°"
+    );
     assert!(peak <= 90.0 - 15.0, "peak {peak}°: not frail");
     let trials = report["trials"].as_array().unwrap();
     assert_eq!(trials.len(), 2, "{report}");

@@ -39,7 +39,11 @@ impl Context<'_> {
                 .unwrap_or(d)
                 .to_string()
         };
-        let robot = self.args.robot.clone().unwrap_or_else(|| get("robot", "human"));
+        let robot = self
+            .args
+            .robot
+            .clone()
+            .unwrap_or_else(|| get("robot", "human"));
         let joint = match self.args.joints.as_slice() {
             [j] => j.clone(),
             _ => get("joint", "RArm_2"),

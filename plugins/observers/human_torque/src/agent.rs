@@ -258,7 +258,8 @@ impl AgentType for FrailPersonAgent {
         let j = &r.model.joints[r.model.joint_index(&cfg.joint).expect("checked by Limb")];
         let (q_index, v_index) = (j.q_index, j.v_index);
         let sc = cfg.scaption(ctl.dt);
-        sc.validate().map_err(|e| err("peak_deg", format!("{e:#}")))?;
+        sc.validate()
+            .map_err(|e| err("peak_deg", format!("{e:#}")))?;
         let (lo, hi) = limb.limits(0);
         for (key, deg) in [("rest_deg", sc.rest_deg), ("peak_deg", sc.peak_deg)] {
             let rad = deg.to_radians();
@@ -353,19 +354,19 @@ impl SimAgent for FrailPersonAgent {
         if step.period_start {
             let t = step.time;
             match self.phase {
-                Phase::Raising { start } if t >= start => {
-                    if t - start >= self.raise.duration + self.cfg.hold_s.get() {
-                        self.lower = MinimumJerk {
-                            start: q,
-                            end: self.rest.end,
-                            duration: self.raise.duration,
-                        };
-                        self.phase = Phase::Lowering { start: t };
-                    }
-                }
-                Phase::Raising { .. } => {
+                Phase::Raising { start } if t < start => {
                     // Before the reaction time: the raise starts from where the arm is.
                     self.raise.start = q;
+                }
+                Phase::Raising { start }
+                    if t - start >= self.raise.duration + self.cfg.hold_s.get() =>
+                {
+                    self.lower = MinimumJerk {
+                        start: q,
+                        end: self.rest.end,
+                        duration: self.raise.duration,
+                    };
+                    self.phase = Phase::Lowering { start: t };
                 }
                 Phase::Lowering { start } if t - start >= self.lower.duration => {
                     self.phase = Phase::Rest;
@@ -375,8 +376,7 @@ impl SimAgent for FrailPersonAgent {
             let (reference, tr) = self.reference(t);
             self.torque = if matches!(self.phase, Phase::Raising { start } if t < start) {
                 // Waiting for the reaction time: hold the rest posture.
-                self.person
-                    .track(&mut self.limb, &self.rest, 0.0, q, qd)
+                self.person.track(&mut self.limb, &self.rest, 0.0, q, qd)
             } else {
                 self.person.track(&mut self.limb, &reference, tr, q, qd)
             };

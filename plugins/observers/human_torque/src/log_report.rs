@@ -73,7 +73,14 @@ pub struct Scenario {
 }
 
 const ASSIST_COLUMNS: [&str; 8] = [
-    "assisting", "tau_task", "tau_obs", "tau_pred", "w", "tau_hat", "tau_a", "force_n",
+    "assisting",
+    "tau_task",
+    "tau_obs",
+    "tau_pred",
+    "w",
+    "tau_hat",
+    "tau_a",
+    "force_n",
 ];
 
 fn scenario(log: &LogReader, dir: &Path) -> Result<Scenario> {
@@ -167,7 +174,8 @@ pub fn read_phases(dir: &Path, model: Model) -> Result<(Scenario, Vec<Phase>)> {
     let mut phases: Vec<Phase> = Vec::new();
     let mut k = 0;
     while k < t.len() {
-        if !(trial[k] >= 0.0) {
+        // NaN (before the first phase) and −1 (between phases) are no phase.
+        if trial[k].is_nan() || trial[k] < 0.0 {
             k += 1;
             continue;
         }
@@ -194,16 +202,14 @@ pub fn read_phases(dir: &Path, model: Model) -> Result<(Scenario, Vec<Phase>)> {
             };
             p.tau_h.push(tau);
         }
-        let shift = p
-            .qd
-            .iter()
-            .position(|&v| v >= onset)
-            .map(|i| p.t[i] - ref_onset);
-        p.q_ref = p
-            .t
-            .iter()
-            .map(|&ti| shift.map_or(f64::NAN, |s| mj.eval(ti - s).0))
-            .collect();
+        let shift =
+            p.qd.iter()
+                .position(|&v| v >= onset)
+                .map(|i| p.t[i] - ref_onset);
+        p.q_ref =
+            p.t.iter()
+                .map(|&ti| shift.map_or(f64::NAN, |s| mj.eval(ti - s).0))
+                .collect();
         for &(name, values) in &assist_cols {
             let v = values.map_or_else(|| vec![f64::NAN; rows.len()], |v| v[rows.clone()].to_vec());
             p.assist.push((name.to_string(), v));
@@ -226,7 +232,9 @@ fn peak_torque(p: &Phase, rows: std::ops::Range<usize>) -> (f64, f64) {
 }
 
 fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
-    v.filter(|x| x.is_finite()).map(f64::abs).fold(0.0, f64::max)
+    v.filter(|x| x.is_finite())
+        .map(f64::abs)
+        .fold(0.0, f64::max)
 }
 
 /// The rows of a phase inside the reference's raise and hold: from the first row where the
@@ -235,7 +243,11 @@ fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
 fn motion_window(p: &Phase, sc: &Scenario) -> std::ops::Range<usize> {
     let window = sc.person.raise_s.get() + sc.person.hold_s.get();
     let rest = sc.person.rest_deg.get().to_radians();
-    let Some(first) = p.q_ref.iter().position(|&r| r.is_finite() && r > rest + 1e-12) else {
+    let Some(first) = p
+        .q_ref
+        .iter()
+        .position(|&r| r.is_finite() && r > rest + 1e-12)
+    else {
         return 0..0;
     };
     let t0 = p.t[first];
@@ -247,11 +259,19 @@ fn motion_window(p: &Phase, sc: &Scenario) -> std::ops::Range<usize> {
 
 /// Peak (deg, over the phase) and tracking RMS (deg, over the motion window) of a phase.
 fn motion_metrics(p: &Phase, sc: &Scenario) -> (f64, f64) {
-    let peak = p.q.iter().copied().fold(f64::NEG_INFINITY, f64::max).to_degrees();
+    let peak =
+        p.q.iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            .to_degrees();
     let w = motion_window(p, sc);
     let n = w.len();
     let sum: f64 = w.map(|i| (p.q[i] - p.q_ref[i]).powi(2)).sum();
-    let rms = if n == 0 { f64::NAN } else { (sum / n as f64).sqrt().to_degrees() };
+    let rms = if n == 0 {
+        f64::NAN
+    } else {
+        (sum / n as f64).sqrt().to_degrees()
+    };
     (peak, rms)
 }
 
@@ -260,7 +280,10 @@ pub fn log_report(dir: &Path, model: Model) -> Result<Value> {
     let (sc, phases) = read_phases(dir, model)?;
     let limit = sc.person.frailty_limit_nm.get();
     let Some(unassisted) = phases.iter().find(|p| p.number == 0) else {
-        bail!("{}: the log has no unassisted phase (assist.trial = 0)", dir.display());
+        bail!(
+            "{}: the log has no unassisted phase (assist.trial = 0)",
+            dir.display()
+        );
     };
     let (u_peak, u_rms) = motion_metrics(unassisted, &sc);
     let mut trials = Vec::new();
@@ -270,7 +293,12 @@ pub fn log_report(dir: &Path, model: Model) -> Result<Value> {
         let assisting = p.signal("assisting").unwrap_or(&[]);
         // The observer runs before the FSM in a control cycle: a phase's first row still
         // holds the previous phase's outputs.
-        let Some(on) = assisting.iter().skip(1).position(|&a| a == 1.0).map(|i| i + 1) else {
+        let Some(on) = assisting
+            .iter()
+            .skip(1)
+            .position(|&a| a == 1.0)
+            .map(|i| i + 1)
+        else {
             bail!("trial {}: assistance never started", p.number);
         };
         let tau_hat = p.signal("tau_hat").unwrap_or(&[]);
@@ -280,7 +308,8 @@ pub fn log_report(dir: &Path, model: Model) -> Result<Value> {
             .find(|&i| p.tau_h[i].abs() > tau_task[i].abs())
             .map(|i| p.t[i] - p.t[on]);
         let in_window = |name: &str| -> Vec<f64> {
-            p.signal(name).map_or_else(Vec::new, |v| v[w.clone()].to_vec())
+            p.signal(name)
+                .map_or_else(Vec::new, |v| v[w.clone()].to_vec())
         };
         trials.push(json!({
             "trial": p.number,
@@ -299,7 +328,11 @@ pub fn log_report(dir: &Path, model: Model) -> Result<Value> {
             "max_torque_t": peak_torque(p, w.clone()).0,
         }));
     }
-    let e = |i: usize| trials.get(i).and_then(|t| t["init_guess_error_nm"].as_f64());
+    let e = |i: usize| {
+        trials
+            .get(i)
+            .and_then(|t| t["init_guess_error_nm"].as_f64())
+    };
     let reduction = match (e(0), e(1)) {
         (Some(a), Some(b)) => json!(a / b),
         _ => Value::Null,

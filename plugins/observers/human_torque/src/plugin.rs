@@ -36,13 +36,13 @@ use crate::scaption::{v1, TaskError};
 use schemars::JsonSchema;
 use serde::Deserialize;
 use std::time::Instant;
-use toml::Table;
 use tact_framework::config::typed::{bounds, Num};
 use tact_framework::config::{ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{State, StateConfig, StateError, StateSpec};
 use tact_framework::observers::{Observer, ObserverError};
 use tact_framework::plugin::{ObserverType, StateType};
+use toml::Table;
 
 /// Datastore key of the running trial.
 pub const TRIAL_KEY: &str = "assist.trial";
@@ -425,8 +425,12 @@ impl State<Controller> for AssistTrial {
             // the model up at its start.
             let handle: Training = std::thread::spawn(move || {
                 let started = Instant::now();
-                let model = train_predictor(&samples, &opts)
-                    .map_err(|e| format!("training the experience model on {} samples: {e:#}", samples.len()))?;
+                let model = train_predictor(&samples, &opts).map_err(|e| {
+                    format!(
+                        "training the experience model on {} samples: {e:#}",
+                        samples.len()
+                    )
+                })?;
                 // Wall-clock time goes to stderr, not the log, so that the logs of
                 // identical runs stay identical.
                 eprintln!(
