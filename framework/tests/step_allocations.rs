@@ -170,3 +170,39 @@ fn runner_cycle_with_log_allocates_nothing_after_the_first_cycle() {
     let log = tact_framework::log::LogReader::open(dir.path().join("log")).unwrap();
     assert_eq!(log.len(), WARM_UP + MEASURED);
 }
+
+#[test]
+fn posture_targets_set_by_name_every_cycle_allocate_nothing_once_resolved() {
+    use tact_framework::tasks::PostureTask;
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path(), false);
+    let c = &mut s.runner.controller;
+    for _ in 0..WARM_UP {
+        c.step().unwrap();
+    }
+    // What a state does every cycle (tact-phri's `release_joints`): set a joint's target
+    // by name, then step. Before the queue was keyed by selection index, each call copied
+    // the name into a `String`: one allocation per call.
+    let mut counts = Vec::with_capacity(MEASURED);
+    for k in 0..MEASURED {
+        let target = 0.001 * k as f64;
+        let (r, count, bytes) = alloc::count(|| {
+            let t = c.task_mut::<PostureTask>("arm_posture").unwrap();
+            t.set_target("j2", target + 1.0);
+            // Set twice before one update: the last one set wins, as by name.
+            t.set_target("j2", target);
+            c.step()
+        });
+        r.unwrap_or_else(|e| panic!("step {k}: {e}"));
+        counts.push((count, bytes));
+        // j2 is the third actuated joint of `arm` (j0, j1, j2, j3): index 2 of the selection.
+        let t = c.task_mut::<PostureTask>("arm_posture").unwrap();
+        assert_eq!(t.target()[2], target, "step {k}");
+    }
+    assert_no_allocation("PostureTask::set_target + Controller::step", &counts);
+    // A joint outside the robot is still refused by name at the next update.
+    let t = c.task_mut::<PostureTask>("arm_posture").unwrap();
+    t.set_target("elbow", 0.0);
+    let e = c.step().unwrap_err().to_string();
+    assert!(e.contains("robot 'arm' has no joint 'elbow'"), "{e}");
+}

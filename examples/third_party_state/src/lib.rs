@@ -4,17 +4,8 @@
 //! degrees; `joint_speed_cap` (constraint) bounds a joint's speed; `Crash` (state) panics,
 //! for tact's tests of panics inside plugins. `tact plugins list --schema NAME` lists keys.
 
-use schemars::JsonSchema;
-use serde::Deserialize;
-use tact_framework::config::{typed::bounds, typed::Num, ConfigError};
-use tact_framework::controller::Controller;
-use tact_framework::fsm::{pause_steps, State, StateConfig, StateError, StateSpec};
-use tact_framework::observers::{Observer, ObserverError};
-use tact_framework::plugin::{
-    self, info, joint_at, ConstraintType, ObserverType, StateType, TaskType,
-};
-use tact_framework::qp::constraint::{Constraint, ConstraintRows};
-use tact_framework::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
+// guide: task
+use tact_framework::plugin::prelude::*;
 
 /// One joint of one robot (the keys of `joint_target`, `joint_speed_cap` and `JointAngle`).
 #[derive(Deserialize, JsonSchema)]
@@ -48,7 +39,7 @@ impl TaskType for JointTarget {
 }
 
 impl Task for JointTarget {
-    tact_framework::task_common!();
+    task_common!();
     fn dim(&self) -> usize {
         1
     }
@@ -60,10 +51,8 @@ impl Task for JointTarget {
         rows.jacobian[(0, ctx.layout.robot(j.robot).start + j.v)] = 1.0;
         Ok(())
     }
-    fn reset(&mut self, _: &QpContext) -> Result<(), UpdateError> {
-        Ok(())
-    }
 }
+// guide: end
 
 /// Keeps one joint's speed after each step within `±max_speed` (rad/s).
 pub struct JointSpeedCap {
@@ -85,7 +74,7 @@ impl ConstraintType for JointSpeedCap {
 }
 
 impl Constraint for JointSpeedCap {
-    tact_framework::constraint_common!();
+    constraint_common!();
     fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
         let j = joint_at(ctx.robots, &self.at.robot, &self.at.joint)
             .map_err(|m| UpdateError::constraint(&self.name, m))?;
@@ -96,33 +85,35 @@ impl Constraint for JointSpeedCap {
     }
 }
 
+// guide: observer
 /// Publishes one joint's measured angle in degrees, as an `f64` (a std type crosses the library boundary; tact's `DVector`s do not).
 pub struct JointAngle {
     name: String,
     at: Joint,
-    key: String,
 }
 
 impl ObserverType for JointAngle {
     const TYPE_NAME: &'static str = "JointAngle";
     type Config = Joint;
-    fn build(name: &str, at: Joint) -> Result<Self, ConfigError> {
-        let key = at.key.clone().unwrap_or_else(|| format!("{}.{}.angle_deg", at.robot, at.joint));
-        Ok(Self { name: name.into(), key, at })
+    fn build(name: &str, mut at: Joint) -> Result<Self, ConfigError> {
+        at.key.get_or_insert_with(|| format!("{}.{}.angle_deg", at.robot, at.joint));
+        Ok(Self { name: name.into(), at })
     }
 }
 
 impl Observer for JointAngle {
-    tact_framework::observer_common!();
+    observer_common!();
     fn run(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
         let j = joint_at(&ctl.robots, &self.at.robot, &self.at.joint)
             .map_err(|m| ObserverError::new(&self.name, m))?;
         let degrees = ctl.robots[j.robot].q_measured[j.q].to_degrees();
-        plugin::publish(&mut ctl.datastore, &self.key, degrees); // in place after the first
+        publish(&mut ctl.datastore, self.at.key.as_deref().unwrap_or_default(), degrees); // in place after the first
         Ok(())
     }
 }
+// guide: end
 
+// guide: state
 /// The keys of `Waver`.
 #[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -140,14 +131,15 @@ pub struct WaverConfig {
 }
 
 /// Swings a joint `waves` times around its angle at start, then outputs "OK".
+#[derive(Default)]
 pub struct Waver {
     config: StateConfig,
-    /// Its task's name, its datastore key, the joint's angle at start, the amplitude.
+    /// Its task's name and its datastore key.
     task: String,
     key: String,
+    /// The joint's angle at start, the amplitude; steps per swing, swings to make, steps so far.
     centre: f64,
     amplitude: f64,
-    /// Steps per swing, swings to make, steps so far.
     swing: u64,
     swings: u64,
     steps: u64,
@@ -158,54 +150,53 @@ impl StateType for Waver {
     type Config = WaverConfig;
     fn from_spec(spec: &StateSpec<Controller>) -> Result<Self, StateError> {
         let (task, key) = (format!("{}_posture", spec.name), format!("{}.swings", spec.name));
-        let config = StateConfig::new(&spec.name);
-        Ok(Self { config, task, key, centre: 0.0, amplitude: 0.0, swing: 1, swings: 0, steps: 0 })
+        Ok(Self { config: StateConfig::new(&spec.name), task, key, ..Self::default() })
     }
 }
 
 impl State<Controller> for Waver {
-    tact_framework::state_common!();
+    state_common!();
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
         let c: WaverConfig = self.config.parse()?;
-        let fail = |m: String| StateError::failed(self.config.state(), m);
-        let robot = c.robot.or_else(|| Some(ctl.robots.first()?.name.clone()));
-        let robot = robot.ok_or_else(|| fail("the controller has no robot".into()))?;
-        let j = joint_at(&ctl.robots, &robot, &c.joint).map_err(fail)?;
+        let robot = robot_or_first(self.name(), c.robot.as_deref(), ctl)?;
+        let j = joint_at(&ctl.robots, &robot, &c.joint).map_err(|m| self.config.failed(m))?;
         (self.centre, self.amplitude, self.steps) = (ctl.robots[j.robot].q[j.q], *c.amplitude, 0);
         (self.swing, self.swings) =
             (pause_steps(*c.period / 2.0, ctl.dt), 2 * u64::from(c.waves.get()));
-        let (name, a) = (self.name(), self.amplitude);
-        info(&format!("{name}: waving {} of {robot} {} times (±{a} rad)", c.joint, c.waves));
+        info(&format!(
+            "{}: waving {} of {robot} {} times (±{} rad)",
+            self.name(),
+            c.joint,
+            c.waves,
+            self.amplitude
+        ));
         let at = Joint { robot, joint: c.joint, max_speed: None, key: None };
         let task = JointTarget {
             target: self.centre + self.amplitude,
-            ..JointTarget::build(&self.task, at).map_err(|e| fail(e.to_string()))?
+            ..JointTarget::build(&self.task, at).map_err(|e| self.config.failed(e))?
         };
-        ctl.add_task(Box::new(task), None).map_err(|e| fail(e.to_string()))?;
-        plugin::publish(&mut ctl.datastore, &self.key, 0.0_f64);
+        ctl.add_task(Box::new(task), None).map_err(|e| self.config.failed(e))?;
+        publish(&mut ctl.datastore, &self.key, 0.0_f64);
         Ok(())
     }
     fn run(&mut self, ctl: &mut Controller) -> Result<Option<String>, StateError> {
         self.steps += 1;
         let done = self.steps / self.swing;
-        if !self.steps.is_multiple_of(self.swing) {
-            return Ok(None);
+        if self.steps.is_multiple_of(self.swing) {
+            publish(&mut ctl.datastore, &self.key, done as f64);
+            // The first swing went up; every later one crosses to the other side.
+            let side = if done.is_multiple_of(2) { 1.0 } else { -1.0 };
+            let task =
+                ctl.task_mut::<JointTarget>(&self.task).map_err(|e| self.config.failed(e))?;
+            task.target = self.centre + side * self.amplitude;
         }
-        plugin::publish(&mut ctl.datastore, &self.key, done as f64);
-        if done >= self.swings {
-            return Ok(Some("OK".into()));
-        }
-        // The first swing went up; every later one crosses to the other side.
-        let side = if done.is_multiple_of(2) { 1.0 } else { -1.0 };
-        let task = ctl.task_mut::<JointTarget>(&self.task);
-        task.map_err(|e| StateError::failed(self.config.state(), e.to_string()))?.target =
-            self.centre + side * self.amplitude;
-        Ok(None)
+        Ok((done >= self.swings).then(|| "OK".into()))
     }
     fn teardown(&mut self, ctl: &mut Controller) {
         let _ = ctl.remove_task(&self.task); // absent only if `start` failed half-way
     }
 }
+// guide: end
 
 /// The keys of `Crash`.
 #[derive(Deserialize, JsonSchema)]
@@ -229,17 +220,14 @@ impl StateType for Crash {
 }
 
 impl State<Controller> for Crash {
-    tact_framework::state_common!();
-    fn start(&mut self, _: &mut Controller) -> Result<(), StateError> {
-        Ok(())
-    }
+    state_common!();
     fn run(&mut self, _: &mut Controller) -> Result<Option<String>, StateError> {
         panic!("{}", self.config.parse::<CrashConfig>()?.message)
     }
-    fn teardown(&mut self, _: &mut Controller) {}
 }
 
-fn register(r: &mut plugin::Registrar) {
+// guide: register
+fn register(r: &mut Registrar) {
     r.state::<Waver>();
     r.state::<Crash>();
     r.task::<JointTarget>();
@@ -248,4 +236,5 @@ fn register(r: &mut plugin::Registrar) {
     info("registered states Waver, Crash, task joint_target, observer JointAngle, constraint joint_speed_cap");
 }
 
-tact_framework::export_plugin!(register);
+export_plugin!(register);
+// guide: end

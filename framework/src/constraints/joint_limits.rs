@@ -68,13 +68,7 @@ impl JointLimitsConstraint {
 }
 
 impl Constraint for JointLimitsConstraint {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn type_name(&self) -> &'static str {
-        Self::TYPE_NAME
-    }
+    crate::constraint_common!();
 
     fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
         let r = ctx.robot_index(&self.robot).ok_or_else(|| {

@@ -72,4 +72,9 @@ impl StateConfig {
     pub fn error(&self, key: &str, message: impl Into<String>) -> StateError {
         StateError::config(&self.state, key, message)
     }
+
+    /// A failure of this state, described by `message` (any error or text).
+    pub fn failed(&self, message: impl std::fmt::Display) -> StateError {
+        StateError::failed(&self.state, message.to_string())
+    }
 }

@@ -82,14 +82,18 @@ pub trait State<C>: Send {
         Ok(())
     }
 
-    /// Called once, before the first `run`: creates the state's tasks and so on.
-    fn start(&mut self, ctx: &mut C) -> Result<(), StateError>;
+    /// Called once, before the first `run`: creates the state's tasks and so on. The
+    /// default does nothing.
+    fn start(&mut self, _ctx: &mut C) -> Result<(), StateError> {
+        Ok(())
+    }
 
     /// Called once per control step after the start step; `Some(output)` when done.
     fn run(&mut self, ctx: &mut C) -> Result<Option<String>, StateError>;
 
-    /// Called once after `run` returned an output: must undo everything `start` did.
-    fn teardown(&mut self, ctx: &mut C);
+    /// Called once after `run` returned an output: must undo everything `start` did. The
+    /// default does nothing (right for a state whose `start` changes nothing).
+    fn teardown(&mut self, _ctx: &mut C) {}
 
     /// Called instead of `teardown` when the state is interrupted before it is done.
     fn stop(&mut self, ctx: &mut C) {

@@ -93,13 +93,7 @@ fn publish(store: &mut DataStore, key: &str, value: &DVector<f64>) {
 }
 
 impl Observer for Encoder {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn type_name(&self) -> &'static str {
-        Self::TYPE_NAME
-    }
+    crate::observer_common!();
 
     fn reset(&mut self, ctl: &mut Controller) -> Result<(), ObserverError> {
         self.update_keys(ctl)?;

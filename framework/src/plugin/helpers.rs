@@ -3,7 +3,9 @@
 
 use std::any::Any;
 
+use crate::controller::Controller;
 use crate::datastore::DataStore;
+use crate::fsm::StateError;
 use crate::robot::Robot;
 
 /// Where one joint of one robot sits in the controller: the robot's index in
@@ -43,6 +45,27 @@ pub fn publish<T: Any + Send + Sync>(store: &mut DataStore, key: &str, value: T)
         Err(_) => {
             store.insert(key, value);
         }
+    }
+}
+
+/// The robot a state names in its `robot` key, checked to exist, or the controller's first
+/// robot when the key is absent; errors name `state`.
+pub fn robot_or_first(
+    state: &str,
+    robot: Option<&str>,
+    ctl: &Controller,
+) -> Result<String, StateError> {
+    match robot {
+        Some(r) => {
+            ctl.robot(r)
+                .map_err(|_| StateError::config(state, "robot", format!("no robot named '{r}'")))?;
+            Ok(r.to_string())
+        }
+        None => ctl
+            .robots
+            .first()
+            .map(|r| r.name.clone())
+            .ok_or_else(|| StateError::failed(state, "the controller has no robot")),
     }
 }
 

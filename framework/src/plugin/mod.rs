@@ -58,12 +58,13 @@ mod hostlog;
 pub mod interface_kind;
 mod kinds;
 mod libfile;
+pub mod prelude;
 mod registrar;
 
 pub use abi::{stamp_matches, StampParts, ABI_STAMP, ABI_STAMP_C};
 pub use agent_kind::{agent_types, find_agent, make_agent, AgentRegistration};
 pub use dynamic::{load_plugin, loaded_plugins, register_in_process, LoadedPlugin};
-pub use helpers::{joint_at, publish, JointAt};
+pub use helpers::{joint_at, publish, robot_or_first, JointAt};
 pub use hostlog::{
     error, info, log, set_log_sink, stderr_sink, warn, HostLogger, LogLevel, LogSink,
 };

@@ -247,8 +247,11 @@ pub trait Task: AsAny + Send {
     /// Computes this step's error, speed, Jacobian and bias into `rows` (already sized
     /// `dim × ctx.layout.len()` and zeroed).
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError>;
-    /// Sets the target to the current value (error zero).
-    fn reset(&mut self, ctx: &QpContext) -> Result<(), UpdateError>;
+    /// Sets the target to the current value (error zero). The default does nothing: for a
+    /// task whose target is not a value of the robot's state.
+    fn reset(&mut self, _ctx: &QpContext) -> Result<(), UpdateError> {
+        Ok(())
+    }
 }
 
 impl dyn Task {

@@ -215,6 +215,4 @@ impl<K: DeviceCommand> State<Controller> for DeviceCommandState<K> {
         self.remaining -= ctl.dt;
         Ok((self.remaining <= 1e-9).then(|| "OK".to_string()))
     }
-
-    fn teardown(&mut self, _ctl: &mut Controller) {}
 }

@@ -27,7 +27,6 @@ pub struct MetaTasksConfig {
 /// criterion meets it, and removes the tasks on teardown.
 #[derive(Debug)]
 pub struct MetaTasks {
-    name: String,
     config: StateConfig,
     added: Vec<String>,
 }
@@ -36,7 +35,6 @@ impl MetaTasks {
     /// A MetaTasks state named `name`.
     pub fn new(name: &str) -> Self {
         Self {
-            name: name.into(),
             config: StateConfig::new(name),
             added: Vec::new(),
         }
@@ -52,14 +50,7 @@ impl StateType for MetaTasks {
 }
 
 impl State<Controller> for MetaTasks {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn configure(&mut self, config: &Table) -> Result<(), StateError> {
-        self.config.merge(config);
-        self.config.parse::<MetaTasksConfig>().map(drop)
-    }
+    crate::state_common!();
 
     fn start(&mut self, ctl: &mut Controller) -> Result<(), StateError> {
         let MetaTasksConfig { tasks } = self.config.parse()?;
@@ -69,7 +60,7 @@ impl State<Controller> for MetaTasks {
                     .error(&format!("tasks.{task_name}.{}", e.key), e.message)
             })?;
             ctl.add_task(task, completion)
-                .map_err(|e| StateError::failed(&self.name, e.to_string()))?;
+                .map_err(|e| self.config.failed(e))?;
             self.added.push(task_name);
         }
         Ok(())

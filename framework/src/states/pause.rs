@@ -91,6 +91,4 @@ impl<C: FsmContext> State<C> for Pause {
         self.remaining = self.remaining.saturating_sub(1);
         Ok((self.remaining == 0).then(|| "OK".to_string()))
     }
-
-    fn teardown(&mut self, _ctx: &mut C) {}
 }

@@ -12,17 +12,15 @@
 use schemars::JsonSchema;
 use serde::Deserialize;
 
-use super::common::{
-    apply_mask, control_frame, point_kinematics, ControlFrame, HandleCache, JointSelection,
-    OffsetConfig,
-};
+use super::common::{control_frame, ControlFrame, OffsetConfig};
+use super::frame_target::ControlledPoint;
 use crate::config::gains::{GainDefaults, GainsConfig};
 use crate::config::typed::{bounds, Num};
 use crate::config::ConfigError;
 use crate::plugin::TaskType;
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use crate::spatial::{skew, Transform};
-use nalgebra::{DMatrix, Matrix2x3, Vector2, Vector3};
+use nalgebra::{Matrix2x3, Vector2, Vector3};
 
 /// Where the gazed point was last given.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,18 +38,11 @@ enum GazePoint {
 pub struct GazeTask {
     name: String,
     type_name: &'static str,
-    robot: String,
-    camera: ControlFrame,
-    offset: Transform,
-    joints: JointSelection,
+    /// The camera's point.
+    camera: ControlledPoint,
     point: Option<GazePoint>,
     reference: Vector2<f64>,
     gains: TaskGains,
-    jac: DMatrix<f64>,
-    /// The joint selection's column mask, kept between steps.
-    mask: Vec<bool>,
-    /// Robot, frame and mask resolved from the names on the first update.
-    handles: HandleCache,
 }
 
 impl GazeTask {
@@ -60,16 +51,10 @@ impl GazeTask {
         Self {
             name: name.into(),
             type_name: "gaze",
-            robot: robot.into(),
-            camera,
-            offset: Transform::identity(),
-            joints: JointSelection::default(),
+            camera: ControlledPoint::new(robot, camera),
             point: Some(GazePoint::World(point)),
             reference: Vector2::zeros(),
             gains: TaskGains::new(2, 2.0, 500.0),
-            jac: DMatrix::zeros(0, 0),
-            mask: Vec::new(),
-            handles: HandleCache::default(),
         }
     }
 
@@ -82,15 +67,14 @@ impl GazeTask {
 
     /// The camera sits at `offset` in the given frame.
     pub fn with_offset(mut self, offset: Transform) -> Self {
-        self.offset = offset;
-        self.handles.clear();
+        self.camera.set_offset(offset);
         self
     }
 
     /// Restricts the task to these joints (mc_rtc's `selectActiveJoints`).
     pub fn with_joints(mut self, joints: &[&str]) -> Self {
-        self.joints.names = Some(joints.iter().map(|s| s.to_string()).collect());
-        self.handles.clear();
+        self.camera
+            .set_joints(Some(joints.iter().map(|s| s.to_string()).collect()));
         self
     }
 
@@ -141,19 +125,8 @@ impl Task for GazeTask {
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError> {
-        let h = self.handles.get(
-            ctx,
-            &self.robot,
-            &self.camera,
-            &self.offset,
-            &self.joints,
-            &mut self.mask,
-            &self.name,
-        )?;
-        let (r, frame, offset, masked) = (h.robot, h.frame, h.point, h.masked);
-        let robot = &ctx.robots[r];
-        let cam = point_kinematics(robot, frame, &offset, &mut self.jac);
-        apply_mask(&mut self.jac, 0, masked.then_some(&self.mask[..]));
+        let state = self.camera.kinematics(ctx, &self.name)?;
+        let (r, cam) = (state.robot, state.point);
         let world = match self.point {
             Some(GazePoint::World(p)) => p,
             Some(GazePoint::Camera(p)) => {
@@ -207,8 +180,8 @@ impl Task for GazeTask {
         // J = S (p̂ Rᵀ J_ω − Rᵀ J_v), a column at a time: no 3 × nv temporaries per step.
         let skew_p = skew(&p);
         for (k, c) in cols.clone().enumerate() {
-            let jv = rt * self.jac.fixed_view::<3, 1>(0, k);
-            let jw = rt * self.jac.fixed_view::<3, 1>(3, k);
+            let jv = rt * self.camera.jac.fixed_view::<3, 1>(0, k);
+            let jw = rt * self.camera.jac.fixed_view::<3, 1>(3, k);
             let j = ds * (skew_p * jw - jv);
             rows.jacobian[(0, c)] = j[0];
             rows.jacobian[(1, c)] = j[1];
@@ -282,7 +255,7 @@ impl GazeTask {
         if let Some(t) = c.target {
             task.reference = Vector2::new(*t[0], *t[1]);
         }
-        task.joints.names = c.joints;
+        task.camera.set_joints(c.joints);
         task.gains = c.gains.build(&owner, 2)?;
         Ok(task)
     }

@@ -4,6 +4,7 @@ mod admittance;
 mod build;
 mod com;
 mod common;
+mod frame_target;
 mod gaze;
 mod pbvs;
 mod posture;

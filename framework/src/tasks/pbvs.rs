@@ -16,32 +16,24 @@ use schemars::JsonSchema;
 use serde::Deserialize;
 
 use super::common::{
-    apply_mask, control_frame, log_jacobian, log_jacobian_dot, point_kinematics, rotation_log,
-    ControlFrame, HandleCache, JointSelection, OffsetConfig,
+    control_frame, log_jacobian, log_jacobian_dot, rotation_log, ControlFrame, OffsetConfig,
 };
+use super::frame_target::ControlledPoint;
 use crate::config::gains::{GainDefaults, GainsConfig};
 use crate::config::ConfigError;
 use crate::plugin::TaskType;
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use crate::spatial::Transform;
-use nalgebra::DMatrix;
 
 /// Drives a frame to a target pose given relative to it (PBVS): `e = −[t_ts; log R_ts]`
 /// from the fed `X_t_s`, stiffness 2, weight 500.
 #[derive(Clone, Debug)]
 pub struct PbvsTask {
     name: String,
-    robot: String,
-    frame: ControlFrame,
-    offset: Transform,
-    joints: JointSelection,
+    /// The controlled point.
+    point: ControlledPoint,
     measurement: Option<Transform>,
     gains: TaskGains,
-    jac: DMatrix<f64>,
-    /// The joint selection's column mask, kept between steps.
-    mask: Vec<bool>,
-    /// Robot, frame and mask resolved from the names on the first update.
-    handles: HandleCache,
 }
 
 impl PbvsTask {
@@ -50,15 +42,9 @@ impl PbvsTask {
     pub fn new(name: &str, robot: &str, frame: ControlFrame) -> Self {
         Self {
             name: name.into(),
-            robot: robot.into(),
-            frame,
-            offset: Transform::identity(),
-            joints: JointSelection::default(),
+            point: ControlledPoint::new(robot, frame),
             measurement: None,
             gains: TaskGains::new(6, 2.0, 500.0),
-            jac: DMatrix::zeros(0, 0),
-            mask: Vec::new(),
-            handles: HandleCache::default(),
         }
     }
 
@@ -71,15 +57,14 @@ impl PbvsTask {
 
     /// Controls the point at `offset` in the frame.
     pub fn with_offset(mut self, offset: Transform) -> Self {
-        self.offset = offset;
-        self.handles.clear();
+        self.point.set_offset(offset);
         self
     }
 
     /// Restricts the task to these joints (mc_rtc's `selectActiveJoints`).
     pub fn with_joints(mut self, joints: &[&str]) -> Self {
-        self.joints.names = Some(joints.iter().map(|s| s.to_string()).collect());
-        self.handles.clear();
+        self.point
+            .set_joints(Some(joints.iter().map(|s| s.to_string()).collect()));
         self
     }
 
@@ -103,17 +88,7 @@ impl Task for PbvsTask {
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError> {
-        let h = self.handles.get(
-            ctx,
-            &self.robot,
-            &self.frame,
-            &self.offset,
-            &self.joints,
-            &mut self.mask,
-            &self.name,
-        )?;
-        let (r, frame, offset, masked) = (h.robot, h.frame, h.point, h.masked);
-        let robot = &ctx.robots[r];
+        let r = self.point.resolve(ctx, &self.name)?;
         let cols = ctx.layout.robot(r);
         rows.reshape(6, ctx.layout.len());
         rows.columns = cols.clone();
@@ -121,8 +96,7 @@ impl Task for PbvsTask {
             // No measurement yet: zero rows, the task neither pulls nor reports an error.
             return Ok(());
         };
-        let s = point_kinematics(robot, frame, &offset, &mut self.jac);
-        apply_mask(&mut self.jac, 0, masked.then_some(&self.mask[..]));
+        let s = self.point.kinematics(ctx, &self.name)?.point;
 
         let rst = s.pose.rotation.transpose();
         let (v, w) = (
@@ -153,8 +127,8 @@ impl Task for PbvsTask {
         // [R_ts R_sᵀ J_v; L R_sᵀ J_ω], a column at a time: no 3 × nv temporaries per step.
         let ang_map = l * rst;
         for (k, c) in cols.enumerate() {
-            let j_lin = lin_map * self.jac.fixed_view::<3, 1>(0, k);
-            let j_ang = ang_map * self.jac.fixed_view::<3, 1>(3, k);
+            let j_lin = lin_map * self.point.jac.fixed_view::<3, 1>(0, k);
+            let j_ang = ang_map * self.point.jac.fixed_view::<3, 1>(3, k);
             for i in 0..3 {
                 rows.jacobian[(i, c)] = j_lin[i];
                 rows.jacobian[(i + 3, c)] = j_ang[i];
@@ -213,7 +187,7 @@ impl TaskType for PbvsTask {
             ("frame", "surface"),
         )?;
         let mut task = PbvsTask::new(name, &c.robot, frame).with_offset(c.offset.transform());
-        task.joints.names = c.joints;
+        task.point.set_joints(c.joints);
         task.gains = c.gains.build(&owner, 6)?;
         Ok(task)
     }

@@ -25,14 +25,26 @@ pub struct PostureTask {
     selected: Option<Vec<String>>,
     /// Stiffness applied to every joint when the selection is resolved.
     stiffness: f64,
-    /// Targets set by name since the last update.
-    pending: Vec<(String, f64)>,
+    /// Targets set since the last update, applied (and checked) by the next one.
+    pending: Vec<PendingTarget>,
+    /// Name of each selected joint, in selection order (found with `joints`).
+    names: Vec<String>,
     pending_configuration: Option<DVector<f64>>,
     /// Joints whose pending target came from the manifest and must lie inside the limits.
     configured: Vec<String>,
     resolved: bool,
     /// Index of `robot` in the controller, found on the first update.
     robot_index: Option<usize>,
+}
+
+/// A target waiting for the next update: by position in the selection once the selection
+/// is resolved (no allocation), by name before.
+#[derive(Clone, Debug)]
+enum PendingTarget {
+    /// The `k`-th selected joint.
+    Selected(usize, f64),
+    /// A joint by name, not (yet) known to be in the selection.
+    Named(String, f64),
 }
 
 /// Per-joint gains replaced by [`PostureTask::override_stiffness`].
@@ -55,6 +67,7 @@ impl PostureTask {
             selected: None,
             stiffness: 1.0,
             pending: Vec::new(),
+            names: Vec::new(),
             pending_configuration: None,
             configured: Vec::new(),
             resolved: false,
@@ -116,29 +129,23 @@ impl PostureTask {
 
     /// Sets the targets of joints by name; applied (and checked) on the next update.
     pub fn set_targets(&mut self, targets: &[(String, f64)]) {
-        self.pending.extend(targets.iter().cloned());
-    }
-
-    /// Sets the target of the joint of body index `joint` now, without a name, if the
-    /// selection is resolved and holds it, `value` is finite and no target set by name
-    /// waits (so the last one set still wins); false otherwise (then use
-    /// [`PostureTask::set_target`]). Allocates nothing: for per-cycle updates.
-    pub fn set_resolved_target(&mut self, joint: usize, value: f64) -> bool {
-        if !self.resolved || !value.is_finite() || !self.pending.is_empty() {
-            return false;
-        }
-        match self.joints.iter().position(|&j| j == joint) {
-            Some(k) => {
-                self.target[k] = value;
-                true
-            }
-            None => false,
+        for (joint, value) in targets {
+            self.set_target(joint, *value);
         }
     }
 
-    /// Sets one joint's target by name; applied (and checked) on the next update.
+    /// Sets one joint's target by name; applied (and checked) on the next update. Once the
+    /// selection is resolved (after the first update) a selected joint's target is queued
+    /// by its position in the selection: no allocation, so that states may call this every
+    /// cycle.
     pub fn set_target(&mut self, joint: &str, value: f64) {
-        self.pending.push((joint.to_string(), value));
+        let selected = self
+            .resolved
+            .then(|| self.names.iter().position(|n| n == joint));
+        self.pending.push(match selected.flatten() {
+            Some(k) => PendingTarget::Selected(k, value),
+            None => PendingTarget::Named(joint.to_string(), value),
+        });
     }
 
     /// Sets every selected joint's target from a full configuration of the robot (nq),
@@ -166,8 +173,11 @@ impl PostureTask {
                 self.target[k] = q[robot.model.joints[b].q_index];
             }
         }
-        let pending = std::mem::take(&mut self.pending);
-        let result = self.apply_targets(robot, pending);
+        // Taken and given back emptied: the queue keeps its allocation between cycles.
+        let mut pending = std::mem::take(&mut self.pending);
+        let result = self.apply_targets(robot, &pending);
+        pending.clear();
+        self.pending = pending;
         self.configured.clear();
         result
     }
@@ -175,21 +185,28 @@ impl PostureTask {
     fn apply_targets(
         &mut self,
         robot: &crate::robot::Robot,
-        pending: Vec<(String, f64)>,
+        pending: &[PendingTarget],
     ) -> Result<(), UpdateError> {
-        for (name, value) in pending {
-            let b = robot.joint(&name).ok_or_else(|| {
-                UpdateError::task(
-                    &self.name,
-                    format!("robot '{}' has no joint '{name}'", self.robot),
-                )
-            })?;
-            let k = self.joints.iter().position(|&j| j == b).ok_or_else(|| {
-                UpdateError::task(
-                    &self.name,
-                    format!("joint '{name}' is not in the task's selection"),
-                )
-            })?;
+        for target in pending {
+            let (k, value) = match target {
+                PendingTarget::Selected(k, value) => (*k, *value),
+                PendingTarget::Named(name, value) => {
+                    let b = robot.joint(name).ok_or_else(|| {
+                        UpdateError::task(
+                            &self.name,
+                            format!("robot '{}' has no joint '{name}'", self.robot),
+                        )
+                    })?;
+                    let k = self.joints.iter().position(|&j| j == b).ok_or_else(|| {
+                        UpdateError::task(
+                            &self.name,
+                            format!("joint '{name}' is not in the task's selection"),
+                        )
+                    })?;
+                    (k, *value)
+                }
+            };
+            let (b, name) = (self.joints[k], &self.names[k]);
             if !value.is_finite() {
                 return Err(UpdateError::task(
                     &self.name,
@@ -197,7 +214,7 @@ impl PostureTask {
                 ));
             }
             let j = &robot.model.joints[b];
-            if self.configured.contains(&name) && !(j.lower..=j.upper).contains(&value) {
+            if self.configured.contains(name) && !(j.lower..=j.upper).contains(&value) {
                 // A configured target the joint-limit constraint keeps out of reach is a
                 // typo or a unit mistake (degrees for radians), not a wish.
                 return Err(UpdateError::task(
@@ -240,6 +257,12 @@ impl PostureTask {
         if self.resolved {
             return Ok(());
         }
+        // Targets queued by position in the old selection keep their joint by name.
+        for t in &mut self.pending {
+            if let PendingTarget::Selected(k, value) = *t {
+                *t = PendingTarget::Named(self.names[k].clone(), value);
+            }
+        }
         let robot = &ctx.robots[r];
         self.joints = match &self.selected {
             None => (1..robot.model.nbodies()).filter(|&b| robot.is_actuated(b)).collect(),
@@ -259,6 +282,12 @@ impl PostureTask {
                 })
                 .collect::<Result<_, _>>()?,
         };
+        self.names.clear();
+        let names = self
+            .joints
+            .iter()
+            .map(|&b| robot.model.joints[b].name.clone());
+        self.names.extend(names);
         let dim = self.joints.len();
         if self.gains.stiffness.len() != dim {
             self.gains.stiffness = DVector::from_element(dim, self.stiffness);

@@ -12,16 +12,16 @@ use schemars::JsonSchema;
 use serde::Deserialize;
 
 use super::common::{
-    apply_mask, control_frame, point_kinematics, target_pose, ControlFrame, HandleCache,
-    JointSelection, OffsetConfig, OrientationError,
+    apply_mask, control_frame, target_pose, ControlFrame, OffsetConfig, OrientationError,
 };
+use super::frame_target::ControlledPoint;
 use crate::config::gains::{GainDefaults, GainsConfig};
 use crate::config::typed::{bounds, Num};
 use crate::config::ConfigError;
 use crate::plugin::TaskType;
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use crate::spatial::{skew, Transform};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 /// Drives the pose of `frame` expressed in `relative_to` to a target (mc_rtc's
 /// `relBody6d`): `e = [p* − p; log(R* Rᵀ)]` in the reference frame's axes, stiffness 2,
@@ -29,26 +29,15 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 #[derive(Clone, Debug)]
 pub struct RelativeTransformTask {
     name: String,
-    robot: String,
-    frame: ControlFrame,
-    offset: Transform,
-    relative_robot: String,
-    relative_to: ControlFrame,
-    relative_offset: Transform,
-    joints: JointSelection,
+    /// The controlled point (its joint selection is the task's).
+    point: ControlledPoint,
+    /// The reference point.
+    reference: ControlledPoint,
     target_position: Option<Vector3<f64>>,
     target_rotation: Option<Matrix3<f64>>,
     gains: TaskGains,
-    jac_a: DMatrix<f64>,
-    jac_b: DMatrix<f64>,
     /// The four 3-row Jacobian blocks and a scratch block, kept between steps.
     blocks: [nalgebra::Matrix3xX<f64>; 5],
-    /// The joint selection's column mask, kept between steps.
-    mask: Vec<bool>,
-    /// The controlled and the reference frame's handles, resolved on the first update.
-    handles: [HandleCache; 2],
-    /// The reference frame takes no joint selection of its own.
-    no_mask: Vec<bool>,
 }
 
 impl RelativeTransformTask {
@@ -63,22 +52,12 @@ impl RelativeTransformTask {
     ) -> Self {
         Self {
             name: name.into(),
-            robot: robot.into(),
-            frame,
-            offset: Transform::identity(),
-            relative_robot: relative_robot.into(),
-            relative_to,
-            relative_offset: Transform::identity(),
-            joints: JointSelection::default(),
+            point: ControlledPoint::new(robot, frame),
+            reference: ControlledPoint::new(relative_robot, relative_to),
             target_position: None,
             target_rotation: None,
             gains: TaskGains::new(6, 2.0, 1000.0),
-            jac_a: DMatrix::zeros(0, 0),
-            jac_b: DMatrix::zeros(0, 0),
             blocks: std::array::from_fn(|_| nalgebra::Matrix3xX::zeros(0)),
-            mask: Vec::new(),
-            handles: Default::default(),
-            no_mask: Vec::new(),
         }
     }
 
@@ -91,17 +70,16 @@ impl RelativeTransformTask {
 
     /// Offsets of the controlled and of the reference point in their frames.
     pub fn with_offsets(mut self, offset: Transform, relative_offset: Transform) -> Self {
-        self.offset = offset;
-        self.relative_offset = relative_offset;
-        self.handles = Default::default();
+        self.point.set_offset(offset);
+        self.reference.set_offset(relative_offset);
         self
     }
 
     /// Restricts the task to these joints of `robot` (mc_rtc's `selectActiveJoints`); when
     /// both frames are on one robot the selection applies to both.
     pub fn with_joints(mut self, joints: &[&str]) -> Self {
-        self.joints.names = Some(joints.iter().map(|s| s.to_string()).collect());
-        self.handles = Default::default();
+        self.point
+            .set_joints(Some(joints.iter().map(|s| s.to_string()).collect()));
         self
     }
 
@@ -125,32 +103,15 @@ impl Task for RelativeTransformTask {
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError> {
-        let ha = self.handles[0].get(
-            ctx,
-            &self.robot,
-            &self.frame,
-            &self.offset,
-            &self.joints,
-            &mut self.mask,
-            &self.name,
-        )?;
-        let hb = self.handles[1].get(
-            ctx,
-            &self.relative_robot,
-            &self.relative_to,
-            &self.relative_offset,
-            &JointSelection::default(),
-            &mut self.no_mask,
-            &self.name,
-        )?;
-        let (ra, rb) = (ha.robot, hb.robot);
-        let (robot_a, robot_b) = (&ctx.robots[ra], &ctx.robots[rb]);
-        let a = point_kinematics(robot_a, ha.frame, &ha.point, &mut self.jac_a);
-        let b = point_kinematics(robot_b, hb.frame, &hb.point, &mut self.jac_b);
-        let mask = ha.masked.then_some(&self.mask[..]);
-        apply_mask(&mut self.jac_a, 0, mask);
+        let (a, b) = (
+            self.point.kinematics(ctx, &self.name)?,
+            self.reference.kinematics(ctx, &self.name)?,
+        );
+        let (ra, rb, a, b) = (a.robot, b.robot, a.point, b.point);
+        // On one robot the task's joint selection restricts the reference point's columns
+        // too (they are the same variables).
         if ra == rb {
-            apply_mask(&mut self.jac_b, 0, mask);
+            apply_mask(&mut self.reference.jac, 0, self.point.mask());
         }
 
         let rbt = b.pose.rotation.transpose();
@@ -184,7 +145,7 @@ impl Task for RelativeTransformTask {
 
         let (ca, cb) = (ctx.layout.robot(ra), ctx.layout.robot(rb));
         let lrb = o.l * rbt;
-        let (na, nb) = (self.jac_a.ncols(), self.jac_b.ncols());
+        let (na, nb) = (self.point.jac.ncols(), self.reference.jac.ncols());
         for (k, block) in self.blocks.iter_mut().enumerate() {
             let n = if k < 2 { na } else { nb };
             if block.ncols() != n {
@@ -193,12 +154,12 @@ impl Task for RelativeTransformTask {
         }
         let [ja_lin, ja_ang, jb_lin, jb_ang, scratch] = &mut self.blocks;
         // Products into the kept blocks (gemm with β = 0), so that nothing is allocated.
-        ja_lin.gemm(1.0, &rbt, &self.jac_a.rows(0, 3), 0.0);
-        ja_ang.gemm(1.0, &lrb, &self.jac_a.rows(3, 3), 0.0);
-        scratch.gemm(1.0, &skew(&d), &self.jac_b.rows(3, 3), 0.0);
-        *scratch -= self.jac_b.rows(0, 3);
+        ja_lin.gemm(1.0, &rbt, &self.point.jac.rows(0, 3), 0.0);
+        ja_ang.gemm(1.0, &lrb, &self.point.jac.rows(3, 3), 0.0);
+        scratch.gemm(1.0, &skew(&d), &self.reference.jac.rows(3, 3), 0.0);
+        *scratch -= self.reference.jac.rows(0, 3);
         jb_lin.gemm(1.0, &rbt, &*scratch, 0.0);
-        jb_ang.gemm(-1.0, &lrb, &self.jac_b.rows(3, 3), 0.0);
+        jb_ang.gemm(-1.0, &lrb, &self.reference.jac.rows(3, 3), 0.0);
         // Add, not copy: on one robot both blocks share the same columns.
         let mut add = |row: usize, start: usize, m: &nalgebra::Matrix3xX<f64>| {
             let mut dst = rows.jacobian.view_mut((row, start), m.shape());
@@ -300,7 +261,7 @@ impl TaskType for RelativeTransformTask {
             c.target_rpy.as_ref(),
             c.target_quaternion.as_ref(),
         )?;
-        task.joints.names = c.joints;
+        task.point.set_joints(c.joints);
         task.gains = c.gains.build(&owner, 6)?;
         Ok(task)
     }

@@ -10,17 +10,15 @@
 use schemars::JsonSchema;
 use serde::Deserialize;
 
-use super::common::{
-    apply_mask, control_frame, point_kinematics, target_pose, ControlFrame, HandleCache,
-    JointSelection, OffsetConfig, OrientationError, PointKinematics,
-};
+use super::common::{control_frame, target_pose, ControlFrame, OffsetConfig, OrientationError};
+use super::frame_target::{ControlledPoint, PointState};
 use crate::config::gains::{GainDefaults, GainsConfig};
 use crate::config::typed::{bounds, Num};
 use crate::config::ConfigError;
 use crate::plugin::TaskType;
 use crate::qp::task::{QpContext, Task, TaskGains, TaskRows, UpdateError};
 use crate::spatial::Transform;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 /// Which part of the pose a [`FrameTarget`] controls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,73 +34,38 @@ pub(crate) enum Part {
 /// The shared state of the end-effector tasks: the controlled frame and its target.
 #[derive(Clone, Debug)]
 pub(crate) struct FrameTarget {
-    pub robot: String,
-    pub frame: ControlFrame,
-    pub offset: Transform,
-    pub joints: JointSelection,
+    /// The controlled point.
+    pub point: ControlledPoint,
     pub target_position: Option<Vector3<f64>>,
     pub target_rotation: Option<Matrix3<f64>>,
-    jac: DMatrix<f64>,
-    /// The joint selection's column mask, kept between steps.
-    mask: Vec<bool>,
-    /// Robot, frame and mask resolved from the names on the first update.
-    handles: HandleCache,
-}
-
-/// What [`FrameTarget::kinematics`] computed: robot index and point kinematics.
-pub(crate) struct FrameState {
-    pub robot: usize,
-    pub point: PointKinematics,
 }
 
 impl FrameTarget {
     pub fn new(robot: &str, frame: ControlFrame) -> Self {
         Self {
-            robot: robot.into(),
-            frame,
-            offset: Transform::identity(),
-            joints: JointSelection::default(),
+            point: ControlledPoint::new(robot, frame),
             target_position: None,
             target_rotation: None,
-            jac: DMatrix::zeros(0, 0),
-            mask: Vec::new(),
-            handles: HandleCache::default(),
         }
     }
 
     /// Sets the controlled point's offset in the control frame.
     pub fn set_offset(&mut self, offset: Transform) {
-        self.offset = offset;
-        self.handles.clear();
+        self.point.set_offset(offset);
     }
 
     /// Restricts the task to these joints (`None`: all).
     pub fn set_joints(&mut self, names: Option<Vec<String>>) {
-        self.joints.names = names;
-        self.handles.clear();
+        self.point.set_joints(names);
     }
 
-    /// Kinematics of the controlled point (its Jacobian in `self.jac`); unset targets
-    /// become the current pose.
-    pub fn kinematics(&mut self, ctx: &QpContext, task: &str) -> Result<FrameState, UpdateError> {
-        let h = self.handles.get(
-            ctx,
-            &self.robot,
-            &self.frame,
-            &self.offset,
-            &self.joints,
-            &mut self.mask,
-            task,
-        )?;
-        let robot = &ctx.robots[h.robot];
-        let point = point_kinematics(robot, h.frame, &h.point, &mut self.jac);
-        apply_mask(&mut self.jac, 0, h.masked.then_some(&self.mask[..]));
-        self.target_position.get_or_insert(point.pose.translation);
-        self.target_rotation.get_or_insert(point.pose.rotation);
-        Ok(FrameState {
-            robot: h.robot,
-            point,
-        })
+    /// Kinematics of the controlled point (its Jacobian in `self.point.jac`); unset
+    /// targets become the current pose.
+    pub fn kinematics(&mut self, ctx: &QpContext, task: &str) -> Result<PointState, UpdateError> {
+        let s = self.point.kinematics(ctx, task)?;
+        self.target_position.get_or_insert(s.point.pose.translation);
+        self.target_rotation.get_or_insert(s.point.pose.rotation);
+        Ok(s)
     }
 
     /// Sets the targets to the current pose.
@@ -147,7 +110,7 @@ impl FrameTarget {
                 .copy_from(&s.point.bias.fixed_rows::<3>(0));
             rows.jacobian
                 .view_mut((0, cols.start), (3, nv))
-                .copy_from(&self.jac.rows(0, 3));
+                .copy_from(&self.point.jac.rows(0, 3));
             row = 3;
         }
         if part != Part::Position {
@@ -164,7 +127,7 @@ impl FrameTarget {
             rows.jacobian.view_mut((row, cols.start), (3, nv)).gemm(
                 1.0,
                 &o.l,
-                &self.jac.rows(3, 3),
+                &self.point.jac.rows(3, 3),
                 0.0,
             );
         }
@@ -184,14 +147,14 @@ impl FrameTarget {
             ("frame", "surface"),
         )?;
         let mut t = FrameTarget::new(&c.robot, frame);
-        t.offset = c.offset.transform();
+        t.point.set_offset(c.offset.transform());
         (t.target_position, t.target_rotation) = target_pose(
             owner,
             c.target_position.as_ref(),
             c.target_rpy.as_ref(),
             c.target_quaternion.as_ref(),
         )?;
-        t.joints.names.clone_from(&c.joints);
+        t.point.set_joints(c.joints.clone());
         Ok(t)
     }
 }
@@ -274,7 +237,7 @@ macro_rules! frame_task {
 
             /// The robot this task acts on.
             pub fn robot(&self) -> &str {
-                &self.target.robot
+                &self.target.point.robot
             }
 
             /// The target pose (world), once set or resolved.

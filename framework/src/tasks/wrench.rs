@@ -121,24 +121,10 @@ impl WrenchTask {
 }
 
 impl Task for WrenchTask {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn type_name(&self) -> &'static str {
-        "wrench"
-    }
+    crate::task_common!();
 
     fn dim(&self) -> usize {
         6
-    }
-
-    fn gains(&self) -> &TaskGains {
-        &self.gains
-    }
-
-    fn gains_mut(&mut self) -> &mut TaskGains {
-        &mut self.gains
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError> {

@@ -190,8 +190,6 @@ impl State<Controller> for GripperState {
         }
         Ok(None)
     }
-
-    fn teardown(&mut self, _ctl: &mut Controller) {}
 }
 
 /// Where a touch is read from.
@@ -315,8 +313,6 @@ impl State<Controller> for WaitTouch {
         }
         Ok(None)
     }
-
-    fn teardown(&mut self, _ctl: &mut Controller) {}
 }
 
 crate::support::state_type!(GripperState, "Gripper", GripperStateConfig);

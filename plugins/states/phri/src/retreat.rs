@@ -319,8 +319,6 @@ impl State<Controller> for ThankYou {
         self.remaining -= ctl.dt;
         Ok((self.remaining <= 1e-9).then(|| "OK".to_string()))
     }
-
-    fn teardown(&mut self, _ctl: &mut Controller) {}
 }
 
 crate::support::state_type!(MoveAway, "MoveAway", MoveAwayConfig);

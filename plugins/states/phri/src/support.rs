@@ -36,25 +36,8 @@ pub fn default_config<T: DeserializeOwned>() -> T {
         .unwrap_or_else(|e| unreachable!("a default is out of its range: {e}"))
 }
 
-/// The configured `robot`, or the controller's first robot (typed configurations).
-pub fn robot_or_first(
-    state: &str,
-    robot: Option<&str>,
-    ctl: &Controller,
-) -> Result<String, StateError> {
-    match robot {
-        Some(r) => {
-            ctl.robot(r)
-                .map_err(|_| StateError::config(state, "robot", format!("no robot named '{r}'")))?;
-            Ok(r.to_string())
-        }
-        None => ctl
-            .robots
-            .first()
-            .map(|r| r.name.clone())
-            .ok_or_else(|| StateError::failed(state, "the controller has no robot")),
-    }
-}
+/// The configured `robot`, or the controller's first robot (shared with every plugin).
+pub use tact_framework::plugin::robot_or_first;
 
 /// `impl StateType for $state` named `$name` with keys `$config`, built by
 /// `$state::new(name)`.
@@ -345,16 +328,15 @@ pub fn ensure_base_limits(
 /// posture task no longer pulls them (only damps them) while another task (the gaze)
 /// moves them: mc_rtc's deselection of the head joints from the posture.
 pub fn release_joints(ctl: &mut Controller, robot: &str, task: &str, joints: &[String]) {
-    // One joint at a time, by body index once the task is resolved: this runs every cycle,
-    // and a list of (name, value) pairs built per call was 5 of its heap allocations.
+    // One joint at a time: this runs every cycle, and the posture task queues a resolved
+    // joint's target without allocating (a list of (name, value) pairs built per call was
+    // 5 of its heap allocations).
     for j in joints {
         let Ok(r) = ctl.robot(robot) else { return };
         let Some(b) = r.joint(j) else { continue };
         let value = r.q[r.model.joints[b].q_index];
         if let Ok(t) = ctl.task_mut::<PostureTask>(task) {
-            if !t.set_resolved_target(b, value) {
-                t.set_target(j, value);
-            }
+            t.set_target(j, value);
         }
     }
 }

@@ -145,13 +145,7 @@ fn acceleration_interval(v: f64, a_max: f64, v_max: f64, dt: f64) -> (f64, f64) 
 }
 
 impl Constraint for BoundedAccelerationConstraint {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn type_name(&self) -> &'static str {
-        "bounded_base_acceleration"
-    }
+    tact_framework::constraint_common!();
 
     fn update(&mut self, ctx: &QpContext, rows: &mut ConstraintRows) -> Result<(), UpdateError> {
         let r = ctx.robot_index(&self.robot).ok_or_else(|| {

@@ -150,24 +150,10 @@ fn com_bias_acceleration(robot: &Robot) -> Vector3<f64> {
 }
 
 impl Task for CoMRelativeBodyTask {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn type_name(&self) -> &'static str {
-        "com_relative_body"
-    }
+    tact_framework::task_common!();
 
     fn dim(&self) -> usize {
         3
-    }
-
-    fn gains(&self) -> &TaskGains {
-        &self.gains
-    }
-
-    fn gains_mut(&mut self) -> &mut TaskGains {
-        &mut self.gains
     }
 
     fn update(&mut self, ctx: &QpContext, rows: &mut TaskRows) -> Result<(), UpdateError> {
