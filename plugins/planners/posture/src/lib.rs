@@ -10,6 +10,7 @@ pub mod cloud;
 pub mod fit;
 pub mod format;
 pub mod hull;
+pub mod parts;
 pub mod ply;
 pub mod synthetic;
 pub mod trim;
