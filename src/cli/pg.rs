@@ -7,7 +7,15 @@
 //!                     [--control-v 8] [--smoothing 1e-3] [--trim-control 24]
 //!                     [--viewpoint X,Y,Z]
 //! tact pg eval-surface SURFACE.json --uv UV.json --out OUT.json
+//! tact pg solve MANIFEST.toml --out RESULT.json
 //! ```
+//!
+//! `solve` runs the posture generator (eq. 3.1, 3.5) on the manifest's scenario: the
+//! person's synthetic depth view from the guess' camera, split into the 16 part clouds, the
+//! contact parts' surfaces and trims, the hulls, and the SQP from the task-aware guess. It
+//! writes RESULT.json (`status`, `iterations`, `time_ms`, `q`, `base`, `contacts`,
+//! `violations`, the independent `check`, ...), the clouds as `cloud_PART.ply` and each
+//! fitted contact surface as `surface_PART.json` beside it, and exits 1 unless converged.
 //!
 //! `fit-surface` reads an ASCII or binary PLY cloud (float or double x, y, z in metres),
 //! fits a B-spline surface (eq. 3.2) and a closed trimming curve in its (u, v) space (eq.
@@ -35,6 +43,18 @@ pub enum PgCommand {
     FitSurface(FitArgs),
     /// Evaluate a surface file at (u, v) pairs: points, derivatives, normals.
     EvalSurface(EvalArgs),
+    /// Solve a posture-generation manifest (examples/posture/*.toml).
+    Solve(SolveArgs),
+}
+
+/// Arguments of `tact pg solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// The manifest (TOML: task, guess, human, scene, solver).
+    pub manifest: PathBuf,
+    /// Where to write RESULT.json (clouds and surfaces go beside it).
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// Arguments of `tact pg fit-surface`.
@@ -88,7 +108,53 @@ pub fn run(cmd: PgCommand) -> Result<()> {
     match cmd {
         PgCommand::FitSurface(args) => fit_surface(args),
         PgCommand::EvalSurface(args) => eval_surface(args),
+        PgCommand::Solve(args) => solve(args),
     }
+}
+
+fn solve(args: SolveArgs) -> Result<()> {
+    use tact_posture_generation::{problem::PgProblem, solve};
+    let problem = PgProblem::from_file(&args.manifest).map_err(|e| anyhow!(e))?;
+    let t0 = std::time::Instant::now();
+    let (clouds, eye) = solve::synthetic_view(&problem).map_err(|e| anyhow!("{}: {e}", args.manifest.display()))?;
+    let perception = t0.elapsed().as_secs_f64() * 1e3;
+    let mut result = solve::solve(&problem, &clouds, eye)
+        .map_err(|e| anyhow!("{}: {e}", args.manifest.display()))?;
+    result.time_ms.perception = perception;
+    result.time_ms.total += perception;
+    let dir = args.out.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_json(&args.out, &result)?;
+    for (part, cloud) in clouds.iter() {
+        let path = dir.join(format!("cloud_{part}.ply"));
+        ply::write(&path, cloud, ply::PlyFormat::BinaryLittleEndian)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    for (fit, c) in result.fits.iter().zip(&result.contacts) {
+        write_json(&dir.join(format!("surface_{}.json", c.part)), &fit.to_file())?;
+    }
+    println!(
+        "{}: {} in {} iterations ({:.1} ms PG, {:.1} ms total); independent check: equality {:.2e} ({}), inequality {:.2e} ({}); wrote {}",
+        args.manifest.display(),
+        result.status,
+        result.iterations,
+        result.time_ms.pg,
+        result.time_ms.total,
+        result.check.equality,
+        result.check.worst_equality,
+        result.check.inequality,
+        result.check.worst_inequality,
+        args.out.display()
+    );
+    if result.status != "converged" {
+        return Err(anyhow!(
+            "{}: the posture generator did not converge: {} ({})",
+            args.manifest.display(),
+            result.status,
+            result.message.unwrap_or_default()
+        ));
+    }
+    Ok(())
 }
 
 fn fit_surface(args: FitArgs) -> Result<()> {
