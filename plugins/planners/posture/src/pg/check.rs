@@ -71,12 +71,7 @@ pub fn check(result: &PgResult, problem: &PgProblem, nlp: &Nlp) -> CheckReport {
         rep.ge(value - j.lower, || format!("{} lower limit", j.name));
         rep.ge(j.upper - value, || format!("{} upper limit", j.name));
     }
-    // Mimic joints follow their masters.
-    for j in model.joints.iter().skip(1) {
-        if let Some(m) = &j.mimic {
-            q[j.q_index] = m.multiplier * result.q[&m.master] + m.offset;
-        }
-    }
+    // Mimic joints own no coordinate: the kinematics derives them from their masters.
     let mut data = Data::new(model);
     dynamics::forward_kinematics(model, &mut data, &q);
     let com = dynamics::center_of_mass(model, &mut data);
