@@ -116,13 +116,18 @@ fn solve(args: SolveArgs) -> Result<()> {
     use tact_posture_generation::{problem::PgProblem, solve};
     let problem = PgProblem::from_file(&args.manifest).map_err(|e| anyhow!(e))?;
     let t0 = std::time::Instant::now();
-    let (clouds, eye) = solve::synthetic_view(&problem).map_err(|e| anyhow!("{}: {e}", args.manifest.display()))?;
+    let (clouds, eye) =
+        solve::synthetic_view(&problem).map_err(|e| anyhow!("{}: {e}", args.manifest.display()))?;
     let perception = t0.elapsed().as_secs_f64() * 1e3;
     let mut result = solve::solve(&problem, &clouds, eye)
         .map_err(|e| anyhow!("{}: {e}", args.manifest.display()))?;
     result.time_ms.perception = perception;
     result.time_ms.total += perception;
-    let dir = args.out.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = args
+        .out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_json(&args.out, &result)?;
     for (part, cloud) in clouds.iter() {
@@ -131,7 +136,10 @@ fn solve(args: SolveArgs) -> Result<()> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     for (fit, c) in result.fits.iter().zip(&result.contacts) {
-        write_json(&dir.join(format!("surface_{}.json", c.part)), &fit.to_file())?;
+        write_json(
+            &dir.join(format!("surface_{}.json", c.part)),
+            &fit.to_file(),
+        )?;
     }
     println!(
         "{}: {} in {} iterations ({:.1} ms PG, {:.1} ms total); independent check: equality {:.2e} ({}), inequality {:.2e} ({}); wrote {}",

@@ -12,10 +12,10 @@ pub mod format;
 pub mod hull;
 pub mod parts;
 pub mod pg;
+pub mod ply;
 pub mod problem;
 pub mod scenario;
 pub mod solve;
-pub mod ply;
 pub mod synthetic;
 pub mod trim;
 

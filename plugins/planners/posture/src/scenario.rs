@@ -65,7 +65,10 @@ fn seated() -> Vec<(Part, Primitive)> {
     let mut out = vec![
         (Part::Pelvis, ell(v(-0.02, 0.0, 0.52), v(0.10, 0.16, 0.08))),
         (Part::Torso, ell(v(-0.04, 0.0, 0.82), v(0.10, 0.16, 0.22))),
-        (Part::Neck, cyl(v(-0.04, 0.0, 1.02), v(-0.04, 0.0, 1.10), 0.05)),
+        (
+            Part::Neck,
+            cyl(v(-0.04, 0.0, 1.02), v(-0.04, 0.0, 1.10), 0.05),
+        ),
         (Part::Head, ell(v(-0.03, 0.0, 1.20), v(0.09, 0.075, 0.11))),
     ];
     for (s, y) in [(1.0, 1.0), (-1.0, -1.0)] {
@@ -78,14 +81,23 @@ fn seated() -> Vec<(Part, Primitive)> {
         let knee = v(0.42, y * 0.09, 0.52);
         let ankle = v(0.44, y * 0.09, 0.09);
         out.extend([
-            (pick(Part::LUpperArm, Part::RUpperArm), cyl(shoulder, elbow, 0.045)),
-            (pick(Part::LForearm, Part::RForearm), cyl(elbow, wrist, 0.035)),
+            (
+                pick(Part::LUpperArm, Part::RUpperArm),
+                cyl(shoulder, elbow, 0.045),
+            ),
+            (
+                pick(Part::LForearm, Part::RForearm),
+                cyl(elbow, wrist, 0.035),
+            ),
             (
                 pick(Part::LHand, Part::RHand),
                 ell(v(0.34, y * 0.20, 0.71), v(0.07, 0.04, 0.02)),
             ),
             (pick(Part::LThigh, Part::RThigh), cyl(hip, knee, 0.07)),
-            (pick(Part::LLowerLeg, Part::RLowerLeg), cyl(knee, ankle, 0.05)),
+            (
+                pick(Part::LLowerLeg, Part::RLowerLeg),
+                cyl(knee, ankle, 0.05),
+            ),
             (
                 pick(Part::LFoot, Part::RFoot),
                 ell(v(0.50, y * 0.09, 0.04), v(0.12, 0.045, 0.04)),
@@ -99,10 +111,22 @@ fn seated() -> Vec<(Part, Primitive)> {
 fn lying() -> Vec<(Part, Primitive)> {
     let z = 0.45;
     let mut out = vec![
-        (Part::Pelvis, ell(v(0.0, 0.0, z + 0.09), v(0.09, 0.16, 0.09))),
-        (Part::Torso, ell(v(0.32, 0.0, z + 0.10), v(0.22, 0.16, 0.10))),
-        (Part::Neck, cyl(v(0.54, 0.0, z + 0.08), v(0.62, 0.0, z + 0.08), 0.05)),
-        (Part::Head, ell(v(0.72, 0.0, z + 0.09), v(0.11, 0.075, 0.09))),
+        (
+            Part::Pelvis,
+            ell(v(0.0, 0.0, z + 0.09), v(0.09, 0.16, 0.09)),
+        ),
+        (
+            Part::Torso,
+            ell(v(0.32, 0.0, z + 0.10), v(0.22, 0.16, 0.10)),
+        ),
+        (
+            Part::Neck,
+            cyl(v(0.54, 0.0, z + 0.08), v(0.62, 0.0, z + 0.08), 0.05),
+        ),
+        (
+            Part::Head,
+            ell(v(0.72, 0.0, z + 0.09), v(0.11, 0.075, 0.09)),
+        ),
     ];
     for (s, y) in [(1.0, 1.0), (-1.0, -1.0)] {
         let left = s > 0.0;
@@ -114,14 +138,23 @@ fn lying() -> Vec<(Part, Primitive)> {
         let knee = v(-0.42, y * 0.09, z + 0.08);
         let ankle = v(-0.84, y * 0.09, z + 0.06);
         out.extend([
-            (pick(Part::LUpperArm, Part::RUpperArm), cyl(shoulder, elbow, 0.045)),
-            (pick(Part::LForearm, Part::RForearm), cyl(elbow, wrist, 0.035)),
+            (
+                pick(Part::LUpperArm, Part::RUpperArm),
+                cyl(shoulder, elbow, 0.045),
+            ),
+            (
+                pick(Part::LForearm, Part::RForearm),
+                cyl(elbow, wrist, 0.035),
+            ),
             (
                 pick(Part::LHand, Part::RHand),
                 ell(v(-0.10, y * 0.22, z + 0.03), v(0.07, 0.04, 0.02)),
             ),
             (pick(Part::LThigh, Part::RThigh), cyl(hip, knee, 0.07)),
-            (pick(Part::LLowerLeg, Part::RLowerLeg), cyl(knee, ankle, 0.05)),
+            (
+                pick(Part::LLowerLeg, Part::RLowerLeg),
+                cyl(knee, ankle, 0.05),
+            ),
             (
                 pick(Part::LFoot, Part::RFoot),
                 ell(v(-0.90, y * 0.09, z + 0.10), v(0.04, 0.045, 0.11)),
@@ -150,8 +183,10 @@ pub fn synthetic_part_clouds(
 
 /// Mean of the part's primitive centre(s): the point the camera of the guess looks at.
 pub fn part_centre(body: &[(Part, Primitive)], part: Part) -> Option<Vector3<f64>> {
-    body.iter().find(|(p, _)| *p == part).map(|(_, prim)| match prim {
-        Primitive::Cylinder { a, b, .. } => (a + b) / 2.0,
-        Primitive::Ellipsoid { centre, .. } => *centre,
-    })
+    body.iter()
+        .find(|(p, _)| *p == part)
+        .map(|(_, prim)| match prim {
+            Primitive::Cylinder { a, b, .. } => (a + b) / 2.0,
+            Primitive::Ellipsoid { centre, .. } => *centre,
+        })
 }

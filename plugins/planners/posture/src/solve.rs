@@ -153,7 +153,13 @@ pub fn build(
     let mut fits = Vec::new();
     let mut contacts = Vec::new();
     let mut fitted: BTreeMap<Part, usize> = BTreeMap::new();
-    for (i, (spec, part)) in problem.task.contacts.iter().zip(problem.contact_parts()).enumerate() {
+    for (i, (spec, part)) in problem
+        .task
+        .contacts
+        .iter()
+        .zip(problem.contact_parts())
+        .enumerate()
+    {
         let fit_index = match fitted.get(&part) {
             Some(&k) => k,
             None => {
@@ -183,7 +189,12 @@ pub fn build(
         let surface = surfaces
             .iter()
             .find(|s| s.name == spec.robot_surface)
-            .ok_or_else(|| format!("task.contacts[{i}].robot_surface: no `{}`", spec.robot_surface))?;
+            .ok_or_else(|| {
+                format!(
+                    "task.contacts[{i}].robot_surface: no `{}`",
+                    spec.robot_surface
+                )
+            })?;
         let frame = model
             .frame_index(&surface.link)
             .ok_or_else(|| format!("Pepper has no link `{}`", surface.link))?;
@@ -222,8 +233,11 @@ pub fn build(
         }
         let hull = Hull::new(part.name(), &pts, 0.0).map_err(|e| e.0)?;
         let points: Vec<Point3<f64>> = hull.vertices().into_iter().map(Point3::from).collect();
-        let shape = Shape::new(format!("hull {part}"), &ShapeGeometry::ConvexHull { points })
-            .map_err(|e| e.to_string())?;
+        let shape = Shape::new(
+            format!("hull {part}"),
+            &ShapeGeometry::ConvexHull { points },
+        )
+        .map_err(|e| e.to_string())?;
         obstacles.push(Obstacle {
             name: format!("hull {part}"),
             part: Some(part),
@@ -250,8 +264,13 @@ pub fn build(
     obstacles.push(Obstacle {
         name: "floor".into(),
         part: None,
-        shape: Shape::new("floor", &ShapeGeometry::Box { half_extents: [10.0, 10.0, 0.5] })
-            .map_err(|e| e.to_string())?,
+        shape: Shape::new(
+            "floor",
+            &ShapeGeometry::Box {
+                half_extents: [10.0, 10.0, 0.5],
+            },
+        )
+        .map_err(|e| e.to_string())?,
         pose: Transform::new(Matrix3::identity(), Vector3::new(0.0, 0.0, -0.5)),
     });
 
@@ -264,9 +283,12 @@ pub fn build(
             if o == floor && matches!(shape.name.as_str(), "base_link" | "Tibia") {
                 continue;
             }
-            let excluded = problem.task.contacts.iter().zip(problem.contact_parts()).any(|(c, p)| {
-                obs.part == Some(p) && c.exclude.iter().any(|e| e == &shape.name)
-            });
+            let excluded = problem
+                .task
+                .contacts
+                .iter()
+                .zip(problem.contact_parts())
+                .any(|(c, p)| obs.part == Some(p) && c.exclude.iter().any(|e| e == &shape.name));
             if excluded {
                 continue;
             }
@@ -275,7 +297,10 @@ pub fn build(
     }
     for p in pepper.self_collision_pairs() {
         let (Some(a), Some(b)) = (shape_index(&p.first), shape_index(&p.second)) else {
-            return Err(format!("self-collision pair {} – {}: unknown shape", p.first, p.second));
+            return Err(format!(
+                "self-collision pair {} – {}: unknown shape",
+                p.first, p.second
+            ));
         };
         pairs.push((Pair::SelfPair(a, b), p.security_distance));
     }
@@ -286,7 +311,9 @@ pub fn build(
     let look: Part = problem.task.look_at.parse().expect("checked");
     let head = clouds.get(look);
     if head.is_empty() {
-        return Err(format!("task.look_at: the {look} cloud is empty, no gaze target"));
+        return Err(format!(
+            "task.look_at: the {look} cloud is empty, no gaze target"
+        ));
     }
     let face = head.iter().sum::<Vector3<f64>>() / head.len() as f64;
     // Posture weights: 1 on every joint, 0 on the base and the neck (thesis §3.4.3).
@@ -339,7 +366,11 @@ pub fn build(
 }
 
 /// Solves `problem` on `clouds` (seen from `viewpoint`) from its task-aware guess.
-pub fn solve(problem: &PgProblem, clouds: &PartClouds, viewpoint: Vector3<f64>) -> Result<PgResult, String> {
+pub fn solve(
+    problem: &PgProblem,
+    clouds: &PartClouds,
+    viewpoint: Vector3<f64>,
+) -> Result<PgResult, String> {
     let t0 = Instant::now();
     let (mut nlp, fits, x0) = build(problem, clouds, viewpoint)?;
     let fit_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -364,7 +395,12 @@ pub fn solve_from(nlp: &mut Nlp, x0: &DVector<f64>, problem: &PgProblem) -> sqp:
 }
 
 /// The answer of an SQP run, with its independent check.
-pub fn result_of(nlp: &Nlp, r: &sqp::SqpResult, problem: &PgProblem, fits: Vec<TrimmedFit>) -> PgResult {
+pub fn result_of(
+    nlp: &Nlp,
+    r: &sqp::SqpResult,
+    problem: &PgProblem,
+    fits: Vec<TrimmedFit>,
+) -> PgResult {
     let model = &nlp.model;
     let x = &r.x;
     let mut q = BTreeMap::new();
@@ -423,9 +459,15 @@ pub fn synthetic_view(problem: &PgProblem) -> Result<(PartClouds, Vector3<f64>),
     let q = crate::pg::config_of(&model, &x);
     let mut data = tact_framework::dynamics::Data::new(&model);
     tact_framework::dynamics::forward_kinematics(&model, &mut data, &q);
-    let frame = model.frame_index(CAMERA_FRAME).expect("Pepper has the camera frame");
+    let frame = model
+        .frame_index(CAMERA_FRAME)
+        .expect("Pepper has the camera frame");
     let eye = tact_framework::dynamics::frame_placement(&model, &data, frame).translation;
-    let body = crate::scenario::human(&problem.human.posture, problem.human.position, problem.human.yaw);
+    let body = crate::scenario::human(
+        &problem.human.posture,
+        problem.human.position,
+        problem.human.yaw,
+    );
     let target = crate::scenario::part_centre(&body, Part::Torso).expect("the model has a torso");
     let pose = crate::synthetic::CameraPose::look_at(eye, target);
     let camera = crate::synthetic::DepthCamera::azure_nfov();

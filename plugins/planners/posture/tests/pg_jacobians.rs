@@ -10,7 +10,8 @@ use tact_posture_generation::problem::PgProblem;
 use tact_posture_generation::solve;
 
 fn nlp() -> (Nlp, DVector<f64>) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../examples/posture/sit_to_stand.toml");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../examples/posture/sit_to_stand.toml");
     let problem = PgProblem::from_file(&path).unwrap();
     let (clouds, eye) = solve::synthetic_view(&problem).unwrap();
     let (nlp, _, x0) = solve::build(&problem, &clouds, eye).unwrap();
@@ -37,14 +38,23 @@ fn compare(nlp: &mut Nlp, x: &DVector<f64>) -> (f64, String) {
             let fd = (p - m) / (2.0 * h);
             let err = (a - fd).abs() / (1.0 + a.abs());
             if err > worst.0 {
-                worst = (err, format!("{what} row {i} var {j}: analytic {a}, fd {fd}"));
+                worst = (
+                    err,
+                    format!("{what} row {i} var {j}: analytic {a}, fd {fd}"),
+                );
             }
         };
         for i in 0..e.residual.len() {
             cmp("residual", i, e.jr[(i, j)], ep.residual[i], em.residual[i]);
         }
         for i in 0..e.ce.len() {
-            cmp(&nlp.eq_names[i].clone(), i, e.je[(i, j)], ep.ce[i], em.ce[i]);
+            cmp(
+                &nlp.eq_names[i].clone(),
+                i,
+                e.je[(i, j)],
+                ep.ce[i],
+                em.ce[i],
+            );
         }
         for i in 0..e.ci.len() {
             // Pairs answered by the broad phase carry no gradient (their rows are inactive).
@@ -54,7 +64,13 @@ fn compare(nlp: &mut Nlp, x: &DVector<f64>) -> (f64, String) {
                     continue;
                 }
             }
-            cmp(&nlp.ineq_names[i].clone(), i, e.ji[(i, j)], ep.ci[i], em.ci[i]);
+            cmp(
+                &nlp.ineq_names[i].clone(),
+                i,
+                e.ji[(i, j)],
+                ep.ci[i],
+                em.ci[i],
+            );
         }
     }
     worst

@@ -12,7 +12,8 @@ use tact_posture_generation::solve;
 #[test]
 #[ignore = "about a minute in release, far more in debug; run with --release -- --ignored"]
 fn twenty_perturbed_guesses_converge() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../examples/posture/seated_left_arm.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../examples/posture/seated_left_arm.toml");
     let problem = PgProblem::from_file(&path).unwrap();
     let (clouds, eye) = solve::synthetic_view(&problem).unwrap();
     let (mut nlp, _, x0) = solve::build(&problem, &clouds, eye).unwrap();
@@ -35,7 +36,10 @@ fn twenty_perturbed_guesses_converge() {
         let ok = result.status == "converged"
             && result.check.equality <= 1e-6
             && result.check.inequality <= 1e-6;
-        eprintln!("run {run}: {} in {} it, check {:.2e}/{:.2e}", result.status, result.iterations, result.check.equality, result.check.inequality);
+        eprintln!(
+            "run {run}: {} in {} it, check {:.2e}/{:.2e}",
+            result.status, result.iterations, result.check.equality, result.check.inequality
+        );
         converged += ok as usize;
     }
     eprintln!("converged and checked: {converged}/{runs}");

@@ -6,7 +6,9 @@ use tact_posture_generation::problem::PgProblem;
 use tact_posture_generation::solve;
 
 fn run(name: &str) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../examples/posture").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../examples/posture")
+        .join(name);
     let problem = PgProblem::from_file(&path).unwrap();
     let r = solve::run(&problem).unwrap();
     eprintln!(
@@ -18,8 +20,18 @@ fn run(name: &str) {
     eprintln!("{:?}", r.message);
     assert_eq!(r.status, "converged", "{name}: {:?}", r.message);
     // The bar: every constraint within 1e-6, recomputed from the answer alone.
-    assert!(r.check.equality <= 1e-6, "{name}: {} = {}", r.check.worst_equality, r.check.equality);
-    assert!(r.check.inequality <= 1e-6, "{name}: {} = {}", r.check.worst_inequality, r.check.inequality);
+    assert!(
+        r.check.equality <= 1e-6,
+        "{name}: {} = {}",
+        r.check.worst_equality,
+        r.check.equality
+    );
+    assert!(
+        r.check.inequality <= 1e-6,
+        "{name}: {} = {}",
+        r.check.worst_inequality,
+        r.check.inequality
+    );
 }
 
 #[test]

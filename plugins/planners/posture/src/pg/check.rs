@@ -30,20 +30,16 @@ pub struct CheckReport {
 impl CheckReport {
     fn eq(&mut self, value: f64, what: impl FnOnce() -> String) {
         if value.abs() > self.equality || self.worst_equality.is_empty() {
-            if value.abs() >= self.equality {
-                self.equality = value.abs();
-                self.worst_equality = what();
-            }
+            self.equality = self.equality.max(value.abs());
+            self.worst_equality = what();
         }
     }
     /// `value` must be ≥ 0.
     fn ge(&mut self, value: f64, what: impl FnOnce() -> String) {
         let v = (-value).max(0.0);
         if v > self.inequality || self.worst_inequality.is_empty() {
-            if v >= self.inequality {
-                self.inequality = v;
-                self.worst_inequality = what();
-            }
+            self.inequality = self.inequality.max(v);
+            self.worst_inequality = what();
         }
     }
 }
@@ -100,12 +96,21 @@ pub fn check(result: &PgResult, problem: &PgProblem, nlp: &Nlp) -> CheckReport {
         // Inside the trimming polygon by the margin: even–odd test and edge distance.
         let inside = point_in_polygon(&g.trim, u, v);
         let edge = polygon_distance(&g.trim, u, v);
-        rep.ge(if inside { edge - TRIM_MARGIN } else { -edge - TRIM_MARGIN }, || {
-            format!("contact {c} inside trim")
-        });
+        rep.ge(
+            if inside {
+                edge - TRIM_MARGIN
+            } else {
+                -edge - TRIM_MARGIN
+            },
+            || format!("contact {c} inside trim"),
+        );
         for k in 0..3 {
-            rep.ge(cr.force[k] - problem.task.f_min[k], || format!("contact {c} f_min[{k}]"));
-            rep.ge(problem.task.f_max[k] - cr.force[k], || format!("contact {c} f_max[{k}]"));
+            rep.ge(cr.force[k] - problem.task.f_min[k], || {
+                format!("contact {c} f_min[{k}]")
+            });
+            rep.ge(problem.task.f_max[k] - cr.force[k], || {
+                format!("contact {c} f_max[{k}]")
+            });
         }
         let t1 = sp.du.normalize();
         let t2 = n.cross(&t1);
@@ -118,12 +123,20 @@ pub fn check(result: &PgResult, problem: &PgProblem, nlp: &Nlp) -> CheckReport {
     for (w, f) in result.ground_forces.iter().enumerate() {
         let f = Vector3::from(*f);
         let local = nlp.wheels[w];
-        let p = Vector3::new(bx + c * local.x - s * local.y, by + s * local.x + c * local.y, 0.0);
+        let p = Vector3::new(
+            bx + c * local.x - s * local.y,
+            by + s * local.x + c * local.y,
+            0.0,
+        );
         force += f;
         moment += p.cross(&f);
         rep.ge(f.z, || format!("wheel {w} fz ≥ 0"));
-        rep.ge(WHEEL_FRICTION * f.z - f.x.abs(), || format!("wheel {w} friction x"));
-        rep.ge(WHEEL_FRICTION * f.z - f.y.abs(), || format!("wheel {w} friction y"));
+        rep.ge(WHEEL_FRICTION * f.z - f.x.abs(), || {
+            format!("wheel {w} friction x")
+        });
+        rep.ge(WHEEL_FRICTION * f.z - f.y.abs(), || {
+            format!("wheel {w} friction y")
+        });
     }
     for k in 0..3 {
         rep.eq(force[k], || format!("equilibrium force {k}"));
@@ -145,7 +158,13 @@ pub fn check(result: &PgResult, problem: &PgProblem, nlp: &Nlp) -> CheckReport {
                 )
             }
             Pair::SelfPair(a, b) => (
-                distance(&nlp.shapes[a].shape, &pose(a), &nlp.shapes[b].shape, &pose(b)).distance,
+                distance(
+                    &nlp.shapes[a].shape,
+                    &pose(a),
+                    &nlp.shapes[b].shape,
+                    &pose(b),
+                )
+                .distance,
                 format!("{} – {}", nlp.shapes[a].name, nlp.shapes[b].name),
             ),
         };

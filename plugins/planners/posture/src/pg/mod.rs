@@ -144,7 +144,9 @@ impl Eval {
         let eq = self.ce.amax();
         let mut ineq: f64 = 0.0;
         for i in 0..self.ci.len() {
-            ineq = ineq.max(self.il[i] - self.ci[i]).max(self.ci[i] - self.iu[i]);
+            ineq = ineq
+                .max(self.il[i] - self.ci[i])
+                .max(self.ci[i] - self.iu[i]);
         }
         for i in 0..x.len() {
             ineq = ineq.max(nlp.lb[i] - x[i]).max(x[i] - nlp.ub[i]);
@@ -252,15 +254,29 @@ impl Nlp {
         let mut ineq_names = Vec::new();
         for c in &contacts {
             for a in ["x", "y", "z"] {
-                eq_names.push(format!("contact {} on {}: point {a}", c.robot_surface, c.part));
+                eq_names.push(format!(
+                    "contact {} on {}: point {a}",
+                    c.robot_surface, c.part
+                ));
             }
             for a in ["t1", "t2"] {
-                eq_names.push(format!("contact {} on {}: axis·{a}", c.robot_surface, c.part));
+                eq_names.push(format!(
+                    "contact {} on {}: axis·{a}",
+                    c.robot_surface, c.part
+                ));
             }
-            ineq_names.push(format!("contact {} on {}: axis·n ≤ 0", c.robot_surface, c.part));
-            ineq_names.push(format!("contact {} on {}: inside trim", c.robot_surface, c.part));
+            ineq_names.push(format!(
+                "contact {} on {}: axis·n ≤ 0",
+                c.robot_surface, c.part
+            ));
+            ineq_names.push(format!(
+                "contact {} on {}: inside trim",
+                c.robot_surface, c.part
+            ));
         }
-        for a in ["force x", "force y", "force z", "moment x", "moment y", "moment z"] {
+        for a in [
+            "force x", "force y", "force z", "moment x", "moment y", "moment z",
+        ] {
             eq_names.push(format!("equilibrium {a}"));
         }
         for w in 0..3 {
@@ -271,7 +287,9 @@ impl Nlp {
         for (p, _) in &pairs {
             ineq_names.push(match p {
                 Pair::Env(s, o) => format!("distance {} – {}", shapes[*s].name, obstacles[*o].name),
-                Pair::SelfPair(a, b) => format!("distance {} – {}", shapes[*a].name, shapes[*b].name),
+                Pair::SelfPair(a, b) => {
+                    format!("distance {} – {}", shapes[*a].name, shapes[*b].name)
+                }
             });
         }
         let data = Data::new(&model);
@@ -342,7 +360,11 @@ impl Nlp {
         }
         for i in 0..n {
             // Wheel forces are ~100 N: their curvature is kept at the same relative size.
-            let reg = if i >= l.wheel(0) { 1e-3 } else { REGULARISATION.sqrt() };
+            let reg = if i >= l.wheel(0) {
+                1e-3
+            } else {
+                REGULARISATION.sqrt()
+            };
             let centre = if self.lb[i].is_finite() && self.ub[i].is_finite() && i >= nr {
                 (self.lb[i] + self.ub[i]) / 2.0
             } else if i < nr {
@@ -530,13 +552,19 @@ impl Nlp {
         let poses: Vec<Transform> = self
             .shapes
             .iter()
-            .map(|s| dynamics::frame_placement(&self.model, &self.data, s.frame).compose(&s.placement))
+            .map(|s| {
+                dynamics::frame_placement(&self.model, &self.data, s.frame).compose(&s.placement)
+            })
             .collect();
         let drow = 2 * l.contacts + 12;
         for (i, (pair, clearance)) in self.pairs.iter().enumerate() {
             il[drow + i] = *clearance;
             let (sa, pa, other) = match *pair {
-                Pair::Env(s, o) => (s, poses[s], (None, &self.obstacles[o].shape, self.obstacles[o].pose)),
+                Pair::Env(s, o) => (
+                    s,
+                    poses[s],
+                    (None, &self.obstacles[o].shape, self.obstacles[o].pose),
+                ),
                 Pair::SelfPair(a, b) => (a, poses[a], (Some(b), &self.shapes[b].shape, poses[b])),
             };
             let lower = distance_lower_bound(&self.shapes[sa].shape, &pa, other.1, &other.2);
@@ -555,7 +583,8 @@ impl Nlp {
                 if let Some(b) = other.0 {
                     let frame_b = self.shapes[b].frame;
                     let jb = self.frame_jac(frame_b, theta);
-                    let ob = dynamics::frame_placement(&self.model, &self.data, frame_b).translation;
+                    let ob =
+                        dynamics::frame_placement(&self.model, &self.data, frame_b).translation;
                     let jpb = point_jac(&jb, &(prox.point_b.coords - ob));
                     g += prox.normal.transpose() * jpb;
                 }
@@ -654,7 +683,10 @@ impl SurfaceFrame {
             t2,
             n,
             dt1: [dt1_u, dt1_v],
-            dt2: [dn_u.cross(&t1) + n.cross(&dt1_u), dn_v.cross(&t1) + n.cross(&dt1_v)],
+            dt2: [
+                dn_u.cross(&t1) + n.cross(&dt1_u),
+                dn_v.cross(&t1) + n.cross(&dt1_v),
+            ],
             dn: [dn_u, dn_v],
         }
     }
@@ -679,7 +711,14 @@ pub fn trim_distance(poly: &[Vector2<f64>], u: f64, v: f64) -> (f64, Vector2<f64
         let c = a + ab * t;
         let d = (p - c).norm();
         if d < best.0 {
-            best = (d, if d > 0.0 { (p - c) / d } else { Vector2::zeros() });
+            best = (
+                d,
+                if d > 0.0 {
+                    (p - c) / d
+                } else {
+                    Vector2::zeros()
+                },
+            );
         }
     }
     // Inside, the distance grows away from the nearest edge point c, along (p − c)/|p − c|.

@@ -137,8 +137,7 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
         // The trust box holds the robot variables and (u, v), where the linearisation of the
         // kinematics and the surface is only local; forces enter the rows (nearly) linearly.
         let boxed = |i: usize| {
-            i < nlp.layout.robot
-                || (i < nlp.layout.wheel(0) && (i - nlp.layout.robot) % 5 < 2)
+            i < nlp.layout.robot || (i < nlp.layout.wheel(0) && (i - nlp.layout.robot) % 5 < 2)
         };
         // Wheel forces (~100 N) get a box of their own: their curvature is small.
         let trust = |i: usize| {
@@ -161,7 +160,9 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
         // Rows that cannot reach their bound within the trust box stay satisfied by any
         // step: they are left out of the subproblem (most distance pairs are far apart).
         let reach = |i: usize| -> f64 {
-            (0..n).map(|k| e.ji[(i, k)].abs() * (ub[k] - lb[k]).min(2.0 * opts.trust)).sum()
+            (0..n)
+                .map(|k| e.ji[(i, k)].abs() * (ub[k] - lb[k]).min(2.0 * opts.trust))
+                .sum()
         };
         let kept: Vec<usize> = (0..e.ci.len())
             .filter(|&i| {
@@ -179,7 +180,17 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
         let mut sol = match solver.solve(&qp) {
             Ok(s) => s,
             Err(err) => {
-                return finish(SqpStatus::QpFailure, x, &e, it, history, kkt, step, Some(err.to_string()), nlp)
+                return finish(
+                    SqpStatus::QpFailure,
+                    x,
+                    &e,
+                    it,
+                    history,
+                    kkt,
+                    step,
+                    Some(err.to_string()),
+                    nlp,
+                )
             }
         };
         solver.reset();
@@ -191,7 +202,17 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
             sol = match solver.solve(&elastic_qp(&qp, nu.max(ELASTIC_PENALTY))) {
                 Ok(s) => s,
                 Err(err) => {
-                    return finish(SqpStatus::QpFailure, x, &e, it, history, kkt, step, Some(err.to_string()), nlp)
+                    return finish(
+                        SqpStatus::QpFailure,
+                        x,
+                        &e,
+                        it,
+                        history,
+                        kkt,
+                        step,
+                        Some(err.to_string()),
+                        nlp,
+                    )
                 }
             };
             solver.reset();
@@ -201,14 +222,37 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
             QpStatus::Solved | QpStatus::SolvedInaccurate => {}
             QpStatus::Infeasible => {
                 let msg = most_violated(nlp, &e);
-                return finish(SqpStatus::Infeasible, x, &e, it, history, kkt, step, Some(msg), nlp);
+                return finish(
+                    SqpStatus::Infeasible,
+                    x,
+                    &e,
+                    it,
+                    history,
+                    kkt,
+                    step,
+                    Some(msg),
+                    nlp,
+                );
             }
             other => {
                 let msg = format!(
                     "QP subproblem ended {other}{}",
-                    solver.diagnostic().map(|d| format!(": {d}")).unwrap_or_default()
+                    solver
+                        .diagnostic()
+                        .map(|d| format!(": {d}"))
+                        .unwrap_or_default()
                 );
-                return finish(SqpStatus::QpFailure, x, &e, it, history, kkt, step, Some(msg), nlp);
+                return finish(
+                    SqpStatus::QpFailure,
+                    x,
+                    &e,
+                    it,
+                    history,
+                    kkt,
+                    step,
+                    Some(msg),
+                    nlp,
+                );
             }
         }
         let d = sol.x;
@@ -235,13 +279,43 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
         let (eqv, inv) = e.violations(nlp, &x);
         if step <= opts.step_tol && eqv.max(inv) > opts.violation_tol && elastic {
             let msg = most_violated(nlp, &e);
-            return finish(SqpStatus::Infeasible, x, &e, it, history, kkt, step, Some(msg), nlp);
+            return finish(
+                SqpStatus::Infeasible,
+                x,
+                &e,
+                it,
+                history,
+                kkt,
+                step,
+                Some(msg),
+                nlp,
+            );
         }
         if step <= opts.step_tol && eqv.max(inv) <= opts.violation_tol {
-            return finish(SqpStatus::Converged, x, &e, it, history, kkt, step, None, nlp);
+            return finish(
+                SqpStatus::Converged,
+                x,
+                &e,
+                it,
+                history,
+                kkt,
+                step,
+                None,
+                nlp,
+            );
         }
         if kkt <= opts.kkt_tol && eqv.max(inv) <= opts.violation_tol && step <= 1e-6 {
-            return finish(SqpStatus::Converged, x, &e, it, history, kkt, step, None, nlp);
+            return finish(
+                SqpStatus::Converged,
+                x,
+                &e,
+                it,
+                history,
+                kkt,
+                step,
+                None,
+                nlp,
+            );
         }
         nu = nu.max(1.5 * max_lambda);
         if elastic {
@@ -263,7 +337,9 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
             let xt = &x + &d * alpha;
             let et = nlp.eval(&xt, false);
             let phi = et.cost + nu * et.l1_violation();
-            if phi <= phi0 + 1e-4 * alpha * slope.min(0.0) || (alpha == 1.0 && phi <= phi0 && slope >= 0.0) {
+            if phi <= phi0 + 1e-4 * alpha * slope.min(0.0)
+                || (alpha == 1.0 && phi <= phi0 && slope >= 0.0)
+            {
                 break Some(xt);
             }
             alpha *= 0.5;
@@ -275,7 +351,17 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
             // A stalled line search at a feasible point with a tiny step: the merit cannot
             // be lowered within the resolution of the distance queries (GJK, ~1e-7 m).
             if eqv.max(inv) <= opts.violation_tol && step <= STALL_STEP {
-                return finish(SqpStatus::Converged, x, &e, it + 1, history, kkt, step, None, nlp);
+                return finish(
+                    SqpStatus::Converged,
+                    x,
+                    &e,
+                    it + 1,
+                    history,
+                    kkt,
+                    step,
+                    None,
+                    nlp,
+                );
             }
             return finish(
                 SqpStatus::LineSearchFailed,
@@ -285,7 +371,9 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
                 history,
                 kkt,
                 step,
-                Some(format!("no step along d (|d| = {step:.3e}) lowers the merit function")),
+                Some(format!(
+                    "no step along d (|d| = {step:.3e}) lowers the merit function"
+                )),
                 nlp,
             );
         };
@@ -298,7 +386,17 @@ pub fn solve(nlp: &mut Nlp, x0: &DVector<f64>, opts: &SqpOptions) -> SqpResult {
         opts.max_iterations,
         eqv.max(inv)
     );
-    finish(SqpStatus::IterationLimit, x, &e, opts.max_iterations, history, kkt, step, Some(msg), nlp)
+    finish(
+        SqpStatus::IterationLimit,
+        x,
+        &e,
+        opts.max_iterations,
+        history,
+        kkt,
+        step,
+        Some(msg),
+        nlp,
+    )
 }
 
 /// The most violated row at the current point, in words.
@@ -320,7 +418,6 @@ fn most_violated(nlp: &Nlp, e: &Eval) -> String {
         worst.1, worst.0
     )
 }
-
 
 /// Half-width of the trust box on the wheel forces per iteration (N, a third of Pepper's weight).
 const WHEEL_FORCE_TRUST: f64 = 100.0;
@@ -360,10 +457,18 @@ fn elastic_qp(qp: &QpProblem, penalty: f64) -> QpProblem {
         let (sl, su) = (n + 2 * me + 2 * i, n + 2 * me + 2 * i + 1);
         c.view_mut((2 * i, 0), (1, n)).copy_from(&qp.c.row(i));
         c[(2 * i, sl)] = 1.0;
-        l[2 * i] = if qp.l[i].is_finite() { qp.l[i] } else { f64::NEG_INFINITY };
+        l[2 * i] = if qp.l[i].is_finite() {
+            qp.l[i]
+        } else {
+            f64::NEG_INFINITY
+        };
         c.view_mut((2 * i + 1, 0), (1, n)).copy_from(&qp.c.row(i));
         c[(2 * i + 1, su)] = -1.0;
-        u[2 * i + 1] = if qp.u[i].is_finite() { qp.u[i] } else { f64::INFINITY };
+        u[2 * i + 1] = if qp.u[i].is_finite() {
+            qp.u[i]
+        } else {
+            f64::INFINITY
+        };
     }
     let mut lb = DVector::zeros(m);
     let mut ub = DVector::from_element(m, f64::INFINITY);
