@@ -1,7 +1,6 @@
 //! Convergence of scenario 1 from 20 randomly perturbed guesses (seeded): joints ±0.15 rad,
 //! base ±0.05 m and ±0.1 rad, (u, v) ±0.15 around the task-aware guess. Each run also passes
-//! the independent check. About 3 s per solve in release: run with
-//! `cargo test --release -p tact-posture-generation --test pg_perturbed -- --ignored`.
+//! the independent check (≈ 5 s for the 20 solves in the test profile).
 
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
@@ -10,7 +9,6 @@ use tact_posture_generation::problem::PgProblem;
 use tact_posture_generation::solve;
 
 #[test]
-#[ignore = "about a minute in release, far more in debug; run with --release -- --ignored"]
 fn twenty_perturbed_guesses_converge() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../examples/posture/seated_left_arm.toml");
