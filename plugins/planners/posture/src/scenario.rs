@@ -131,9 +131,10 @@ fn lying() -> Vec<(Part, Primitive)> {
     for (s, y) in [(1.0, 1.0), (-1.0, -1.0)] {
         let left = s > 0.0;
         let pick = |l: Part, r: Part| if left { l } else { r };
-        let shoulder = v(0.50, y * 0.21, z + 0.06);
-        let elbow = v(0.25, y * 0.23, z + 0.05);
-        let wrist = v(-0.03, y * 0.22, z + 0.04);
+        // Arms slightly abducted (about 10°), clear of the trunk.
+        let shoulder = v(0.50, y * 0.22, z + 0.06);
+        let elbow = v(0.25, y * 0.27, z + 0.05);
+        let wrist = v(-0.03, y * 0.28, z + 0.04);
         let hip = v(0.0, y * 0.09, z + 0.08);
         let knee = v(-0.42, y * 0.09, z + 0.08);
         let ankle = v(-0.84, y * 0.09, z + 0.06);
@@ -148,7 +149,7 @@ fn lying() -> Vec<(Part, Primitive)> {
             ),
             (
                 pick(Part::LHand, Part::RHand),
-                ell(v(-0.10, y * 0.22, z + 0.03), v(0.07, 0.04, 0.02)),
+                ell(v(-0.10, y * 0.28, z + 0.03), v(0.07, 0.04, 0.02)),
             ),
             (pick(Part::LThigh, Part::RThigh), cyl(hip, knee, 0.07)),
             (

@@ -46,7 +46,7 @@ fn sit_to_stand_converges_and_checks() {
 }
 
 #[test]
-#[ignore = "not converged yet: the left hand stays 3 cm from the upper arm (iteration limit)"]
+#[ignore = "not converged yet: stalls at a violation of 1.9e-3 (iteration limit, 100)"]
 fn bed_right_arm_converges_and_checks() {
     run("bed_right_arm.toml");
 }
