@@ -10,7 +10,12 @@ pub mod cloud;
 pub mod fit;
 pub mod format;
 pub mod hull;
+pub mod parts;
+pub mod pg;
 pub mod ply;
+pub mod problem;
+pub mod scenario;
+pub mod solve;
 pub mod synthetic;
 pub mod trim;
 
