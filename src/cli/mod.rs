@@ -5,6 +5,7 @@
 
 pub mod assist;
 pub mod bench;
+pub mod log;
 pub mod manifest;
 pub mod model;
 pub mod observer;
@@ -40,6 +41,9 @@ pub enum Command {
     Run(run::RunArgs),
     /// Draw signals of a log (`tact run --log DIR`) as a PNG line plot.
     Plot(plot::PlotArgs),
+    /// Export and inspect logs (`tact run --log DIR`): `tact log export DIR --csv`.
+    #[command(subcommand)]
+    Log(log::LogCommand),
     /// Replay QP dumps.
     #[command(subcommand)]
     Qp(qp::QpCommand),
@@ -86,6 +90,7 @@ pub fn main() -> ExitCode {
         Command::Model(cmd) => model::run(cmd),
         Command::Plot(args) => plot::run(args),
         Command::Qp(cmd) => qp::run(cmd),
+        Command::Log(cmd) => log::run(cmd),
         Command::Bench(cmd) => bench::run(cmd),
         Command::Run(args) => run::run(args),
         Command::Plugins(cmd) => plugins::run(cmd),

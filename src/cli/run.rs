@@ -19,7 +19,7 @@ pub struct RunArgs {
     /// Stop after this many seconds of controller time (overrides the manifest).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Write the log (log.csv + header.json) into this directory.
+    /// Write the log (log.mcap, and log.csv + header.json) into this directory.
     #[arg(long)]
     pub log: Option<PathBuf>,
     /// Overwrite a log already in the --log directory.

@@ -69,18 +69,37 @@
 //! directory), its wall-clock timings in `DIR/timings/` (a log of the same format) and,
 //! after a failed QP step, `DIR/qp_failure.json`.
 //!
+//! `log.mcap` (written by [`McapLogger`] for `tact run --log DIR`): the same rows as MCAP,
+//! zstd-compressed chunks, for Foxglove/Lichtblick, PlotJuggler and the `mcap` Python
+//! package. Channels (JSON encoding, JSON-schema schemas): numeric columns grouped by
+//! the name before their last dot (`/pepper/q` with fields `HeadYaw`, …; published every
+//! row), one topic per string column (`/fsm/state`, `/event/devices`; states on change,
+//! events when they happen, events also as `foxglove.Log` on `/events`), `/tact/time` with
+//! the exact time of each row, and `/tf` (`foxglove.FrameTransforms`: every body of every
+//! robot in its parent, frames `robot/body` under `world`). Messages are stamped with the
+//! controller time in ns; the metadata record `tact-header` holds the header (key `json`,
+//! written at the start and again complete at the end); each robot's URDF is attached as
+//! `ROBOT.urdf`. [`LogReader`] reads it (preferring it to `log.csv`), and
+//! [`LogReader::write_csv`] writes the CSV (`tact log export DIR --csv`).
+//!
 //! Why CSV: every tool a roboticist plots with (pandas, MATLAB, Excel/LibreOffice,
 //! gnuplot, PlotJuggler) opens it with named columns and no plugin; a 12 ms step with a
 //! few hundred columns stays well within what text can carry.
 
 mod csv;
 mod lock;
+mod mcap_layout;
+mod mcap_reader;
+mod mcap_writer;
 mod reader;
 mod schema;
 mod select;
 mod writer;
 
 pub use lock::{DirLock, LOCK_FILE};
+pub use mcap_layout::{HEADER_METADATA, TIME_TOPIC};
+pub use mcap_reader::{mcap_summary, McapSummary};
+pub use mcap_writer::{FrameTree, McapLogger, MCAP_FILE};
 pub use reader::{ColumnData, LogReader};
 pub use schema::{LogSchema, NumId, NumRange, TextId};
 pub use select::{close_matches, glob_match};

@@ -2,10 +2,11 @@
 
 use super::csv::Records;
 use super::select::{close_matches, glob_match};
-use super::{ColumnInfo, ColumnKind, LogError, CSV_FILE, HEADER_FILE};
+use super::{ColumnInfo, ColumnKind, LogError, CSV_FILE, HEADER_FILE, MCAP_FILE, TIME_COLUMN};
 use serde_json::Value;
 use std::borrow::Cow;
 use std::fs;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The values of one column, one entry per row.
@@ -34,10 +35,29 @@ pub struct LogReader {
 }
 
 impl LogReader {
-    /// Loads a log from its directory (`DIR/log.csv` + `DIR/header.json`) or from a CSV
-    /// path (then `header.json` beside it is used if it names that file).
+    /// Loads a log from its directory (`DIR/log.csv` + `DIR/header.json`, or else
+    /// `DIR/log.mcap`), from an MCAP path (`*.mcap`) or from a CSV path (then
+    /// `header.json` beside it is used if it names that file).
     pub fn open(path: impl AsRef<Path>) -> Result<Self, LogError> {
         let path = path.as_ref();
+        // While runs write both, the CSV (written on the control thread, never behind)
+        // is read when present; a log of only `log.mcap` is read from it.
+        let mcap = if path.is_dir() {
+            Some(path.join(MCAP_FILE)).filter(|p| p.is_file() && !path.join(CSV_FILE).is_file())
+        } else {
+            Some(path.to_path_buf()).filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        };
+        if let Some(mcap) = mcap {
+            let log = super::mcap_reader::read(&mcap)?;
+            return Ok(Self {
+                csv_path: mcap,
+                header: Some(log.header),
+                time_name: TIME_COLUMN.to_string(),
+                time: log.time,
+                columns: log.columns,
+                data: log.data,
+            });
+        }
         let (csv_path, header_path) = if path.is_dir() {
             (path.join(CSV_FILE), path.join(HEADER_FILE))
         } else {
@@ -181,9 +201,32 @@ impl LogReader {
         })
     }
 
-    /// The CSV file that was read.
+    /// The file that was read (`log.csv` or `log.mcap`).
     pub fn csv_path(&self) -> &Path {
         &self.csv_path
+    }
+
+    /// Writes the log as `log.csv` (the format of the [module docs](super)): the same
+    /// bytes the CSV writer writes for the same rows.
+    pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
+        super::csv::write_field(out, &self.time_name)?;
+        for c in &self.columns {
+            out.write_all(b",")?;
+            super::csv::write_field(out, &c.name)?;
+        }
+        out.write_all(b"\n")?;
+        for (row, t) in self.time.iter().enumerate() {
+            write!(out, "{t:?}")?;
+            for data in &self.data {
+                out.write_all(b",")?;
+                match data {
+                    ColumnData::Number(v) => write!(out, "{:?}", v[row])?,
+                    ColumnData::Text(v) => super::csv::write_field(out, &v[row])?,
+                }
+            }
+            out.write_all(b"\n")?;
+        }
+        Ok(())
     }
 
     /// The whole `header.json`, if there was one.

@@ -264,14 +264,25 @@ impl Logger {
         Ok(())
     }
 
-    fn write_header_json(&self, complete: bool) -> Result<(), LogError> {
+    /// The numeric row as set for the next record.
+    pub(crate) fn numbers(&self) -> &[f64] {
+        &self.numbers
+    }
+
+    /// The string columns as set for the next record.
+    pub(crate) fn texts(&self) -> &[String] {
+        &self.texts
+    }
+
+    /// The content of `header.json`; `complete` as after [`Logger::finish`].
+    pub(crate) fn header_value(&self, complete: bool) -> Value {
         let mut columns = vec![json!({"name": TIME_COLUMN, "unit": "s", "kind": "number"})];
         columns.extend(
             self.columns
                 .iter()
                 .map(|c| json!({"name": c.name, "unit": c.unit, "kind": c.kind.as_str()})),
         );
-        let header = json!({
+        json!({
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
             "csv": CSV_FILE,
@@ -282,7 +293,11 @@ impl Logger {
             "rows": if complete { json!(self.rows) } else { Value::Null },
             "t_end": if complete { json!(self.last_t) } else { Value::Null },
             "complete": complete,
-        });
+        })
+    }
+
+    fn write_header_json(&self, complete: bool) -> Result<(), LogError> {
+        let header = self.header_value(complete);
         let path = self.dir.join(HEADER_FILE);
         // Write beside and rename, so a crash mid-write never leaves a truncated header.
         let tmp = self.dir.join(format!("{HEADER_FILE}.tmp"));

@@ -33,7 +33,8 @@ use crate::controller::Controller;
 use crate::datastore::DataStore;
 use crate::fsm::Fsm;
 use crate::log::{
-    DirLock, LogError, LogSchema, Logger, NumId, NumRange, TextId, CSV_FILE, HEADER_FILE,
+    DirLock, FrameTree, LogError, LogSchema, Logger, McapLogger, NumId, NumRange, TextId,
+    CSV_FILE, HEADER_FILE, MCAP_FILE,
 };
 use crate::manifest::LogSpec;
 use crate::model::RootJoint;
@@ -191,6 +192,9 @@ pub struct RunLogger {
     dir: PathBuf,
     /// `None` only until the first step when prefix columns are pending.
     log: Option<Logger>,
+    /// The same rows as `log.mcap`, with the link poses; opened with `log`, or at the
+    /// first step when prefix columns were pending.
+    mcap: Option<McapLogger>,
     pending: Option<PendingLog>,
     datastore: Vec<DatastoreColumn>,
     /// Wall-clock timings, kept apart so that `log.csv` is identical for identical runs.
@@ -261,7 +265,7 @@ impl RunLogger {
             if stale.exists() {
                 std::fs::remove_file(&stale).map_err(|e| LogError::io(&stale, e))?;
             }
-        } else if let Some(file) = [CSV_FILE, HEADER_FILE]
+        } else if let Some(file) = [CSV_FILE, HEADER_FILE, MCAP_FILE]
             .into_iter()
             .find(|f| d.join(f).exists())
         {
@@ -302,9 +306,10 @@ impl RunLogger {
             };
             (None, Some(pending))
         };
-        Ok(RunLogger {
+        let mut run_logger = RunLogger {
             dir: dir.as_ref().to_path_buf(),
             log,
+            mcap: None,
             pending,
             datastore,
             timing_log: Some(timing_log),
@@ -324,7 +329,49 @@ impl RunLogger {
             dump_written: false,
             flushed_at: 0.0,
             _lock: lock,
-        })
+        };
+        run_logger.open_mcap(ctl)?;
+        Ok(run_logger)
+    }
+
+    /// Opens `log.mcap` once the CSV logger exists (its columns and header are the MCAP's).
+    fn open_mcap(&mut self, ctl: &Controller) -> Result<(), LogError> {
+        let Some(log) = self.log.as_ref().filter(|_| self.mcap.is_none()) else {
+            return Ok(());
+        };
+        let mut header = log.header_value(false);
+        header["mcap"] = crate::log::MCAP_FILE.into();
+        let urdfs: Vec<(String, String)> = ctl
+            .robots
+            .iter()
+            .filter_map(|r| Some((r.name.clone(), r.module.as_ref()?.urdf().to_string())))
+            .collect();
+        let trees = ctl.robots.iter().map(frame_tree).collect();
+        self.mcap = Some(McapLogger::create(&self.dir, log.columns(), &header, &urdfs, trees)?);
+        Ok(())
+    }
+
+    /// Queues this step's row and link poses to `log.mcap` (before the CSV row is
+    /// recorded, which clears the events).
+    fn record_mcap(&mut self, ctl: &Controller, flush: bool) -> Result<(), LogError> {
+        self.open_mcap(ctl)?;
+        let (Some(log), Some(mcap)) = (self.log.as_ref(), self.mcap.as_mut()) else {
+            return Ok(());
+        };
+        mcap.record(ctl.time, log.numbers(), log.texts(), |poses| {
+            let mut k = 0;
+            for r in &ctl.robots {
+                for pose in &r.data.li_mi {
+                    let m = &pose.rotation;
+                    let t = &pose.translation;
+                    poses[k] = [
+                        m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(1, 1)], m[(1, 2)],
+                        m[(2, 0)], m[(2, 1)], m[(2, 2)], t[0], t[1], t[2],
+                    ];
+                    k += 1;
+                }
+            }
+        }, flush)
     }
 
     /// The log directory.
@@ -453,9 +500,14 @@ impl RunLogger {
             timing.set(self.integrate, t.integrate_us);
             timing.record(now)?;
         }
-        log.record(now)?;
         // Flush when the next row would leave more than FLUSH_PERIOD unwritten.
-        if now + ctl.dt - self.flushed_at > FLUSH_PERIOD {
+        let flush = now + ctl.dt - self.flushed_at > FLUSH_PERIOD;
+        self.record_mcap(ctl, flush)?;
+        let Some(log) = self.log.as_mut() else {
+            return Ok(());
+        };
+        log.record(now)?;
+        if flush {
             self.flush()?;
             self.flushed_at = now;
         }
@@ -510,6 +562,9 @@ impl RunLogger {
         if let Some(timing) = self.timing_log.as_mut() {
             timing.flush()?;
         }
+        if let Some(mcap) = self.mcap.as_mut() {
+            mcap.flush()?;
+        }
         match self.log.as_mut() {
             Some(log) => log.flush(),
             None => Ok(()),
@@ -523,10 +578,42 @@ impl RunLogger {
         if let Some(timing) = self.timing_log.take() {
             timing.finish()?;
         }
-        match self.log.take() {
+        let log = self.log.take();
+        if let (Some(mcap), Some(log)) = (self.mcap.take(), log.as_ref()) {
+            let mut header = log.header_value(true);
+            header["mcap"] = crate::log::MCAP_FILE.into();
+            let waits = mcap.waits();
+            mcap.finish(header)?;
+            if waits > 0 {
+                crate::plugin::warn(&format!(
+                    "the log writer fell behind: the control loop waited for it {waits} times"
+                ));
+            }
+        }
+        match log {
             Some(log) => log.finish(),
             None => Ok(()),
         }
+    }
+}
+
+/// A robot's kinematic tree for the `/tf` channel of `log.mcap`.
+fn frame_tree(r: &crate::robot::Robot) -> FrameTree {
+    let m = &r.model;
+    let frames = m
+        .frames
+        .iter()
+        .map(|f| {
+            let q = nalgebra::UnitQuaternion::from_matrix(&f.placement.rotation);
+            let t = &f.placement.translation;
+            (f.name.clone(), f.body, [t[0], t[1], t[2], q.i, q.j, q.k, q.w])
+        })
+        .collect();
+    FrameTree {
+        robot: r.name.clone(),
+        bodies: m.body_names.clone(),
+        parents: m.parents.clone(),
+        frames,
     }
 }
 
