@@ -79,17 +79,19 @@ fn export(log: &Path, out: &Path) {
 fn a_run_writes_an_mcap_whose_csv_export_is_the_csv_it_wrote() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("log");
-    // 1.2 s at 12 ms: 100 steps.
-    run_to_end(&stand(dir.path(), 1.2), &log);
+    // 6 s at 12 ms: 500 steps, enough for the rows to outweigh the fixed part (the
+    // 28 kB URDF attachment, schemas, summary), which makes a 100-row MCAP larger than
+    // its CSV (107 kB against 77 kB).
+    run_to_end(&stand(dir.path(), 6.0), &log);
     let mcap = log.join(MCAP_FILE);
     // Before: no log.mcap was written.
     assert!(mcap.is_file(), "no {}", mcap.display());
     let reader = LogReader::open(&mcap).expect("log.mcap reads");
-    assert_eq!(reader.len(), 100);
+    assert_eq!(reader.len(), 500);
     let header = reader.header().unwrap();
     assert_eq!(header["complete"], true);
-    assert_eq!(header["rows"], 100);
-    assert_eq!(header["writer_waits"].as_u64().is_some(), true);
+    assert_eq!(header["rows"], 500);
+    assert!(header["writer_waits"].as_u64().is_some(), "{header}");
     // Every column of the CSV, with the same values (bits; NaN as NaN).
     let csv = LogReader::open(log.join(CSV_FILE)).unwrap();
     assert_eq!(reader.columns(), csv.columns());
@@ -108,12 +110,15 @@ fn a_run_writes_an_mcap_whose_csv_export_is_the_csv_it_wrote() {
     let info = tact().args(["log", "info"]).arg(&mcap).output().unwrap();
     let info = String::from_utf8_lossy(&info.stdout);
     for expected in [
-        "/tf  [foxglove.FrameTransforms]  100 messages",
-        "/pepper/q  [tact.pepper.q]  100 messages",
-        "/tact/time  [tact.Time]  100 messages",
+        "/tf  [foxglove.FrameTransforms]  500 messages",
+        "/pepper/q  [tact.pepper.q]  500 messages",
+        "/tact/time  [tact.Time]  500 messages",
         "attachment: pepper.urdf",
     ] {
-        assert!(info.contains(expected), "`tact log info` lacks {expected:?}:\n{info}");
+        assert!(
+            info.contains(expected),
+            "`tact log info` lacks {expected:?}:\n{info}"
+        );
     }
     let (m, c) = (
         std::fs::metadata(&mcap).unwrap().len(),
@@ -207,7 +212,10 @@ fn sigkill_leaves_an_mcap_readable_up_to_its_last_chunk() {
     let start = Instant::now();
     while csv_rows() < 300 {
         assert!(run.0.try_wait().unwrap().is_none(), "tact run ended early");
-        assert!(start.elapsed() < Duration::from_secs(120), "no rows after 120 s");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no rows after 120 s"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
     std::thread::sleep(Duration::from_millis(200));
@@ -220,7 +228,11 @@ fn sigkill_leaves_an_mcap_readable_up_to_its_last_chunk() {
     run.0.wait().unwrap();
     let mcap = log.join(MCAP_FILE);
     let reader = LogReader::open(&mcap).expect("a killed run's log.mcap reads");
-    assert!(reader.len() >= 41, "{} rows: not even the first chunk", reader.len());
+    assert!(
+        reader.len() >= 41,
+        "{} rows: not even the first chunk",
+        reader.len()
+    );
     assert_eq!(reader.header().unwrap()["complete"], false);
     // The rows are the CSV's first rows, value for value.
     let csv = LogReader::open(log.join(CSV_FILE)).unwrap();
@@ -306,7 +318,10 @@ fn the_python_mcap_package_opens_the_log_and_decodes_its_transforms() {
     // The first transform: Pepper's root link in the world, a unit quaternion.
     let t = &out["first_tf"];
     assert_eq!(t["parent_frame_id"], "world");
-    assert!(t["child_frame_id"].as_str().unwrap().starts_with("pepper/"), "{t}");
+    assert!(
+        t["child_frame_id"].as_str().unwrap().starts_with("pepper/"),
+        "{t}"
+    );
     let r = &t["rotation"];
     let norm: f64 = ["x", "y", "z", "w"]
         .iter()

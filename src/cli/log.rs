@@ -83,7 +83,10 @@ fn export(args: ExportArgs) -> Result<()> {
         return w.flush().context("writing to stdout");
     }
     if out == reader.csv_path() {
-        bail!("{} is the log being read: choose another output with -o", out.display());
+        bail!(
+            "{} is the log being read: choose another output with -o",
+            out.display()
+        );
     }
     if out.exists() && !args.force {
         bail!(

@@ -141,7 +141,10 @@ impl TextChannel {
 
     pub fn metadata(&self) -> BTreeMap<String, String> {
         BTreeMap::from([
-            ("columns".to_string(), serde_json::json!([self.name]).to_string()),
+            (
+                "columns".to_string(),
+                serde_json::json!([self.name]).to_string(),
+            ),
             ("kind".to_string(), self.kind.as_str().to_string()),
         ])
     }
@@ -190,8 +193,7 @@ impl Layout {
                     .iter()
                     .any(|f| f.2.rsplit_once('.').map(|(_, x)| x) == Some(field))
             };
-            let own = field.is_empty()
-                || by_topic.get(&topic).is_some_and(|&g| taken(&numbers[g]));
+            let own = field.is_empty() || by_topic.get(&topic).is_some_and(|&g| taken(&numbers[g]));
             if own {
                 // A name without a dot, or whose field another column of the topic
                 // already has: a topic of its own, field `value`.
@@ -201,7 +203,9 @@ impl Layout {
                 });
             } else if let Some(&g) = by_topic.get(&topic) {
                 let key = json_key(false, field);
-                numbers[g].fields.push((key, n, c.name.clone(), c.unit.clone()));
+                numbers[g]
+                    .fields
+                    .push((key, n, c.name.clone(), c.unit.clone()));
             } else {
                 by_topic.insert(topic.clone(), numbers.len());
                 numbers.push(NumberGroup {
@@ -276,8 +280,19 @@ fn write_f32(out: &mut Vec<u8>, v: f64) {
     }
 }
 
-fn write_transform(out: &mut Vec<u8>, ns: u64, parent: &str, child: &str, p: &[f64; 7], first: bool) {
-    out.extend_from_slice(if first { b"{\"timestamp\":" } else { b",{\"timestamp\":" });
+fn write_transform(
+    out: &mut Vec<u8>,
+    ns: u64,
+    parent: &str,
+    child: &str,
+    p: &[f64; 7],
+    first: bool,
+) {
+    out.extend_from_slice(if first {
+        b"{\"timestamp\":"
+    } else {
+        b",{\"timestamp\":"
+    });
     write_stamp(out, ns);
     out.extend_from_slice(b",\"parent_frame_id\":");
     let _ = serde_json::to_writer(&mut *out, parent);
@@ -379,20 +394,37 @@ mod tests {
         let mut json = Vec::new();
         layout.numbers[0].write_json(&mut json, &[0.5, f64::NAN, 1.0, 2.0, 3.0]);
         // HeadYaw is row entry 0, HeadPitch entry 1 (NaN → null).
-        assert_eq!(String::from_utf8(json).unwrap(), r#"{"HeadYaw":0.5,"HeadPitch":null}"#);
+        assert_eq!(
+            String::from_utf8(json).unwrap(),
+            r#"{"HeadYaw":0.5,"HeadPitch":null}"#
+        );
         assert_eq!(layout.texts[0].topic, "/fsm/state");
     }
 
     #[test]
     fn numbers_round_trip() {
-        for v in [0.012, -3.0, 1.5e-9, 1e300, f64::INFINITY, f64::NEG_INFINITY, 0.1 + 0.2] {
+        for v in [
+            0.012,
+            -3.0,
+            1.5e-9,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.1 + 0.2,
+        ] {
             let mut out = Vec::new();
             write_number(&mut out, v);
             let parsed: serde_json::Value = serde_json::from_slice(&out).unwrap();
-            assert_eq!(read_number(Some(&parsed)).unwrap().to_bits(), v.to_bits(), "{v}");
+            assert_eq!(
+                read_number(Some(&parsed)).unwrap().to_bits(),
+                v.to_bits(),
+                "{v}"
+            );
         }
         let mut out = Vec::new();
         write_number(&mut out, f64::NAN);
-        assert!(read_number(Some(&serde_json::from_slice(&out).unwrap())).unwrap().is_nan());
+        assert!(read_number(Some(&serde_json::from_slice(&out).unwrap()))
+            .unwrap()
+            .is_nan());
     }
 }

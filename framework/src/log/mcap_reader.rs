@@ -80,7 +80,10 @@ pub(crate) fn read(path: &Path) -> Result<McapLog, LogError> {
                 let mut cols = Vec::new();
                 for n in &names {
                     let &i = index.get(n).ok_or_else(|| {
-                        error(format!("channel {} names column {n:?}, not in the header", c.topic))
+                        error(format!(
+                            "channel {} names column {n:?}, not in the header",
+                            c.topic
+                        ))
                     })?;
                     cols.push(i);
                 }
@@ -92,7 +95,10 @@ pub(crate) fn read(path: &Path) -> Result<McapLog, LogError> {
                     },
                 );
             }
-            mcap::records::Record::Message { header: h, data: payload } => {
+            mcap::records::Record::Message {
+                header: h,
+                data: payload,
+            } => {
                 let Some(channel) = channels.get(&h.channel_id) else {
                     continue;
                 };
@@ -100,7 +106,10 @@ pub(crate) fn read(path: &Path) -> Result<McapLog, LogError> {
                     continue; // transforms, foxglove.Log: not columns
                 }
                 let value: Value = serde_json::from_slice(&payload).map_err(|e| {
-                    error(format!("message {} of channel {}: {e}", h.sequence, h.channel_id))
+                    error(format!(
+                        "message {} of channel {}: {e}",
+                        h.sequence, h.channel_id
+                    ))
                 })?;
                 let row = h.sequence as usize;
                 if channel.time {

@@ -235,7 +235,10 @@ impl McapLogger {
         }
         debug_assert_eq!(row.poses.len(), self.poses);
         poses(&mut row.poses);
-        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(Msg::Row(row)).is_ok());
+        let sent = self
+            .tx
+            .as_ref()
+            .is_some_and(|tx| tx.send(Msg::Row(row)).is_ok());
         if !sent {
             return Err(self.thread_ended());
         }
@@ -337,12 +340,17 @@ impl Channels {
         let time = w.add_channel(time_schema, TIME_TOPIC, "json", &BTreeMap::new())?;
         let mut numbers = Vec::new();
         for group in &layout.numbers {
-            let schema = w.add_schema(&group.schema_name(), "jsonschema", group.schema().as_bytes())?;
+            let schema = w.add_schema(
+                &group.schema_name(),
+                "jsonschema",
+                group.schema().as_bytes(),
+            )?;
             numbers.push(w.add_channel(schema, &group.topic, "json", &group.metadata())?);
         }
         let mut texts = Vec::new();
         for text in &layout.texts {
-            let schema = w.add_schema(&text.schema_name(), "jsonschema", text.schema().as_bytes())?;
+            let schema =
+                w.add_schema(&text.schema_name(), "jsonschema", text.schema().as_bytes())?;
             texts.push(w.add_channel(schema, &text.topic, "json", &text.metadata())?);
         }
         let log_schema = w.add_schema("foxglove.Log", "jsonschema", LOG_SCHEMA.as_bytes())?;
@@ -422,9 +430,16 @@ impl WriterThread {
         for (group, &channel) in self.layout.numbers.iter().zip(&self.channels.numbers) {
             self.json.clear();
             group.write_json(&mut self.json, &row.numbers);
-            self.w.write_to_known_channel(&header(channel), &self.json)?;
+            self.w
+                .write_to_known_channel(&header(channel), &self.json)?;
         }
-        for (i, (text, &channel)) in self.layout.texts.iter().zip(&self.channels.texts).enumerate() {
+        for (i, (text, &channel)) in self
+            .layout
+            .texts
+            .iter()
+            .zip(&self.channels.texts)
+            .enumerate()
+        {
             let value = &row.texts[text.slot];
             let publish = match text.kind {
                 ColumnKind::Event => !value.is_empty(),
@@ -437,7 +452,8 @@ impl WriterThread {
             self.json.extend_from_slice(b"{\"value\":");
             let _ = serde_json::to_writer(&mut self.json, value);
             self.json.push(b'}');
-            self.w.write_to_known_channel(&header(channel), &self.json)?;
+            self.w
+                .write_to_known_channel(&header(channel), &self.json)?;
             if text.kind == ColumnKind::Event {
                 self.json.clear();
                 super::mcap_layout::write_log_json(&mut self.json, time, &text.name, value);

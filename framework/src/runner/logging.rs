@@ -33,8 +33,8 @@ use crate::controller::Controller;
 use crate::datastore::DataStore;
 use crate::fsm::Fsm;
 use crate::log::{
-    DirLock, FrameTree, LogError, LogSchema, Logger, McapLogger, NumId, NumRange, TextId,
-    CSV_FILE, HEADER_FILE, MCAP_FILE,
+    DirLock, FrameTree, LogError, LogSchema, Logger, McapLogger, NumId, NumRange, TextId, CSV_FILE,
+    HEADER_FILE, MCAP_FILE,
 };
 use crate::manifest::LogSpec;
 use crate::model::RootJoint;
@@ -347,7 +347,13 @@ impl RunLogger {
             .filter_map(|r| Some((r.name.clone(), r.module.as_ref()?.urdf().to_string())))
             .collect();
         let trees = ctl.robots.iter().map(frame_tree).collect();
-        self.mcap = Some(McapLogger::create(&self.dir, log.columns(), &header, &urdfs, trees)?);
+        self.mcap = Some(McapLogger::create(
+            &self.dir,
+            log.columns(),
+            &header,
+            &urdfs,
+            trees,
+        )?);
         Ok(())
     }
 
@@ -358,20 +364,37 @@ impl RunLogger {
         let (Some(log), Some(mcap)) = (self.log.as_ref(), self.mcap.as_mut()) else {
             return Ok(());
         };
-        mcap.record(ctl.time, log.numbers(), log.texts(), |poses| {
-            let mut k = 0;
-            for r in &ctl.robots {
-                for pose in &r.data.li_mi {
-                    let m = &pose.rotation;
-                    let t = &pose.translation;
-                    poses[k] = [
-                        m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(1, 1)], m[(1, 2)],
-                        m[(2, 0)], m[(2, 1)], m[(2, 2)], t[0], t[1], t[2],
-                    ];
-                    k += 1;
+        mcap.record(
+            ctl.time,
+            log.numbers(),
+            log.texts(),
+            |poses| {
+                // One pose per body of each robot's tree, as `frame_tree` listed them.
+                let mut slots = poses.iter_mut();
+                for r in &ctl.robots {
+                    let bodies = r.model.body_names.len();
+                    for (pose, slot) in r.data.li_mi.iter().take(bodies).zip(&mut slots) {
+                        let m = &pose.rotation;
+                        let t = &pose.translation;
+                        *slot = [
+                            m[(0, 0)],
+                            m[(0, 1)],
+                            m[(0, 2)],
+                            m[(1, 0)],
+                            m[(1, 1)],
+                            m[(1, 2)],
+                            m[(2, 0)],
+                            m[(2, 1)],
+                            m[(2, 2)],
+                            t[0],
+                            t[1],
+                            t[2],
+                        ];
+                    }
                 }
-            }
-        }, flush)
+            },
+            flush,
+        )
     }
 
     /// The log directory.
@@ -606,7 +629,11 @@ fn frame_tree(r: &crate::robot::Robot) -> FrameTree {
         .map(|f| {
             let q = nalgebra::UnitQuaternion::from_matrix(&f.placement.rotation);
             let t = &f.placement.translation;
-            (f.name.clone(), f.body, [t[0], t[1], t[2], q.i, q.j, q.k, q.w])
+            (
+                f.name.clone(),
+                f.body,
+                [t[0], t[1], t[2], q.i, q.j, q.k, q.w],
+            )
         })
         .collect();
     FrameTree {
