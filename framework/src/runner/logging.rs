@@ -20,11 +20,15 @@
 //! (sorted by key); with prefixes the CSV is therefore created at the first step. Entries
 //! that appear later under a prefix are not logged: list them in `datastore`.
 //!
+//! The same rows also go to `DIR/log.mcap` ([`McapLogger`], written by a thread of its
+//! own), with each robot's link poses (`/tf`, from the kinematics the step computed) and
+//! URDF; see [`crate::log`] for its channels.
+//!
 //! # Safety of the files
 //!
 //! The run holds the directory's lock ([`DirLock`]) from creation to the end: a second run
 //! into it fails at once. A directory that already holds a log (`log.csv` or
-//! `header.json`) is refused unless overwriting is asked for (`tact run --force`); then a
+//! `header.json`, or `log.mcap`) is refused unless overwriting is asked for (`tact run --force`); then a
 //! stale `qp_failure.json` is removed too. Rows reach the file at least every
 //! [`FLUSH_PERIOD`] of controller time, whole, so a killed run loses at most that much and
 //! its `log.csv` still ends with a complete row.
