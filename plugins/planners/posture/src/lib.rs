@@ -10,7 +10,10 @@ pub mod cloud;
 pub mod fit;
 pub mod format;
 pub mod hull;
+pub mod parts;
+pub mod perception;
 pub mod ply;
+pub mod segmentation;
 pub mod synthetic;
 pub mod trim;
 

@@ -1,0 +1,400 @@
+//! Segmentation of a perceived frame into 16 body-part sub-clouds (thesis §3.3.2).
+//!
+//! On the frame's likelihood maps, depth image and keypoints only:
+//! 1. each part's likelihood is thresholded at σ = 40 % into a binary mask;
+//! 2. the masks are dilated (a square of `dilation_px`), closing small holes and widening
+//!    the borders;
+//! 3. the head mask gets an ellipse of a head's width and height (at the depth measured at
+//!    the face centre) around the face-centre keypoint;
+//! 4. the torso mask gets the polygon of the visible shoulder and hip keypoints (at least 3),
+//!    and the masks of the parts that occlude the torso (upper arms, forearms, hands) are
+//!    subtracted from it where they respond at least as strongly as the torso, as
+//!    thresholded, before their dilation. (Subtracting the dilated masks everywhere gave the
+//!    torso's pixels along the arm and at the shoulder, where the arm's response spreads over
+//!    the torso, to the arm: 1090 of the left upper arm's 5351 points in
+//!    tests/perc_segmentation.rs' front view, and still 712 with the undilated masks.)
+//! 5. a pixel in several masks goes to the part of highest likelihood there (the thesis does
+//!    not say how overlaps are resolved; this keeps the sub-clouds disjoint);
+//! 6. every pixel with depth is back-projected with the intrinsics;
+//! 7. outlier filtering: a point needs `min_neighbours` points of its part within
+//!    `neighbour_radius` in its image neighbourhood (removes flying pixels and speckle), and
+//!    only the connected pieces (8-neighbours closer than `cluster_tolerance` in 3D) of at
+//!    least `min_cluster_fraction` of the part's largest piece are kept (removes the
+//!    background a dilated mask or a spurious response picked up);
+//! 8. the points go to the world frame, and each sub-cloud is voxel down-sampled to at most
+//!    `max_points` (≈ 3000 on the contact part, as in the thesis' Table 3.1).
+//!
+//! Steps 6–7 use the image's organisation (neighbours are pixels), as PCL does for organised
+//! clouds, so no k-d tree is needed.
+
+use crate::cloud::{voxel_downsample, voxel_size_for};
+use crate::parts::{Part, PartClouds};
+use crate::perception::scene::NOTHING;
+use crate::perception::{Frame, KeypointKind};
+use nalgebra::Vector3;
+
+/// Settings of the segmentation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentOptions {
+    /// Likelihood threshold σ of a mask.
+    pub threshold: f32,
+    /// Dilation half-width (pixels).
+    pub dilation_px: usize,
+    /// Head width and height (m) of the ellipse around the face centre.
+    pub head_size: (f64, f64),
+    /// Keypoints below this confidence are not used.
+    pub keypoint_confidence: f64,
+    /// Half-width of the neighbourhood of the outlier filter (pixels).
+    pub neighbour_window: usize,
+    /// Radius within which neighbours count (m).
+    pub neighbour_radius: f64,
+    /// Neighbours a point needs to be kept.
+    pub min_neighbours: usize,
+    /// Largest 3D gap (m) between neighbouring pixels of one connected piece.
+    pub cluster_tolerance: f64,
+    /// Pieces smaller than this fraction of the part's largest piece are dropped.
+    pub min_cluster_fraction: f64,
+    /// Most points a sub-cloud keeps after voxel down-sampling.
+    pub max_points: usize,
+}
+
+impl Default for SegmentOptions {
+    /// The thesis' σ = 40 %; a 2-pixel dilation; a 0.16 × 0.22 m head (adult head breadth and
+    /// chin-to-vertex height); keypoints at σ too; at least 4 of the 24 neighbours in a
+    /// 5 × 5 window within 1.5 cm (at 1 m a pixel spans 2.4 mm, so a surface point has
+    /// 20 or more); pieces joined across gaps under 2 cm; pieces of a quarter of the
+    /// largest kept; 3000 points.
+    fn default() -> Self {
+        SegmentOptions {
+            threshold: 0.4,
+            dilation_px: 2,
+            head_size: (0.16, 0.22),
+            keypoint_confidence: 0.4,
+            neighbour_window: 2,
+            neighbour_radius: 0.015,
+            min_neighbours: 4,
+            cluster_tolerance: 0.02,
+            min_cluster_fraction: 0.25,
+            max_points: 3000,
+        }
+    }
+}
+
+/// The segmentation of one frame.
+#[derive(Debug, Clone)]
+pub struct Segmentation {
+    /// The 16 sub-clouds in the world frame, down-sampled.
+    pub clouds: PartClouds,
+    /// Per pixel, the part index it was assigned to after filtering, [`NOTHING`] if none.
+    pub labels: Vec<u8>,
+    /// Points per part after filtering, before down-sampling.
+    pub filtered_points: [usize; Part::COUNT],
+}
+
+/// The parts whose masks are subtracted from the torso's (they lie in front of it).
+pub const TORSO_OCCLUDERS: [Part; 6] = [
+    Part::RUpperArm,
+    Part::RForearm,
+    Part::RHand,
+    Part::LUpperArm,
+    Part::LForearm,
+    Part::LHand,
+];
+
+/// Segments `frame` into 16 sub-clouds.
+pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
+    let sensor = &frame.sensor;
+    let (w, h) = (sensor.width, sensor.height);
+    let n = w * h;
+    // 1. Thresholded masks; 2. dilated.
+    let thresholded: Vec<Vec<bool>> = Part::ALL
+        .iter()
+        .map(|&p| {
+            let mut m = vec![false; n];
+            for y in 0..h {
+                for x in 0..w {
+                    m[y * w + x] = frame.likelihood.at(p, x, y) >= options.threshold;
+                }
+            }
+            m
+        })
+        .collect();
+    let mut masks: Vec<Vec<bool>> = thresholded
+        .iter()
+        .map(|m| dilate(m, w, h, options.dilation_px))
+        .collect();
+    let keypoint = |k: KeypointKind| {
+        frame
+            .keypoint(k)
+            .filter(|kp| kp.confidence >= options.keypoint_confidence)
+    };
+    // 3. The head ellipse at the face centre's measured depth.
+    if let Some(face) = keypoint(KeypointKind::FaceCentre) {
+        if let Some(z) = median_depth(frame, face.x, face.y, 3) {
+            let a = options.head_size.0 / 2.0 * sensor.fx / z;
+            let b = options.head_size.1 / 2.0 * sensor.fy / z;
+            let head = &mut masks[Part::Head.index()];
+            for_each_pixel_in_box(w, h, face.x - a, face.x + a, face.y - b, face.y + b, |x, y| {
+                let (dx, dy) = ((x as f64 + 0.5 - face.x) / a, (y as f64 + 0.5 - face.y) / b);
+                if dx * dx + dy * dy <= 1.0 {
+                    head[y * w + x] = true;
+                }
+            });
+        }
+    }
+    // 4. The torso polygon, then the occluders out of the torso.
+    let corners: Vec<(f64, f64)> = [
+        KeypointKind::RShoulder,
+        KeypointKind::LShoulder,
+        KeypointKind::LHip,
+        KeypointKind::RHip,
+    ]
+    .into_iter()
+    .filter_map(keypoint)
+    .map(|k| (k.x, k.y))
+    .collect();
+    if corners.len() >= 3 {
+        let (x0, x1) = min_max(corners.iter().map(|c| c.0));
+        let (y0, y1) = min_max(corners.iter().map(|c| c.1));
+        let torso = &mut masks[Part::Torso.index()];
+        for_each_pixel_in_box(w, h, x0, x1, y0, y1, |x, y| {
+            if inside_polygon(&corners, x as f64 + 0.5, y as f64 + 0.5) {
+                torso[y * w + x] = true;
+            }
+        });
+    }
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if !masks[Part::Torso.index()][i] {
+                continue;
+            }
+            let torso = frame.likelihood.at(Part::Torso, x, y);
+            if TORSO_OCCLUDERS
+                .iter()
+                .any(|p| thresholded[p.index()][i] && frame.likelihood.at(*p, x, y) >= torso)
+            {
+                masks[Part::Torso.index()][i] = false;
+            }
+        }
+    }
+    // 5. One part per pixel with depth; 6. back-projection (optical frame).
+    let mut labels = vec![NOTHING; n];
+    let mut points = vec![Vector3::zeros(); n];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let Some(z) = frame.depth_m(x, y) else {
+                continue;
+            };
+            let best = Part::ALL
+                .iter()
+                .filter(|p| masks[p.index()][i])
+                .map(|&p| (p, frame.likelihood.at(p, x, y)))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((p, _)) = best {
+                labels[i] = p.index() as u8;
+                points[i] = sensor.back_project(x, y, z);
+            }
+        }
+    }
+    // 7. Outlier filter, then connected pieces.
+    labels = radius_filter(&labels, &points, w, h, options);
+    labels = keep_large_pieces(&labels, &points, w, h, options);
+    // 8. World frame and down-sampling.
+    let mut raw: Vec<Vec<Vector3<f64>>> = vec![Vec::new(); Part::COUNT];
+    for i in 0..n {
+        if labels[i] != NOTHING {
+            raw[labels[i] as usize].push(frame.camera.transform_point(&points[i]));
+        }
+    }
+    let mut clouds = PartClouds::new();
+    let mut filtered_points = [0; Part::COUNT];
+    for p in Part::ALL {
+        let pts = std::mem::take(&mut raw[p.index()]);
+        filtered_points[p.index()] = pts.len();
+        let kept = if pts.len() > options.max_points {
+            voxel_downsample(&pts, voxel_size_for(&pts, options.max_points))
+        } else {
+            pts
+        };
+        clouds.set(p, kept);
+    }
+    Segmentation {
+        clouds,
+        labels,
+        filtered_points,
+    }
+}
+
+/// Square dilation of half-width `r` (separable: rows, then columns).
+fn dilate(m: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
+    if r == 0 {
+        return m.to_vec();
+    }
+    let mut rows = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let (a, b) = (x.saturating_sub(r), (x + r).min(w - 1));
+            rows[y * w + x] = m[y * w + a..=y * w + b].iter().any(|&v| v);
+        }
+    }
+    let mut out = vec![false; w * h];
+    for y in 0..h {
+        let (a, b) = (y.saturating_sub(r), (y + r).min(h - 1));
+        for x in 0..w {
+            out[y * w + x] = (a..=b).any(|yy| rows[yy * w + x]);
+        }
+    }
+    out
+}
+
+/// Median valid depth (m) in the (2r+1)² window around (x, y).
+fn median_depth(frame: &Frame, x: f64, y: f64, r: usize) -> Option<f64> {
+    let (w, h) = (frame.sensor.width, frame.sensor.height);
+    let (cx, cy) = (x as usize, y as usize);
+    let mut d: Vec<f64> = (cy.saturating_sub(r)..=(cy + r).min(h - 1))
+        .flat_map(|yy| (cx.saturating_sub(r)..=(cx + r).min(w - 1)).map(move |xx| (xx, yy)))
+        .filter_map(|(xx, yy)| frame.depth_m(xx, yy))
+        .collect();
+    if d.is_empty() {
+        return None;
+    }
+    d.sort_by(f64::total_cmp);
+    Some(d[d.len() / 2])
+}
+
+fn min_max(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
+}
+
+/// Calls `f` on every pixel whose centre may lie in [x0, x1] × [y0, y1], clipped to the image.
+fn for_each_pixel_in_box(
+    w: usize,
+    h: usize,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    mut f: impl FnMut(usize, usize),
+) {
+    let clip = |v: f64, n: usize| v.clamp(0.0, (n - 1) as f64) as usize;
+    for y in clip(y0.floor(), h)..=clip(y1.ceil(), h) {
+        for x in clip(x0.floor(), w)..=clip(x1.ceil(), w) {
+            f(x, y);
+        }
+    }
+}
+
+/// Even-odd point-in-polygon test.
+fn inside_polygon(poly: &[(f64, f64)], x: f64, y: f64) -> bool {
+    let mut inside = false;
+    let mut j = poly.len() - 1;
+    for i in 0..poly.len() {
+        let ((xi, yi), (xj, yj)) = (poly[i], poly[j]);
+        if (yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+/// Drops points with fewer than `min_neighbours` same-part points within the radius in
+/// their window.
+fn radius_filter(
+    labels: &[u8],
+    points: &[Vector3<f64>],
+    w: usize,
+    h: usize,
+    o: &SegmentOptions,
+) -> Vec<u8> {
+    let r = o.neighbour_window;
+    let r2 = o.neighbour_radius * o.neighbour_radius;
+    let mut out = labels.to_vec();
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if labels[i] == NOTHING {
+                continue;
+            }
+            let mut count = 0;
+            'window: for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
+                for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
+                    let j = yy * w + xx;
+                    if j != i && labels[j] == labels[i] && (points[j] - points[i]).norm_squared() < r2
+                    {
+                        count += 1;
+                        if count >= o.min_neighbours {
+                            break 'window;
+                        }
+                    }
+                }
+            }
+            if count < o.min_neighbours {
+                out[i] = NOTHING;
+            }
+        }
+    }
+    out
+}
+
+/// Keeps, per part, the connected pieces of at least `min_cluster_fraction` of its largest.
+fn keep_large_pieces(
+    labels: &[u8],
+    points: &[Vector3<f64>],
+    w: usize,
+    h: usize,
+    o: &SegmentOptions,
+) -> Vec<u8> {
+    let n = w * h;
+    let tol2 = o.cluster_tolerance * o.cluster_tolerance;
+    let mut piece = vec![usize::MAX; n];
+    // (part, size) of each piece.
+    let mut pieces: Vec<(u8, usize)> = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..n {
+        if labels[start] == NOTHING || piece[start] != usize::MAX {
+            continue;
+        }
+        let id = pieces.len();
+        let part = labels[start];
+        let mut size = 0;
+        piece[start] = id;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            size += 1;
+            let (x, y) = (i % w, i / w);
+            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                    let j = yy * w + xx;
+                    if piece[j] == usize::MAX
+                        && labels[j] == part
+                        && (points[j] - points[i]).norm_squared() < tol2
+                    {
+                        piece[j] = id;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        pieces.push((part, size));
+    }
+    let mut largest = [0usize; Part::COUNT];
+    for &(part, size) in &pieces {
+        largest[part as usize] = largest[part as usize].max(size);
+    }
+    (0..n)
+        .map(|i| {
+            if labels[i] == NOTHING {
+                return NOTHING;
+            }
+            let (part, size) = pieces[piece[i]];
+            if size as f64 >= o.min_cluster_fraction * largest[part as usize] as f64 {
+                part
+            } else {
+                NOTHING
+            }
+        })
+        .collect()
+}
