@@ -9,6 +9,7 @@ pub mod manifest;
 pub mod model;
 pub mod observer;
 pub mod pg;
+pub mod pg_perceive;
 pub mod plot;
 pub mod plugins;
 pub mod qp;

@@ -35,6 +35,8 @@ pub enum PgCommand {
     FitSurface(FitArgs),
     /// Evaluate a surface file at (u, v) pairs: points, derivatives, normals.
     EvalSurface(EvalArgs),
+    /// Render a scene's depth camera view and segment it into 16 body-part sub-clouds.
+    Perceive(super::pg_perceive::PerceiveArgs),
 }
 
 /// Arguments of `tact pg fit-surface`.
@@ -88,6 +90,7 @@ pub fn run(cmd: PgCommand) -> Result<()> {
     match cmd {
         PgCommand::FitSurface(args) => fit_surface(args),
         PgCommand::EvalSurface(args) => eval_surface(args),
+        PgCommand::Perceive(args) => super::pg_perceive::run(args),
     }
 }
 
