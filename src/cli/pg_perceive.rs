@@ -309,10 +309,8 @@ fn camera_on_robot(
         .map_err(|e| anyhow!("{file}: perception.camera: {e}"))?;
     let mut robot = Robot::from_module(name, Arc::from(module), Some(RootJoint::Fixed))
         .map_err(|e| anyhow!("{file}: perception.camera: {e}"))?;
-    Arc::make_mut(&mut robot.model).placements[0] = Transform::from_xyz_rpy(
-        r.position.unwrap_or([0.0; 3]),
-        r.rpy.unwrap_or([0.0; 3]),
-    );
+    Arc::make_mut(&mut robot.model).placements[0] =
+        Transform::from_xyz_rpy(r.position.unwrap_or([0.0; 3]), r.rpy.unwrap_or([0.0; 3]));
     let mut q = robot.q.clone();
     for (joint, value) in r.posture.iter().chain(&cam.posture) {
         let b = robot.joint(joint).ok_or_else(|| {
@@ -330,8 +328,19 @@ fn camera_on_robot(
 
 fn write_outputs(dir: &Path, frame: &Frame, seg: &Segmentation) -> Result<()> {
     let (w, h) = (frame.sensor.width as u32, frame.sensor.height as u32);
-    let bytes: Vec<u8> = frame.depth_mm.iter().flat_map(|d| d.to_be_bytes()).collect();
-    write_png(&dir.join("depth.png"), w, h, png::ColorType::Grayscale, png::BitDepth::Sixteen, &bytes)?;
+    let bytes: Vec<u8> = frame
+        .depth_mm
+        .iter()
+        .flat_map(|d| d.to_be_bytes())
+        .collect();
+    write_png(
+        &dir.join("depth.png"),
+        w,
+        h,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &bytes,
+    )?;
     let (lo, hi) = frame
         .depth_mm
         .iter()
@@ -341,9 +350,22 @@ fn write_outputs(dir: &Path, frame: &Frame, seg: &Segmentation) -> Result<()> {
     let view: Vec<u8> = frame
         .depth_mm
         .iter()
-        .map(|&d| if d == 0 { 0 } else { (255.0 - 215.0 * (d - lo) as f64 / span) as u8 })
+        .map(|&d| {
+            if d == 0 {
+                0
+            } else {
+                (255.0 - 215.0 * (d - lo) as f64 / span) as u8
+            }
+        })
         .collect();
-    write_png(&dir.join("depth_view.png"), w, h, png::ColorType::Grayscale, png::BitDepth::Eight, &view)?;
+    write_png(
+        &dir.join("depth_view.png"),
+        w,
+        h,
+        png::ColorType::Grayscale,
+        png::BitDepth::Eight,
+        &view,
+    )?;
     let l = &frame.likelihood;
     for p in Part::ALL {
         let map: Vec<u8> = l.maps[p.index()]
@@ -368,7 +390,14 @@ fn write_outputs(dir: &Path, frame: &Frame, seg: &Segmentation) -> Result<()> {
             None => [g / 2, g / 2, g / 2],
         })
         .collect();
-    write_png(&dir.join("labels.png"), w, h, png::ColorType::Rgb, png::BitDepth::Eight, &rgb)?;
+    write_png(
+        &dir.join("labels.png"),
+        w,
+        h,
+        png::ColorType::Rgb,
+        png::BitDepth::Eight,
+        &rgb,
+    )?;
     for (p, cloud) in seg.clouds.iter() {
         let path = dir.join(format!("{}.ply", p.name()));
         let mut out = std::io::BufWriter::new(
@@ -398,7 +427,8 @@ fn write_png(
     depth: png::BitDepth,
     data: &[u8],
 ) -> Result<()> {
-    let file = std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     enc.set_color(colour);
     enc.set_depth(depth);

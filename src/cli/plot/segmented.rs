@@ -49,7 +49,9 @@ pub fn draw(path: &Path, clouds: &PartClouds, camera: &Transform) -> Result<()> 
     let range = |f: &dyn Fn(&nalgebra::Vector3<f64>) -> f64| {
         let (lo, hi) = all
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(f(p)), b.max(f(p))));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(f(p)), b.max(f(p)))
+            });
         let pad = 0.05 * (hi - lo).max(0.1);
         (lo - pad)..(hi + pad)
     };

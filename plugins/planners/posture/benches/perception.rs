@@ -5,7 +5,9 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use tact_posture_generation::perception::setup::{phri_chair, place_person, scene_of, seated_posture};
+use tact_posture_generation::perception::setup::{
+    phri_chair, place_person, scene_of, seated_posture,
+};
 use tact_posture_generation::perception::{
     look_at, perceive, DepthSensor, LikelihoodModel, NoiseModel, Scene,
 };
@@ -29,7 +31,10 @@ fn scene() -> Scene {
 
 /// The camera of tests/perc_segmentation.rs: Pepper's head height, ≈ 1 m from the left arm.
 fn camera() -> tact_framework::spatial::Transform {
-    look_at(Vector3::new(0.35, -0.45, 1.25), Vector3::new(1.15, -0.1, 0.85))
+    look_at(
+        Vector3::new(0.35, -0.45, 1.25),
+        Vector3::new(1.15, -0.1, 0.85),
+    )
 }
 
 /// Segmentation of one 640 × 576 frame into 16 down-sampled sub-clouds.

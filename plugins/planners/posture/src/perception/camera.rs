@@ -140,8 +140,5 @@ pub fn look_at(eye: Vector3<f64>, target: Vector3<f64>) -> tact_framework::spati
     let z = (target - eye).normalize();
     let x = z.cross(&Vector3::z()).normalize();
     let y = z.cross(&x);
-    tact_framework::spatial::Transform::new(
-        nalgebra::Matrix3::from_columns(&[x, y, z]),
-        eye,
-    )
+    tact_framework::spatial::Transform::new(nalgebra::Matrix3::from_columns(&[x, y, z]), eye)
 }

@@ -149,10 +149,7 @@ pub fn likelihood_maps(
         }
     }
     let sigma = model.blur_px / s as f64;
-    let blurred: Vec<Vec<f32>> = indicator
-        .iter()
-        .map(|m| blur(m, cw, ch, sigma))
-        .collect();
+    let blurred: Vec<Vec<f32>> = indicator.iter().map(|m| blur(m, cw, ch, sigma)).collect();
     let mut r = rng(seed, stream::LIKELIHOOD);
     let mut maps = Vec::with_capacity(Part::COUNT);
     for part in Part::ALL {

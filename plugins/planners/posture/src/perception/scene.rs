@@ -134,9 +134,16 @@ impl PartMap {
                 ],
             ),
         ] {
-            for (link, part) in ["ArmLink", "ForearmLink", "HandLink", "LegLink", "ShinLink", "AnkleLink"]
-                .into_iter()
-                .zip(parts)
+            for (link, part) in [
+                "ArmLink",
+                "ForearmLink",
+                "HandLink",
+                "LegLink",
+                "ShinLink",
+                "AnkleLink",
+            ]
+            .into_iter()
+            .zip(parts)
             {
                 links.push((format!("{s}{link}"), part));
             }
@@ -153,7 +160,11 @@ impl PartMap {
             // The head sphere's centre; the mid-shoulder point MIDS of the crate README; the
             // shoulder and hip joint centres (the arm and leg links' origins).
             keypoints: vec![
-                (KeypointKind::FaceCentre, "HeadLink".into(), [0.01, 0.0, 0.1]),
+                (
+                    KeypointKind::FaceCentre,
+                    "HeadLink".into(),
+                    [0.01, 0.0, 0.1],
+                ),
                 (KeypointKind::Neck, "TorsoLink".into(), [-0.05, 0.0, 0.35]),
                 (KeypointKind::RShoulder, "RArmLink".into(), [0.0; 3]),
                 (KeypointKind::LShoulder, "LArmLink".into(), [0.0; 3]),
@@ -227,8 +238,8 @@ impl Scene {
                         .join(", ")
                 ))
             })?;
-            let pose = link_pose(&c.link, &format!("collision shape `{}`", c.name))?
-                .compose(&c.placement);
+            let pose =
+                link_pose(&c.link, &format!("collision shape `{}`", c.name))?.compose(&c.placement);
             self.add_shape(&c.name, Label::Part(part), &c.geometry, &pose)?;
         }
         if let Some(neck) = &parts.neck {
@@ -335,7 +346,12 @@ impl Scene {
     }
 
     /// The nearest hit of the ray from `origin` along unit `dir` within `max_distance`.
-    pub fn cast(&self, origin: &Vector3<f64>, dir: &Vector3<f64>, max_distance: f64) -> Option<Hit> {
+    pub fn cast(
+        &self,
+        origin: &Vector3<f64>,
+        dir: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<Hit> {
         let ray = Ray::new(to_glam(origin), to_glam(dir));
         let mut best: Option<Hit> = None;
         for (i, b) in self.bodies.iter().enumerate() {
@@ -344,12 +360,14 @@ impl Scene {
                 // Skip bodies whose bounding sphere the ray misses or that lie beyond the best.
                 let oc = c - origin;
                 let along = oc.dot(dir);
-                if along + r < 0.0 || along - r > limit || (oc - dir * along).norm_squared() > r * r {
+                if along + r < 0.0 || along - r > limit || (oc - dir * along).norm_squared() > r * r
+                {
                     continue;
                 }
             }
             if let Some(hit) = b.shape.cast_ray_and_get_normal(&b.pose, &ray, limit, true) {
-                if hit.time_of_impact > 0.0 && best.is_none_or(|h| hit.time_of_impact < h.distance) {
+                if hit.time_of_impact > 0.0 && best.is_none_or(|h| hit.time_of_impact < h.distance)
+                {
                     best = Some(Hit {
                         distance: hit.time_of_impact,
                         normal: from_glam(hit.normal),

@@ -15,7 +15,11 @@
 //!    tests/perc_segmentation.rs' front view, and still 712 with the undilated masks.)
 //! 5. a pixel in several masks goes to the part of highest likelihood there (the thesis does
 //!    not say how overlaps are resolved; this keeps the sub-clouds disjoint);
-//! 6. every pixel with depth is back-projected with the intrinsics;
+//! 6. every pixel with depth is back-projected with the intrinsics, except those next to a
+//!    pixel without depth or across a jump of more than `cluster_tolerance` (a time-of-flight
+//!    camera's mixed "flying" pixels sit there, and the ones that land within a centimetre of
+//!    a surface pass any density filter: on the seated person's back, seen over the chair,
+//!    they raised the fit's MSE from 0.2 to 1.1 mm² with a 13 mm worst point);
 //! 7. outlier filtering: a point needs `min_neighbours` points of its part within
 //!    `neighbour_radius` in its image neighbourhood (removes flying pixels and speckle), and
 //!    only the connected pieces (8-neighbours closer than `cluster_tolerance` in 3D) of at
@@ -50,8 +54,11 @@ pub struct SegmentOptions {
     pub neighbour_radius: f64,
     /// Neighbours a point needs to be kept.
     pub min_neighbours: usize,
-    /// Largest 3D gap (m) between neighbouring pixels of one connected piece.
+    /// Largest 3D gap (m) between neighbouring pixels of one connected piece (and largest
+    /// depth jump to a 4-neighbour of a point the edge filter keeps).
     pub cluster_tolerance: f64,
+    /// Drop the points on depth edges (next to no depth or to a jump).
+    pub edge_filter: bool,
     /// Pieces smaller than this fraction of the part's largest piece are dropped.
     pub min_cluster_fraction: f64,
     /// Most points a sub-cloud keeps after voxel down-sampling.
@@ -74,6 +81,7 @@ impl Default for SegmentOptions {
             neighbour_radius: 0.015,
             min_neighbours: 4,
             cluster_tolerance: 0.02,
+            edge_filter: true,
             min_cluster_fraction: 0.25,
             max_points: 3000,
         }
@@ -134,12 +142,20 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
             let a = options.head_size.0 / 2.0 * sensor.fx / z;
             let b = options.head_size.1 / 2.0 * sensor.fy / z;
             let head = &mut masks[Part::Head.index()];
-            for_each_pixel_in_box(w, h, face.x - a, face.x + a, face.y - b, face.y + b, |x, y| {
-                let (dx, dy) = ((x as f64 + 0.5 - face.x) / a, (y as f64 + 0.5 - face.y) / b);
-                if dx * dx + dy * dy <= 1.0 {
-                    head[y * w + x] = true;
-                }
-            });
+            for_each_pixel_in_box(
+                w,
+                h,
+                face.x - a,
+                face.x + a,
+                face.y - b,
+                face.y + b,
+                |x, y| {
+                    let (dx, dy) = ((x as f64 + 0.5 - face.x) / a, (y as f64 + 0.5 - face.y) / b);
+                    if dx * dx + dy * dy <= 1.0 {
+                        head[y * w + x] = true;
+                    }
+                },
+            );
         }
     }
     // 4. The torso polygon, then the occluders out of the torso.
@@ -187,6 +203,9 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
             let Some(z) = frame.depth_m(x, y) else {
                 continue;
             };
+            if options.edge_filter && on_depth_edge(frame, x, y, z, options.cluster_tolerance) {
+                continue;
+            }
             let best = Part::ALL
                 .iter()
                 .filter(|p| masks[p.index()][i])
@@ -227,6 +246,20 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
     }
 }
 
+/// True if a 4-neighbour of pixel (x, y), of depth `z`, has no depth or one `jump` away.
+fn on_depth_edge(frame: &Frame, x: usize, y: usize, z: f64, jump: f64) -> bool {
+    let (w, h) = (frame.sensor.width, frame.sensor.height);
+    [
+        (x.wrapping_sub(1), y),
+        (x + 1, y),
+        (x, y.wrapping_sub(1)),
+        (x, y + 1),
+    ]
+    .into_iter()
+    .filter(|&(nx, ny)| nx < w && ny < h)
+    .any(|(nx, ny)| frame.depth_m(nx, ny).is_none_or(|zn| (zn - z).abs() > jump))
+}
+
 /// Square dilation of half-width `r` (separable: rows, then columns).
 fn dilate(m: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
     if r == 0 {
@@ -265,7 +298,9 @@ fn median_depth(frame: &Frame, x: f64, y: f64, r: usize) -> Option<f64> {
 }
 
 fn min_max(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
+    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    })
 }
 
 /// Calls `f` on every pixel whose centre may lie in [x0, x1] × [y0, y1], clipped to the image.
@@ -322,7 +357,9 @@ fn radius_filter(
             'window: for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
                 for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
                     let j = yy * w + xx;
-                    if j != i && labels[j] == labels[i] && (points[j] - points[i]).norm_squared() < r2
+                    if j != i
+                        && labels[j] == labels[i]
+                        && (points[j] - points[i]).norm_squared() < r2
                     {
                         count += 1;
                         if count >= o.min_neighbours {
