@@ -36,7 +36,7 @@ pub fn part_colour(code: u8) -> Option<[u8; 3]> {
     COLOURS.get(code as usize).copied()
 }
 
-/// Draws the sub-clouds (world frame) seen from behind the camera, with a legend.
+/// Draws the sub-clouds (world frame) seen from beside the camera, with a legend.
 pub fn draw(path: &Path, clouds: &PartClouds, camera: &Transform) -> Result<()> {
     // Registering again in one process replaces the same bytes; the result is only an error
     // when the font cannot be parsed.
@@ -69,7 +69,8 @@ pub fn draw(path: &Path, clouds: &PartClouds, camera: &Transform) -> Result<()> 
     let view = camera.rotation.column(2);
     let yaw = view.y.atan2(view.x);
     chart.with_projection(|mut p| {
-        p.yaw = std::f64::consts::FRAC_PI_2 - yaw;
+        // 0.5 rad off the camera's line of sight shows the clouds' depth, as Fig. 3.5 does.
+        p.yaw = std::f64::consts::FRAC_PI_2 - yaw + 0.5;
         p.pitch = 0.35;
         p.scale = 0.85;
         p.into_matrix()
