@@ -98,6 +98,34 @@ impl LikelihoodMaps {
     }
 }
 
+impl LikelihoodMaps {
+    /// The map of `part` at every pixel of a `width` × `height` image (bilinear, as [`at`]),
+    /// row-major: one pass with the interpolation weights computed once per row and column.
+    ///
+    /// [`at`]: LikelihoodMaps::at
+    pub fn upsample(&self, part: Part, width: usize, height: usize) -> Vec<f32> {
+        let s = self.stride as f64;
+        let axis = |i: usize, n: usize| {
+            let f = ((i as f64 + 0.5) / s - 0.5).clamp(0.0, (n - 1) as f64);
+            let i0 = f.floor() as usize;
+            (i0, (i0 + 1).min(n - 1), (f - i0 as f64) as f32)
+        };
+        let xs: Vec<_> = (0..width).map(|x| axis(x, self.width)).collect();
+        let map = &self.maps[part.index()];
+        let mut out = Vec::with_capacity(width * height);
+        for y in 0..height {
+            let (y0, y1, ay) = axis(y, self.height);
+            let (r0, r1) = (&map[y0 * self.width..], &map[y1 * self.width..]);
+            for &(x0, x1, ax) in &xs {
+                let top = r0[x0] * (1.0 - ax) + r0[x1] * ax;
+                let bottom = r1[x0] * (1.0 - ax) + r1[x1] * ax;
+                out.push(top * (1.0 - ay) + bottom * ay);
+            }
+        }
+        out
+    }
+}
+
 /// A detected 2D keypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum KeypointKind {

@@ -115,17 +115,13 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
     let (w, h) = (sensor.width, sensor.height);
     let n = w * h;
     // 1. Thresholded masks; 2. dilated.
-    let thresholded: Vec<Vec<bool>> = Part::ALL
+    let like: Vec<Vec<f32>> = Part::ALL
         .iter()
-        .map(|&p| {
-            let mut m = vec![false; n];
-            for y in 0..h {
-                for x in 0..w {
-                    m[y * w + x] = frame.likelihood.at(p, x, y) >= options.threshold;
-                }
-            }
-            m
-        })
+        .map(|&p| frame.likelihood.upsample(p, w, h))
+        .collect();
+    let thresholded: Vec<Vec<bool>> = like
+        .iter()
+        .map(|l| l.iter().map(|&v| v >= options.threshold).collect())
         .collect();
     let mut masks: Vec<Vec<bool>> = thresholded
         .iter()
@@ -185,10 +181,10 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
             if !masks[Part::Torso.index()][i] {
                 continue;
             }
-            let torso = frame.likelihood.at(Part::Torso, x, y);
+            let torso = like[Part::Torso.index()][i];
             if TORSO_OCCLUDERS
                 .iter()
-                .any(|p| thresholded[p.index()][i] && frame.likelihood.at(*p, x, y) >= torso)
+                .any(|p| thresholded[p.index()][i] && like[p.index()][i] >= torso)
             {
                 masks[Part::Torso.index()][i] = false;
             }
@@ -209,7 +205,7 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
             let best = Part::ALL
                 .iter()
                 .filter(|p| masks[p.index()][i])
-                .map(|&p| (p, frame.likelihood.at(p, x, y)))
+                .map(|&p| (p, like[p.index()][i]))
                 .max_by(|a, b| a.1.total_cmp(&b.1));
             if let Some((p, _)) = best {
                 labels[i] = p.index() as u8;
@@ -265,21 +261,26 @@ fn dilate(m: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
     if r == 0 {
         return m.to_vec();
     }
-    let mut rows = vec![false; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let (a, b) = (x.saturating_sub(r), (x + r).min(w - 1));
-            rows[y * w + x] = m[y * w + a..=y * w + b].iter().any(|&v| v);
+    // Each pass keeps a running count of the set pixels in the window (O(1) per pixel).
+    let pass = |src: &[bool], n: usize, stride: usize, lines: usize, step: usize| {
+        let mut out = vec![false; w * h];
+        for line in 0..lines {
+            let at = |i: usize| line * step + i * stride;
+            let mut count = (0..r.min(n)).filter(|&i| src[at(i)]).count();
+            for i in 0..n {
+                if i + r < n && src[at(i + r)] {
+                    count += 1;
+                }
+                if i > r && src[at(i - r - 1)] {
+                    count -= 1;
+                }
+                out[at(i)] = count > 0;
+            }
         }
-    }
-    let mut out = vec![false; w * h];
-    for y in 0..h {
-        let (a, b) = (y.saturating_sub(r), (y + r).min(h - 1));
-        for x in 0..w {
-            out[y * w + x] = (a..=b).any(|yy| rows[yy * w + x]);
-        }
-    }
-    out
+        out
+    };
+    let rows = pass(m, w, 1, h, w);
+    pass(&rows, h, w, w, 1)
 }
 
 /// Median valid depth (m) in the (2r+1)² window around (x, y).
