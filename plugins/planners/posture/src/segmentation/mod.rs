@@ -26,12 +26,13 @@
 //!    least `min_cluster_fraction` of the part's largest piece are kept (removes the
 //!    background a dilated mask or a spurious response picked up);
 //! 8. the points go to the world frame, and each sub-cloud is voxel down-sampled to at most
-//!    `max_points` (≈ 3000 on the contact part, as in the thesis' Table 3.1).
+//!    `max_points`, aiming at it (≈ 3000 on the contact part, as in the thesis' Table 3.1;
+//!    2348 to 2986 on the clouds of tests/perc_segmentation.rs).
 //!
 //! Steps 6–7 use the image's organisation (neighbours are pixels), as PCL does for organised
 //! clouds, so no k-d tree is needed.
 
-use crate::cloud::{voxel_downsample, voxel_size_for};
+use crate::cloud::voxel_downsample;
 use crate::parts::{Part, PartClouds};
 use crate::perception::scene::NOTHING;
 use crate::perception::{Frame, KeypointKind};
@@ -229,7 +230,7 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
         let pts = std::mem::take(&mut raw[p.index()]);
         filtered_points[p.index()] = pts.len();
         let kept = if pts.len() > options.max_points {
-            voxel_downsample(&pts, voxel_size_for(&pts, options.max_points))
+            downsample_to(&pts, options.max_points)
         } else {
             pts
         };
@@ -240,6 +241,38 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
         labels,
         filtered_points,
     }
+}
+
+/// Voxel down-sampling to at most `target` points, aiming at it: a surface seen by a camera
+/// keeps about C / v² points at voxel size v, so up to four secant steps on that law find
+/// the size (where `cloud::voxel_size_for`'s 30 bisection steps took 40 % of the
+/// segmentation's time), then the size grows by 2 % until at most `target` remain.
+fn downsample_to(points: &[Vector3<f64>], target: usize) -> Vec<Vector3<f64>> {
+    let (lo, hi) = points.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(a, b), p| (a.inf(p), b.sup(p)),
+    );
+    // First guess: the bounding box's largest face spread over `target` cells.
+    let d = hi - lo;
+    let mut faces = [d.x * d.y, d.y * d.z, d.x * d.z];
+    faces.sort_by(f64::total_cmp);
+    let mut v = (faces[2] / target as f64).sqrt().max(1e-4);
+    let mut out = voxel_downsample(points, v);
+    for _ in 0..4 {
+        if out.len() <= target && out.len() as f64 >= 0.97 * target as f64 {
+            return out;
+        }
+        v *= (out.len() as f64 / target as f64).sqrt();
+        out = voxel_downsample(points, v);
+    }
+    while out.len() > target {
+        v *= 1.02;
+        out = voxel_downsample(points, v);
+    }
+    out
 }
 
 /// True if a 4-neighbour of pixel (x, y), of depth `z`, has no depth or one `jump` away.
