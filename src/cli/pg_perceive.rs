@@ -189,7 +189,7 @@ pub fn run(args: PerceiveArgs) -> Result<()> {
                     let mut t = t;
                     // Keys the simulator reads and the renderer does not need.
                     t.retain(|k, _| {
-                        ["name", "shape", "half_extents", "position", "rpy"].contains(&k.as_ref())
+                        ["name", "shape", "half_extents", "position", "rpy"].contains(&k)
                     });
                     toml::Value::Table(t)
                         .try_into::<BoxConfig>()
