@@ -104,22 +104,36 @@ impl LikelihoodMaps {
     ///
     /// [`at`]: LikelihoodMaps::at
     pub fn upsample(&self, part: Part, width: usize, height: usize) -> Vec<f32> {
+        self.upsample_in(part, width, height, (0, width, 0, height))
+    }
+
+    /// [`upsample`](LikelihoodMaps::upsample) inside the pixel box `(x0, x1, y0, y1)` (ends
+    /// excluded), 0 outside it.
+    pub fn upsample_in(
+        &self,
+        part: Part,
+        width: usize,
+        height: usize,
+        (bx0, bx1, by0, by1): (usize, usize, usize, usize),
+    ) -> Vec<f32> {
         let s = self.stride as f64;
         let axis = |i: usize, n: usize| {
             let f = ((i as f64 + 0.5) / s - 0.5).clamp(0.0, (n - 1) as f64);
             let i0 = f.floor() as usize;
             (i0, (i0 + 1).min(n - 1), (f - i0 as f64) as f32)
         };
-        let xs: Vec<_> = (0..width).map(|x| axis(x, self.width)).collect();
+        let (bx1, by1) = (bx1.min(width), by1.min(height));
+        let xs: Vec<_> = (bx0..bx1).map(|x| axis(x, self.width)).collect();
         let map = &self.maps[part.index()];
-        let mut out = Vec::with_capacity(width * height);
-        for y in 0..height {
+        let mut out = vec![0f32; width * height];
+        for y in by0..by1 {
             let (y0, y1, ay) = axis(y, self.height);
             let (r0, r1) = (&map[y0 * self.width..], &map[y1 * self.width..]);
-            for &(x0, x1, ax) in &xs {
+            let row = &mut out[y * width + bx0..y * width + bx1];
+            for (o, &(x0, x1, ax)) in row.iter_mut().zip(&xs) {
                 let top = r0[x0] * (1.0 - ax) + r0[x1] * ax;
                 let bottom = r1[x0] * (1.0 - ax) + r1[x1] * ax;
-                out.push(top * (1.0 - ay) + bottom * ay);
+                *o = top * (1.0 - ay) + bottom * ay;
             }
         }
         out

@@ -116,9 +116,19 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
     let (w, h) = (sensor.width, sensor.height);
     let n = w * h;
     // 1. Thresholded masks; 2. dilated.
+    // Only the pixels of a part's map cells at or above σ and their neighbour cells can
+    // reach σ by interpolation; the work of each part is kept to their box.
+    let boxes: Vec<Option<(usize, usize, usize, usize)>> = Part::ALL
+        .iter()
+        .map(|&p| cell_box(frame, p, options.threshold, options.dilation_px))
+        .collect();
     let like: Vec<Vec<f32>> = Part::ALL
         .iter()
-        .map(|&p| frame.likelihood.upsample(p, w, h))
+        .zip(&boxes)
+        .map(|(&p, b)| match b {
+            Some(b) => frame.likelihood.upsample_in(p, w, h, *b),
+            None => vec![0.0; n],
+        })
         .collect();
     let thresholded: Vec<Vec<bool>> = like
         .iter()
@@ -126,7 +136,11 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
         .collect();
     let mut masks: Vec<Vec<bool>> = thresholded
         .iter()
-        .map(|m| dilate(m, w, h, options.dilation_px))
+        .zip(&boxes)
+        .map(|(m, b)| match b {
+            Some(_) => dilate(m, w, h, options.dilation_px),
+            None => m.clone(),
+        })
         .collect();
     let keypoint = |k: KeypointKind| {
         frame
@@ -273,6 +287,37 @@ fn downsample_to(points: &[Vector3<f64>], target: usize) -> Vec<Vector3<f64>> {
         out = voxel_downsample(points, v);
     }
     out
+}
+
+/// The pixel box `(x0, x1, y0, y1)` (ends excluded) around the map cells of `part` at or
+/// above `threshold`, widened by one cell and `margin` pixels; `None` if there is no such cell.
+fn cell_box(
+    frame: &Frame,
+    part: Part,
+    threshold: f32,
+    margin: usize,
+) -> Option<(usize, usize, usize, usize)> {
+    let l = &frame.likelihood;
+    let map = &l.maps[part.index()];
+    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
+    for cy in 0..l.height {
+        for cx in 0..l.width {
+            if map[cy * l.width + cx] >= threshold {
+                (x0, x1, y0, y1) = (x0.min(cx), x1.max(cx), y0.min(cy), y1.max(cy));
+            }
+        }
+    }
+    if x0 == usize::MAX {
+        return None;
+    }
+    let s = l.stride;
+    let pad = s + margin;
+    Some((
+        (x0 * s).saturating_sub(pad),
+        ((x1 + 1) * s + pad).min(frame.sensor.width),
+        (y0 * s).saturating_sub(pad),
+        ((y1 + 1) * s + pad).min(frame.sensor.height),
+    ))
 }
 
 /// True if a 4-neighbour of pixel (x, y), of depth `z`, has no depth or one `jump` away.
