@@ -138,7 +138,7 @@ pub fn segment(frame: &Frame, options: &SegmentOptions) -> Segmentation {
         .iter()
         .zip(&boxes)
         .map(|(m, b)| match b {
-            Some(_) => dilate(m, w, h, options.dilation_px),
+            Some(b) => dilate(m, w, h, options.dilation_px, *b),
             None => m.clone(),
         })
         .collect();
@@ -334,22 +334,34 @@ fn on_depth_edge(frame: &Frame, x: usize, y: usize, z: f64, jump: f64) -> bool {
     .any(|(nx, ny)| frame.depth_m(nx, ny).is_none_or(|zn| (zn - z).abs() > jump))
 }
 
-/// Square dilation of half-width `r` (separable: rows, then columns).
-fn dilate(m: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
+/// Square dilation of half-width `r` (separable: rows, then columns) inside the pixel box
+/// `(x0, x1, y0, y1)` (ends excluded), which must hold every set pixel with `r` to spare.
+fn dilate(
+    m: &[bool],
+    w: usize,
+    h: usize,
+    r: usize,
+    (x0, x1, y0, y1): (usize, usize, usize, usize),
+) -> Vec<bool> {
     if r == 0 {
         return m.to_vec();
     }
     // Each pass keeps a running count of the set pixels in the window (O(1) per pixel).
-    let pass = |src: &[bool], n: usize, stride: usize, lines: usize, step: usize| {
+    let pass = |src: &[bool],
+                along: (usize, usize),
+                across: (usize, usize),
+                stride: usize,
+                step: usize| {
         let mut out = vec![false; w * h];
-        for line in 0..lines {
+        for line in across.0..across.1 {
             let at = |i: usize| line * step + i * stride;
-            let mut count = (0..r.min(n)).filter(|&i| src[at(i)]).count();
-            for i in 0..n {
-                if i + r < n && src[at(i + r)] {
+            let (a, b) = along;
+            let mut count = (a..(a + r).min(b)).filter(|&i| src[at(i)]).count();
+            for i in a..b {
+                if i + r < b && src[at(i + r)] {
                     count += 1;
                 }
-                if i > r && src[at(i - r - 1)] {
+                if i > a + r && src[at(i - r - 1)] {
                     count -= 1;
                 }
                 out[at(i)] = count > 0;
@@ -357,8 +369,8 @@ fn dilate(m: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
         }
         out
     };
-    let rows = pass(m, w, 1, h, w);
-    pass(&rows, h, w, w, 1)
+    let rows = pass(m, (x0, x1), (y0, y1), 1, w);
+    pass(&rows, (y0, y1), (x0, x1), w, 1)
 }
 
 /// Median valid depth (m) in the (2r+1)² window around (x, y).
