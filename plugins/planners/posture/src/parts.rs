@@ -110,7 +110,10 @@ impl FromStr for Part {
             .find(|p| p.name() == s)
             .ok_or_else(|| {
                 let names: Vec<&str> = Part::ALL.iter().map(|p| p.name()).collect();
-                format!("unknown body part `{s}` (expected one of {})", names.join(", "))
+                format!(
+                    "unknown body part `{s}` (expected one of {})",
+                    names.join(", ")
+                )
             })
     }
 }
@@ -185,7 +188,10 @@ mod tests {
             assert_eq!(p.name().parse::<Part>().unwrap(), p);
         }
         let err = "LeftArm".parse::<Part>().unwrap_err();
-        assert!(err.contains("LeftArm") && err.contains("LUpperArm"), "{err}");
+        assert!(
+            err.contains("LeftArm") && err.contains("LUpperArm"),
+            "{err}"
+        );
     }
 
     #[test]
