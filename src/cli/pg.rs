@@ -45,6 +45,8 @@ pub enum PgCommand {
     EvalSurface(EvalArgs),
     /// Solve a posture-generation manifest (examples/posture/*.toml).
     Solve(SolveArgs),
+    /// Render a scene's depth camera view and segment it into 16 body-part sub-clouds.
+    Perceive(super::pg_perceive::PerceiveArgs),
 }
 
 /// Arguments of `tact pg solve`.
@@ -109,6 +111,7 @@ pub fn run(cmd: PgCommand) -> Result<()> {
         PgCommand::FitSurface(args) => fit_surface(args),
         PgCommand::EvalSurface(args) => eval_surface(args),
         PgCommand::Solve(args) => solve(args),
+        PgCommand::Perceive(args) => super::pg_perceive::run(args),
     }
 }
 
