@@ -56,14 +56,12 @@
 //! current speed is admissible), and kept until the pair leaves the zone.
 
 use crate::collision::{distance, distance_lower_bound, max_displacement, Shape};
-use crate::config::{ranges, Config, ConfigError, Range};
 use crate::dynamics;
 use crate::qp::constraint::{Constraint, ConstraintRows};
 use crate::qp::task::{QpContext, UpdateError};
-use crate::robot::{Robot, ShapeGeometry};
+use crate::robot::Robot;
 use crate::spatial::Transform;
 use nalgebra::{DMatrix, Point3, Vector3};
-use toml::Value;
 
 /// A pair of shapes kept apart, by name (`prefix*` matches every shape with that prefix).
 #[derive(Clone, Debug, PartialEq)]
@@ -750,189 +748,7 @@ impl CollisionConstraint {
     }
 }
 
-/// Reads a pair: `[first, second]`, `[first, second, interaction, security]` or
-/// `[first, second, interaction, security, damping]`.
-fn pair_from_value(
-    c: &Config,
-    i: usize,
-    v: &Value,
-    defaults: (f64, f64, f64),
-) -> Result<CollisionPair, ConfigError> {
-    let key = format!("pairs[{i}]");
-    let bad = || {
-        c.error(
-            &key,
-            "expected [first, second] or [first, second, interaction, security(, damping)]",
-        )
-    };
-    let a = v.as_array().ok_or_else(bad)?;
-    if !matches!(a.len(), 2 | 4 | 5) {
-        return Err(bad());
-    }
-    let name = |k: usize| a[k].as_str().map(str::to_string).ok_or_else(bad);
-    let num = |k: usize| match &a[k] {
-        Value::Float(f) => Ok(*f),
-        Value::Integer(n) => Ok(*n as f64),
-        _ => Err(bad()),
-    };
-    let mut p = CollisionPair {
-        first: name(0)?,
-        second: name(1)?,
-        interaction: defaults.0,
-        security: defaults.1,
-        damping: defaults.2,
-    };
-    if a.len() >= 4 {
-        p.interaction = num(2)?;
-        p.security = num(3)?;
-    }
-    if a.len() == 5 {
-        p.damping = num(4)?;
-    }
-    // Entries 2, 3, 4 are the interaction, security and damping (defaults were checked).
-    let check = |k: usize, what: &str, range: Range, v: f64| {
-        if k >= a.len() {
-            return Ok(());
-        }
-        range
-            .check(v)
-            .map(|_| ())
-            .map_err(|m| c.error(&format!("{key}[{k}]"), format!("{what} {m}")))
-    };
-    check(2, "interaction", DISTANCE, p.interaction)?;
-    check(3, "security", DISTANCE, p.security)?;
-    check(4, "damping", DAMPER_SPEED, p.damping)?;
-    if p.interaction <= p.security {
-        return Err(c.error(&key, "need interaction > security"));
-    }
-    Ok(p)
-}
-
-/// Reads an environment shape: `name`, `type` (`sphere` radius, `capsule` / `cylinder`
-/// radius + half_length, `box` size (full extents) or half_extents), `xyz`, `rpy`.
-fn environment_from_table(c: &Config) -> Result<EnvironmentShape, ConfigError> {
-    c.check_keys(&[
-        "name",
-        "type",
-        "radius",
-        "half_length",
-        "size",
-        "half_extents",
-        "xyz",
-        "rpy",
-    ])?;
-    let name = c.str("name")?.to_string();
-    // Shape sizes (m): a sphere or capsule needs a radius > 0; a capsule's or cylinder's
-    // half length may be 0; every size ≤ 100 m (larger than any room).
-    let radius = || c.required_f64_in("radius", ranges::DISTANCE_THRESHOLD);
-    let half_length = || c.required_f64_in("half_length", ranges::LENGTH);
-    let geometry = match c.str("type")? {
-        "sphere" => ShapeGeometry::Sphere { radius: radius()? },
-        "capsule" => ShapeGeometry::Capsule {
-            radius: radius()?,
-            half_length: half_length()?,
-        },
-        "cylinder" => ShapeGeometry::Cylinder {
-            radius: radius()?,
-            half_length: half_length()?,
-        },
-        "box" => {
-            let sizes = |key: &str| -> Result<Option<Vector3<f64>>, ConfigError> {
-                Ok(c.opt_f64_array_in(key, 3, ranges::LENGTH)?
-                    .map(|v| Vector3::new(v[0], v[1], v[2])))
-            };
-            let half = match (sizes("size")?, sizes("half_extents")?) {
-                (Some(s), None) => s / 2.0,
-                (None, Some(h)) => h,
-                _ => return Err(c.error("size", "give exactly one of `size` and `half_extents`")),
-            };
-            ShapeGeometry::Box {
-                half_extents: [half.x, half.y, half.z],
-            }
-        }
-        other => {
-            return Err(c.error(
-                "type",
-                format!("unknown shape type '{other}' (sphere, capsule, cylinder, box)"),
-            ))
-        }
-    };
-    let shape = Shape::new(&name, &geometry).map_err(|e| c.error("type", e.to_string()))?;
-    let xyz = c.opt_finite_vector3("xyz")?.unwrap_or_else(Vector3::zeros);
-    let rpy = c.opt_finite_vector3("rpy")?.unwrap_or_else(Vector3::zeros);
-    Ok(EnvironmentShape {
-        name,
-        shape,
-        pose: Transform::from_xyz_rpy([xyz.x, xyz.y, xyz.z], [rpy.x, rpy.y, rpy.z]),
-    })
-}
-
-/// Interaction and security distances (m): 0 is allowed for the security distance (the
-/// surfaces may touch), 10 m is beyond the reach of any bundled robot.
-const DISTANCE: Range = Range::closed(0.0, 10.0, "m");
-/// The damper's speed ξ and its offset (m/s): 0 means automatic (ξ) or none (offset);
-/// bounded like a speed limit.
-const DAMPER_SPEED: Range = Range::closed(0.0, 1e3, "m/s");
-
-/// Builds a collision constraint from TOML: `robot`, `other_robot`, `pairs`,
-/// `self_collisions` (false), `environment` (array of shape tables), `interaction` (0.05 m),
-/// `security` (0.01 m) and `damping` (0 = automatic) as the pairs' defaults,
-/// `damping_offset` (0.1 m/s).
-fn from_config(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, ConfigError> {
-    let c = Config::new(format!("constraint '{name}'"), table);
-    c.check_keys(&[
-        "type",
-        "robot",
-        "other_robot",
-        "pairs",
-        "self_collisions",
-        "environment",
-        "interaction",
-        "security",
-        "damping",
-        "damping_offset",
-    ])?;
-    let mut k = CollisionConstraint::new(name, c.str("robot")?);
-    k.other_robot = c.opt_str("other_robot")?.map(str::to_string);
-    k.self_collisions = c.opt_bool("self_collisions")?.unwrap_or(false);
-    k.damping_offset = c.f64_in("damping_offset", 0.1, DAMPER_SPEED)?;
-    let defaults = (
-        c.f64_in("interaction", 0.05, DISTANCE)?,
-        c.f64_in("security", 0.01, DISTANCE)?,
-        c.f64_in("damping", 0.0, DAMPER_SPEED)?,
-    );
-    if defaults.1 >= defaults.0 {
-        return Err(c.error("security", "must be smaller than `interaction`"));
-    }
-    match c.get("environment") {
-        None => {}
-        Some(Value::Array(a)) => {
-            for (i, v) in a.iter().enumerate() {
-                let t = v
-                    .as_table()
-                    .ok_or_else(|| c.error(&format!("environment[{i}]"), "expected a table"))?;
-                let sub = Config::new(format!("constraint '{name}' `environment[{i}]`"), t);
-                k.environment.push(environment_from_table(&sub)?);
-            }
-        }
-        Some(_) => return Err(c.error("environment", "expected an array of tables")),
-    }
-    match c.get("pairs") {
-        None => {}
-        Some(Value::Array(a)) => {
-            for (i, v) in a.iter().enumerate() {
-                k.pairs.push(pair_from_value(&c, i, v, defaults)?);
-            }
-        }
-        Some(_) => return Err(c.error("pairs", "expected an array of pairs")),
-    }
-    if k.pairs.is_empty() && !k.self_collisions {
-        return Err(c.error("pairs", "no pair: give `pairs` or `self_collisions = true`"));
-    }
-    Ok(Box::new(k))
-}
-
 /// Registers this file's types.
 pub(crate) fn register(r: &mut crate::plugin::Registrar) {
-    r.constraint_fn("collision", from_config);
+    r.constraint::<CollisionConstraint>();
 }

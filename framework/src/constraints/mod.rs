@@ -2,6 +2,7 @@
 
 mod bounded_speed;
 mod collision;
+mod collision_config;
 mod contact;
 mod dynamics;
 mod joint_limits;
@@ -10,6 +11,10 @@ pub use bounded_speed::{
     BoundedSpeedConstraint, BoundedSpeedConstraintConfig, SpeedAxes, SpeedBound, SpeedFrame,
 };
 pub use collision::{CollisionConstraint, CollisionPair, EnvironmentShape, PairStatus};
+pub use collision_config::{
+    CollisionConstraintConfig, DamperSpeed, EnvironmentConfig, EnvironmentKind, PairConfig,
+    PairDistance,
+};
 pub use contact::{
     contact_kinematics, ContactConstraint, ContactConstraintConfig, ContactKinematics,
 };

@@ -1,17 +1,39 @@
 //! Building tasks and constraints from TOML tables by registered type name.
 
-use crate::config::{unknown_tail, Config, ConfigError};
+use crate::config::{unknown_tail, ConfigError};
 use crate::plugin::{constraint_factory, constraint_types, task_factory, task_types};
 use crate::qp::completion::Completion;
 use crate::qp::constraint::Constraint;
 use crate::qp::task::Task;
 use toml::Table;
 
-fn unknown(c: &Config, kind: &str, name: &str, known: Vec<&str>) -> ConfigError {
-    c.error(
+fn unknown(owner: &str, kind: &str, name: &str, known: Vec<&str>) -> ConfigError {
+    error(
+        owner,
         "type",
         format!("unknown {kind} type `{name}`{}", unknown_tail(name, &known)),
     )
+}
+
+fn error(owner: &str, key: &str, message: String) -> ConfigError {
+    ConfigError {
+        owner: owner.to_string(),
+        key: key.to_string(),
+        message,
+    }
+}
+
+/// The `type` key every task and constraint table names its type with.
+fn type_name<'a>(owner: &str, table: &'a Table) -> Result<&'a str, ConfigError> {
+    match table.get("type") {
+        Some(toml::Value::String(s)) => Ok(s),
+        Some(v) => Err(error(
+            owner,
+            "type",
+            format!("expected a string, found {}", v.type_str()),
+        )),
+        None => Err(error(owner, "type", "missing (expected a string)".into())),
+    }
 }
 
 /// `table` without the keys the manifest reads itself: the factory sees only its own.
@@ -30,10 +52,10 @@ pub fn task_from_config(
     name: &str,
     table: &Table,
 ) -> Result<(Box<dyn Task>, Option<Completion>), ConfigError> {
-    let c = Config::new(format!("task '{name}'"), table);
-    let type_name = c.str("type")?;
+    let owner = format!("task '{name}'");
+    let type_name = type_name(&owner, table)?;
     let reg =
-        task_factory(type_name).ok_or_else(|| unknown(&c, "task", type_name, task_types()))?;
+        task_factory(type_name).ok_or_else(|| unknown(&owner, "task", type_name, task_types()))?;
     let completion = match table.get("completion") {
         None => None,
         Some(v) => Some(Completion::from_toml(v).map_err(|(k, m)| {
@@ -42,7 +64,7 @@ pub fn task_from_config(
             } else {
                 format!("completion.{k}")
             };
-            c.error(&key, m)
+            error(&owner, &key, m)
         })?),
     };
     let task = (reg.make)(name, &own_keys(table, &["type", "completion"]))?;
@@ -54,9 +76,9 @@ pub fn constraint_from_config(
     name: &str,
     table: &Table,
 ) -> Result<Box<dyn Constraint>, ConfigError> {
-    let c = Config::new(format!("constraint '{name}'"), table);
-    let type_name = c.str("type")?;
+    let owner = format!("constraint '{name}'");
+    let type_name = type_name(&owner, table)?;
     let reg = constraint_factory(type_name)
-        .ok_or_else(|| unknown(&c, "constraint", type_name, constraint_types()))?;
+        .ok_or_else(|| unknown(&owner, "constraint", type_name, constraint_types()))?;
     (reg.make)(name, &own_keys(table, &["type"]))
 }

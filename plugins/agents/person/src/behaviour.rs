@@ -42,11 +42,11 @@
 //!   joint's target.
 
 use super::drive::PersonDrive;
-use super::{table_list, HUMAN_STIFFNESS};
+use super::config::{triple, After, Hand, SeatedPersonConfig};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::sync::Arc;
 use tact_framework::agent::{BodyContact, ContactSide, SceneView};
-use tact_framework::config::{ranges, Config, ConfigError, Range};
+use tact_framework::config::ConfigError;
 use tact_framework::controller::Controller;
 use tact_framework::dynamics::{self, Data};
 use tact_framework::model::Model;
@@ -233,44 +233,24 @@ pub(crate) fn min_jerk(s: f64) -> f64 {
     s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 }
 
-/// The tables of `key`: one table or an array of tables.
-fn table_or_list<'a>(
-    cfg: &Config<'a>,
-    key: &str,
-    owner: &str,
-) -> Result<Vec<Config<'a>>, ConfigError> {
-    match cfg.get(key) {
-        Some(toml::Value::Table(_)) => Ok(cfg.opt_table(key)?.into_iter().collect()),
-        _ => table_list(cfg, key, owner),
-    }
-}
-
-/// A duration > 0 (a motion's length, a time constant, a period: each divides).
-fn positive(cfg: &Config<'_>, key: &str, default: f64) -> Result<f64, ConfigError> {
-    cfg.f64_in(key, default, ranges::PERIOD)
-}
-
-/// The force with which the simulated hand presses on the robot (N): ≥ 0; a value above
-/// what the arm's springs can push (tens of N) turns the regulation off, so the bound,
-/// 1e9 N, only refuses infinities and numbers the contact forces would vanish against.
-const PRESS_FORCE: Range = Range::closed(0.0, 1e9, "N");
-/// A sway amplitude (rad) or phase (rad): a whole turn at most either way.
-const SWAY_ANGLE: Range = Range::closed(-std::f64::consts::TAU, std::f64::consts::TAU, "rad");
-
 impl Behaviour {
-    /// The behaviour from the person's table (`h`, read on behalf of `owner`), or `None`
-    /// when it configures none.
+    /// The behaviour from the person's configuration (`h`, read on behalf of `owner`), or
+    /// `None` when it configures none.
     pub fn from_config(
-        h: &Config<'_>,
+        h: &SeatedPersonConfig,
         owner: &str,
         ctl: &Controller,
         human: usize,
         drive: &PersonDrive,
     ) -> Result<Option<Behaviour>, ConfigError> {
-        let has = |k: &str| h.get(k).is_some();
-        if !has("look_at") && !has("hand_offer") && !has("sway") {
+        if h.look_at.is_none() && h.hand_offer.items.is_empty() && h.sway.is_empty() {
             return Ok(None);
         }
+        let error = |key: &str, message: String| ConfigError {
+            owner: owner.to_string(),
+            key: key.to_string(),
+            message,
+        };
         let robot = &ctl.robots[human];
         let model = Arc::clone(&robot.model);
         let names: Vec<String> = drive
@@ -284,89 +264,68 @@ impl Behaviour {
             })
             .collect();
         let rest: Vec<f64> = drive.joints().iter().map(|j| j.hold).collect();
-        let chain_of =
-            |cfg: &Config<'_>, key: &str, joint: &str| -> Result<ChainJoint, ConfigError> {
-                let i = names.iter().position(|n| n == joint).ok_or_else(|| {
-                    cfg.error(
-                        key,
-                        format!("robot '{}' has no actuated joint '{joint}'", robot.name),
-                    )
-                })?;
-                let b = model.joint_index(joint).unwrap_or(0);
-                let j = &model.joints[b];
-                Ok(ChainJoint {
-                    drive: i,
-                    q_index: j.q_index,
-                    v_index: j.v_index,
-                    lower: j.lower,
-                    upper: j.upper,
-                })
-            };
-        let robot_of = |cfg: &Config<'_>| -> Result<usize, ConfigError> {
-            let name = cfg.str("robot")?;
+        let chain_of = |key: &str, joint: &str| -> Result<ChainJoint, ConfigError> {
+            let i = names.iter().position(|n| n == joint).ok_or_else(|| {
+                error(
+                    key,
+                    format!("robot '{}' has no actuated joint '{joint}'", robot.name),
+                )
+            })?;
+            let b = model.joint_index(joint).unwrap_or(0);
+            let j = &model.joints[b];
+            Ok(ChainJoint {
+                drive: i,
+                q_index: j.q_index,
+                v_index: j.v_index,
+                lower: j.lower,
+                upper: j.upper,
+            })
+        };
+        let robot_of = |key: &str, name: &str| -> Result<usize, ConfigError> {
             ctl.robot_index(name).ok_or_else(|| {
                 let all: Vec<&str> = ctl.robots.iter().map(|r| r.name.as_str()).collect();
-                cfg.error(
-                    "robot",
+                error(
+                    key,
                     format!("no robot '{name}' (robots: {})", all.join(", ")),
                 )
             })
         };
-        let frame_of = |cfg: &Config<'_>, key: &str, r: &Robot, name: &str| {
+        let frame_of = |key: &str, r: &Robot, name: &str| {
             r.frame(name)
-                .ok_or_else(|| cfg.error(key, format!("robot '{}' has no frame '{name}'", r.name)))
+                .ok_or_else(|| error(key, format!("robot '{}' has no frame '{name}'", r.name)))
         };
-        let head_name = h.opt_str("head_frame")?.unwrap_or("HeadLink");
+        let head_name = h.head_frame.as_str();
         // Needed by the gaze and the hand offers (the arm is what moves the hand but not
         // the head), not by sway alone.
-        let head = frame_of(h, "head_frame", robot, head_name);
+        let head = frame_of("head_frame", robot, head_name);
 
-        let look = match h.opt_table("look_at")? {
+        let look = match &h.look_at {
             None => None,
             Some(l) => {
-                l.check_keys(&[
-                    "robot",
-                    "frame",
-                    "delay",
-                    "duration",
-                    "after",
-                    "retrigger",
-                    "time_constant",
-                    "joints",
-                ])?;
                 let head_frame = head.clone()?;
-                let ri = robot_of(&l)?;
-                let frame = frame_of(&l, "frame", &ctl.robots[ri], l.str("frame")?)?;
-                let trigger = match l.opt_str("after")?.unwrap_or("display") {
-                    "display" => LookTrigger::Display,
-                    "start" => LookTrigger::Start,
-                    other => {
-                        return Err(l.error(
-                            "after",
-                            format!("unknown trigger '{other}' (expected display or start)"),
-                        ))
-                    }
+                let ri = robot_of("look_at.robot", &l.robot)?;
+                let frame = frame_of("look_at.frame", &ctl.robots[ri], &l.frame)?;
+                let trigger = match l.after {
+                    After::Display => LookTrigger::Display,
+                    After::Start => LookTrigger::Start,
                 };
-                let joint_names = l
-                    .opt_string_list("joints")?
-                    .unwrap_or_else(|| ["Head_0", "Head_1", "Head_2"].map(String::from).to_vec());
                 let mut joints = Vec::new();
-                for n in &joint_names {
-                    let c = chain_of(&l, "joints", n)?;
+                for n in &l.joints {
+                    let c = chain_of("look_at.joints", n)?;
                     let moves_head = model
                         .joint_index(n)
                         .is_some_and(|j| model.is_ancestor(j, model.frames[head_frame].body));
                     if !moves_head {
-                        return Err(l.error(
-                            "joints",
+                        return Err(error(
+                            "look_at.joints",
                             format!("joint '{n}' does not move the head frame '{head_name}'"),
                         ));
                     }
                     joints.push(c);
                 }
-                let delay = l.f64_in("delay", 3.0, ranges::DURATION)?;
+                let delay = *l.delay;
                 let start = (trigger == LookTrigger::Start).then_some(ctl.time + delay);
-                let duration = positive(&l, "duration", 3.0)?;
+                let duration = *l.duration;
                 Some(LookAt {
                     robot: ri,
                     frame,
@@ -374,8 +333,8 @@ impl Behaviour {
                     delay,
                     duration,
                     trigger,
-                    retrigger: l.opt_bool("retrigger")?.unwrap_or(false),
-                    time_constant: positive(&l, "time_constant", 0.3)?,
+                    retrigger: l.retrigger,
+                    time_constant: *l.time_constant,
                     desired: joints.iter().map(|j| rest[j.drive]).collect(),
                     joints,
                     start,
@@ -385,47 +344,26 @@ impl Behaviour {
         };
 
         let mut offers = Vec::new();
-        for o in table_or_list(h, "hand_offer", owner)? {
-            o.check_keys(&[
-                "when_said",
-                "robot",
-                "frame",
-                "hand",
-                "hand_frame",
-                "offset",
-                "delay",
-                "duration",
-                "hold",
-                "stiffness",
-                "press_force",
-                "standoff",
-                "approach",
-                "via",
-                "approach_speed",
-            ])?;
-            let when_said = o.str("when_said")?.to_lowercase();
+        for (i, o) in h.hand_offer.items.iter().enumerate() {
+            let at = h.hand_offer.key("hand_offer", i);
+            let k = |key: &str| format!("{at}.{key}");
+            let when_said = o.when_said.to_lowercase();
             if when_said.is_empty() {
-                return Err(o.error("when_said", "must not be empty"));
+                return Err(error(&k("when_said"), "must not be empty".into()));
             }
-            let ri = robot_of(&o)?;
-            let frame = frame_of(&o, "frame", &ctl.robots[ri], o.str("frame")?)?;
-            let default_hand = match o.opt_str("hand")?.unwrap_or("right") {
-                "left" => "l_gripper",
-                "right" => "r_gripper",
-                other => {
-                    return Err(o.error(
-                        "hand",
-                        format!("unknown hand '{other}' (expected left or right)"),
-                    ))
-                }
+            let ri = robot_of(&k("robot"), &o.robot)?;
+            let frame = frame_of(&k("frame"), &ctl.robots[ri], &o.frame)?;
+            let default_hand = match o.hand {
+                Hand::Left => "l_gripper",
+                Hand::Right => "r_gripper",
             };
-            let hand_name = o.opt_str("hand_frame")?.unwrap_or(default_hand);
-            let key = if o.get("hand_frame").is_some() {
-                "hand_frame"
+            let hand_name = o.hand_frame.as_deref().unwrap_or(default_hand);
+            let key = if o.hand_frame.is_some() {
+                k("hand_frame")
             } else {
-                "hand"
+                k("hand")
             };
-            let hand_frame = frame_of(&o, key, robot, hand_name)?;
+            let hand_frame = frame_of(&key, robot, hand_name)?;
             // The arm: the joints that move the hand but not the head (the trunk moves both).
             let hand_body = model.frames[hand_frame].body;
             let head_body = model.frames[head.clone()?].body;
@@ -436,36 +374,40 @@ impl Behaviour {
                 }
                 let name = &model.joints[b].name;
                 if let Some(i) = names.iter().position(|n| n == name) {
-                    joints.push(chain_of(&o, key, &names[i])?);
+                    joints.push(chain_of(&key, &names[i])?);
                 }
             }
             if joints.is_empty() {
-                return Err(o.error(
-                    key,
+                return Err(error(
+                    &key,
                     format!("no arm joint moves '{hand_name}' apart from the head"),
                 ));
             }
-            // The arm joints' stiffness while offering (N·m/rad), a human joint's.
-            let stiffness = o.opt_f64_in("stiffness", HUMAN_STIFFNESS)?;
+            let approach = match &o.approach {
+                None => None,
+                Some(a) => {
+                    let a = Vector3::from(triple(a));
+                    if a.norm() <= 1e-9 {
+                        return Err(error(&k("approach"), "must not be the zero vector".into()));
+                    }
+                    Some(a.normalize())
+                }
+            };
             let first = model.joint_index(&names[joints[0].drive]).unwrap_or(0);
             offers.push(HandOffer {
                 arm_bodies: model.subtree(first).collect(),
-                press_force: o.f64_in("press_force", 3.0, PRESS_FORCE)?,
-                standoff: o.f64_in("standoff", 0.1, ranges::LENGTH)?,
-                approach: match o.opt_finite_vector3("approach")? {
-                    None => None,
-                    Some(a) if a.norm() > 1e-9 => Some(a.normalize()),
-                    Some(_) => return Err(o.error("approach", "must not be the zero vector")),
-                },
+                press_force: *o.press_force,
+                standoff: *o.standoff,
+                approach,
                 pressure: 0.0,
-                via: o.opt_finite_vector3("via")?,
-                base_frame: match o.get("via") {
-                    Some(_) => frame_of(&o, "via", robot, "base_link")?,
+                via: o.via.as_ref().map(|v| Vector3::from(triple(v))),
+                base_frame: match o.via {
+                    Some(_) => frame_of(&k("via"), robot, "base_link")?,
                     None => 0,
                 },
                 mid: Vec::new(),
                 legs: Vec::new(),
-                approach_speed: o.f64_in("approach_speed", 0.05, ranges::SPEED)?,
+                approach_speed: *o.approach_speed,
                 reach: 0.0,
                 path_length: 0.0,
                 from: Vec::new(),
@@ -475,14 +417,12 @@ impl Behaviour {
                 robot: ri,
                 frame,
                 hand_frame,
-                offset: o
-                    .opt_finite_vector3("offset")?
-                    .unwrap_or_else(Vector3::zeros),
-                delay: o.f64_in("delay", 1.0, ranges::DURATION)?,
-                duration: positive(&o, "duration", 2.0)?,
+                offset: Vector3::from(triple(&o.offset)),
+                delay: *o.delay,
+                duration: *o.duration,
                 // Unset: held until the robot lets go.
-                hold: o.f64_in("hold", f64::INFINITY, ranges::DURATION)?,
-                stiffness,
+                hold: o.hold.map_or(f64::INFINITY, |x| x.get()),
+                stiffness: o.stiffness.map(|x| x.get()),
                 joints,
                 phase: OfferPhase::Waiting,
                 status: HandOfferStatus::default(),
@@ -490,14 +430,13 @@ impl Behaviour {
         }
 
         let mut sways = Vec::new();
-        for s in table_list(h, "sway", owner)? {
-            s.check_keys(&["joint", "amplitude", "period", "phase"])?;
-            let c = chain_of(&s, "joint", s.str("joint")?)?;
+        for (i, s) in h.sway.iter().enumerate() {
+            let c = chain_of(&format!("sway[{i}].joint"), &s.joint)?;
             sways.push(Sway {
                 drive: c.drive,
-                amplitude: s.required_f64_in("amplitude", SWAY_ANGLE)?,
-                period: positive(&s, "period", 7.0)?,
-                phase: s.f64_in("phase", 0.0, SWAY_ANGLE)?,
+                amplitude: *s.amplitude,
+                period: *s.period,
+                phase: *s.phase,
             });
         }
 

@@ -27,6 +27,7 @@
 //! names its own.
 
 pub mod behaviour;
+pub mod config;
 pub mod drive;
 
 use behaviour::Behaviour;
@@ -35,43 +36,12 @@ pub use drive::TorqueProfile;
 use drive::{checked_profile, PersonDrive, PersonJoint};
 use std::any::Any;
 use tact_framework::agent::{AgentError, AgentSetup, AgentStep, SceneEvent, SimAgent};
-use tact_framework::config::{Config, ConfigError, Range};
-use toml::Value;
+use config::{Mode, SeatedPersonConfig};
+use tact_framework::config::{typed, ConfigError};
+use tact_framework::plugin::AgentType;
 
 /// The registered type name.
 pub const SEATED_PERSON: &str = "seated_person";
-
-/// The person's joint stiffness (N·m/rad): a person's joint stiffness is at most a few
-/// hundred N·m/rad (the ankle's), 1e4 refuses mistakes.
-pub(crate) const HUMAN_STIFFNESS: Range = Range::closed(0.0, 1e4, "N·m/rad");
-/// The person's joint damping (N·m·s/rad), a tenth of the stiffness bound.
-const HUMAN_DAMPING: Range = Range::closed(0.0, 1e3, "N·m·s/rad");
-
-/// The tables of an array-of-tables key (`[[sway]]`), each as its own config.
-pub(crate) fn table_list<'a>(
-    cfg: &Config<'a>,
-    key: &str,
-    owner: &str,
-) -> Result<Vec<Config<'a>>, ConfigError> {
-    match cfg.get(key) {
-        None => Ok(Vec::new()),
-        Some(Value::Array(items)) => items
-            .iter()
-            .enumerate()
-            .map(|(i, v)| match v {
-                Value::Table(t) => Ok(Config::new(format!("{owner} `{key}[{i}]`"), t)),
-                other => Err(cfg.error(
-                    &format!("{key}[{i}]"),
-                    format!("expected a table, found {}", other.type_str()),
-                )),
-            })
-            .collect(),
-        Some(v) => Err(cfg.error(
-            key,
-            format!("expected an array of tables, found {}", v.type_str()),
-        )),
-    }
-}
 
 /// The simulated person: a joint drive and, optionally, a behaviour; see the crate docs.
 pub struct SeatedPerson {
@@ -92,41 +62,26 @@ impl std::fmt::Debug for SeatedPerson {
 impl SeatedPerson {
     /// The person from its table (see the crate docs), read on behalf of `setup.owner`.
     pub fn from_table(table: &toml::Table, setup: &AgentSetup<'_>) -> Result<Self, ConfigError> {
+        let config = typed::read::<SeatedPersonConfig>(setup.owner, table)?;
+        Self::build(config, setup)
+    }
+
+    /// The person from its configuration, for the scene `setup` describes.
+    fn from_settings(h: &SeatedPersonConfig, setup: &AgentSetup<'_>) -> Result<Self, ConfigError> {
         let ctl = setup.ctl;
-        let h = Config::new(setup.owner, table);
-        h.check_keys(&[
-            "robot",
-            "mode",
-            "stiffness",
-            "damping",
-            "gravity_compensation",
-            "profile_damping",
-            "profile",
-            "head_frame",
-            "pelvis_frame",
-            "look_at",
-            "hand_offer",
-            "sway",
-        ])?;
-        let name = h.str("robot")?;
-        let hi = ctl.robot_index(name).ok_or_else(|| {
+        let error = |key: &str, message: String| ConfigError {
+            owner: setup.owner.to_string(),
+            key: key.to_string(),
+            message,
+        };
+        let hi = ctl.robot_index(&h.robot).ok_or_else(|| {
             let names: Vec<&str> = ctl.robots.iter().map(|r| r.name.as_str()).collect();
-            h.error(
+            error(
                 "robot",
-                format!("no robot '{name}' (robots: {})", names.join(", ")),
+                format!("no robot '{}' (robots: {})", h.robot, names.join(", ")),
             )
         })?;
-        let mode = h.opt_str("mode")?.unwrap_or("hold");
-        if mode != "hold" && mode != "torque_profile" {
-            return Err(h.error(
-                "mode",
-                format!("unknown mode '{mode}' (expected hold or torque_profile)"),
-            ));
-        }
-        let stiffness = h.f64_in("stiffness", 100.0, HUMAN_STIFFNESS)?;
-        let damping = h.f64_in("damping", 10.0, HUMAN_DAMPING)?;
-        let gc = h.opt_bool("gravity_compensation")?.unwrap_or(true);
-        let profile_damping = h.f64_in("profile_damping", 0.5, HUMAN_DAMPING)?;
+        let (stiffness, damping, gc) = (*h.stiffness, *h.damping, h.gravity_compensation);
         let robot = &ctl.robots[hi];
         let mut joints: Vec<(String, PersonJoint)> = robot
             .model
@@ -146,37 +101,34 @@ impl SeatedPerson {
                 )
             })
             .collect();
-        let profiles = table_list(&h, "profile", setup.owner)?;
-        if mode == "hold" && !profiles.is_empty() {
-            return Err(h.error("profile", "a profile needs mode = \"torque_profile\""));
+        if h.mode == Mode::Hold && !h.profile.is_empty() {
+            return Err(error(
+                "profile",
+                "a profile needs mode = \"torque_profile\"".into(),
+            ));
         }
-        for p in profiles {
-            p.check_keys(&["joint", "times", "torques"])?;
-            let name = p.str("joint")?;
-            let slot = joints.iter_mut().find(|(n, _)| n == name).ok_or_else(|| {
-                p.error(
-                    "joint",
-                    format!("robot '{}' has no actuated joint '{name}'", robot.name),
+        for (i, p) in h.profile.iter().enumerate() {
+            let slot = joints.iter_mut().find(|(n, _)| *n == p.joint).ok_or_else(|| {
+                error(
+                    &format!("profile[{i}].joint"),
+                    format!("robot '{}' has no actuated joint '{}'", robot.name, p.joint),
                 )
             })?;
-            let times = p
-                .opt_finite_list("times")?
-                .ok_or_else(|| p.error("times", "missing (expected numbers)"))?;
-            let torques = p
-                .opt_finite_list("torques")?
-                .ok_or_else(|| p.error("torques", "missing (expected numbers)"))?;
-            let profile = checked_profile(times, torques).map_err(|m| p.error("times", m))?;
+            let times = p.times.iter().map(|x| x.get()).collect();
+            let torques = p.torques.iter().map(|x| x.get()).collect();
+            let profile = checked_profile(times, torques)
+                .map_err(|m| error(&format!("profile[{i}].times"), m))?;
             slot.1.profile = Some(profile);
             slot.1.stiffness = 0.0;
-            slot.1.damping = profile_damping;
+            slot.1.damping = *h.profile_damping;
             slot.1.gravity_compensation = false;
         }
         let drive = PersonDrive::new(joints.into_iter().map(|j| j.1).collect());
-        let behaviour = Behaviour::from_config(&h, setup.owner, ctl, hi, &drive)?;
+        let behaviour = Behaviour::from_config(h, setup.owner, ctl, hi, &drive)?;
         // The tracker's frames, when the model has them (a missing one is an error only
         // where it is used: by a tracker without frames of its own, or the gaze).
-        let head = robot.frame(h.opt_str("head_frame")?.unwrap_or("HeadLink"));
-        let pelvis = robot.frame(h.opt_str("pelvis_frame")?.unwrap_or("base_link"));
+        let head = robot.frame(&h.head_frame);
+        let pelvis = robot.frame(&h.pelvis_frame);
         Ok(SeatedPerson {
             robot: hi,
             drive,
@@ -268,6 +220,15 @@ impl SimAgent for SeatedPerson {
     }
 }
 
+impl AgentType for SeatedPerson {
+    const TYPE_NAME: &'static str = SEATED_PERSON;
+    type Config = SeatedPersonConfig;
+
+    fn build(config: SeatedPersonConfig, setup: &AgentSetup<'_>) -> Result<Self, ConfigError> {
+        Self::from_settings(&config, setup)
+    }
+}
+
 /// The first `seated_person` among `agents` (a simulator's), if any.
 pub fn find_person(agents: &[Box<dyn SimAgent>]) -> Option<&SeatedPerson> {
     agents
@@ -284,9 +245,7 @@ pub fn find_person_mut(agents: &mut [Box<dyn SimAgent>]) -> Option<&mut SeatedPe
 
 /// Registers the agent type `seated_person`.
 fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.agent_fn(SEATED_PERSON, |table, setup| {
-        Ok(Box::new(SeatedPerson::from_table(table, setup)?))
-    });
+    r.agent::<SeatedPerson>();
 }
 
 tact_framework::register_plugin!(register);

@@ -21,7 +21,7 @@ mod body;
 mod contact;
 pub mod devices;
 mod linalg;
-mod settings;
+pub mod settings;
 pub mod simulation;
 pub mod tracker;
 
@@ -34,7 +34,7 @@ pub use tracker::{TrackedFrame, TrackerSample, TRACKER_HEAD, TRACKER_PELVIS, TRA
 
 /// Registers the simulator as the interface `sim`, configured by `[simulation]`.
 fn register(r: &mut tact_framework::plugin::Registrar) {
-    r.interface_fn("sim", "simulation", |table, ctl, seed| {
+    r.interface_typed::<settings::SimulationConfig>("sim", "simulation", |table, ctl, seed| {
         Ok(Box::new(Simulation::from_config(table, ctl, seed)?))
     });
 }

@@ -1,75 +1,84 @@
 //! Building the simulated world from the `[simulation]` table: plants and their
 //! actuators, agents, touches, obstacles, devices and the tracker.
+//!
+//! The table is read in one step as a [`SimulationConfig`] (every key checked, with its
+//! path); each function below builds one part of the world from it.
 
 use super::*;
+use crate::settings::{
+    triple, DriveName, MotorTable, ObstacleConfig, RobotSimConfig, SimulationConfig, TouchConfig,
+    TrackerConfig,
+};
 use tact_framework::agent::{idle_drive, AgentSetup};
+use tact_framework::config::typed;
 use tact_framework::plugin::{make_agent, PluginError};
 
-/// The physics step (s): ≥ 1e-6 s keeps a simulated second under a million substeps;
-/// ≤ 0.1 s, since a longer step resolves no contact of the default 3000 N/m spring
-/// (its period with a 1 kg link is 2π √(1/3000) ≈ 0.11 s).
-const PHYSICS_DT: Range = Range::closed(1e-6, 0.1, "s");
-/// Contact spring stiffness (N/m): 1e8 N/m is stiffer than a steel contact of the
-/// robots' sizes, so any larger value is a unit mistake.
-const CONTACT_STIFFNESS: Range = Range::closed(0.0, 1e8, "N/m");
-/// Contact damping (N·s/m): the critical damping 2√(k m) of the stiffest spring above
-/// on a 100 kg body is 2e5; 1e6 leaves margin.
-const CONTACT_DAMPING: Range = Range::closed(0.0, 1e6, "N·s/m");
-/// Coulomb friction coefficient: everyday materials stay below 1.5 (rubber on concrete
-/// ≈ 1); 10 only refuses mistakes.
-const FRICTION: Range = Range::closed(0.0, 10.0, "");
-/// Force at which a touch sensor counts as pressed (N): > 0, or every sensor is always
-/// pressed; ≤ 1e4 N (a tonne-force, far above any sensor's range).
-const FORCE_THRESHOLD: Range = Range::above(0.0, 1e4, "N");
-/// A scripted touch's force components (N): the same tonne-force bound.
-const TOUCH_FORCE: Range = Range::closed(-1e4, 1e4, "N");
-/// Servo proportional gain (V/rad): the output saturates at the supply voltage, so above
-/// 1e6 V/rad it saturates at a microradian error and is a bang-bang servo.
-const SERVO_KP: Range = Range::closed(0.0, 1e6, "V/rad");
-/// Servo derivative gain (V·s/rad), bounded like `kp`.
-const SERVO_KD: Range = Range::closed(0.0, 1e6, "V·s/rad");
-/// Backlash gap (rad): Pepper's and NAO's gearboxes have gaps of hundredths of a radian;
-/// 0.5 rad (29°) is a gap no gearbox has.
-const BACKLASH: Range = Range::closed(0.0, 0.5, "rad");
-/// Tracker rate (Hz): ≥ 1e-3 (one capture every 17 min), ≤ 1e4 (faster than any control
-/// loop, so every step would capture anyway).
-const TRACKER_RATE: Range = Range::closed(1e-3, 1e4, "Hz");
-/// Tracker angle noise (rad, standard deviation): at most π, a uniformly random heading.
-const NOISE_ANGLE: Range = Range::closed(0.0, std::f64::consts::PI, "rad");
-/// Tracker field of view (degrees): a full turn at most.
-const FIELD_OF_VIEW_DEG: Range = Range::closed(0.0, 360.0, "deg");
+/// A configuration error at `key` (a dotted path in `[simulation]`).
+fn error(key: impl Into<String>, message: impl Into<String>) -> ConfigError {
+    ConfigError {
+        owner: OWNER.into(),
+        key: key.into(),
+        message: message.into(),
+    }
+}
 
-/// The motor parameters of one joint from the robot's motor table choice.
+/// The index of the robot `name`, or an error at `key` listing the robots.
+fn robot_index(ctl: &Controller, key: &str, name: &str) -> Result<usize, ConfigError> {
+    ctl.robot_index(name).ok_or_else(|| {
+        let names: Vec<&str> = ctl.robots.iter().map(|r| r.name.as_str()).collect();
+        error(
+            key,
+            format!("no robot '{name}' (robots: {})", names.join(", ")),
+        )
+    })
+}
+
+/// The index of `robot`'s frame `name`, or an error at `key`.
+fn frame_index(key: &str, robot: &Robot, name: &str) -> Result<usize, ConfigError> {
+    robot
+        .frame(name)
+        .ok_or_else(|| error(key, format!("robot '{}' has no frame '{name}'", robot.name)))
+}
+
+/// The motor parameters of one joint from the robot's motor table (`module` or
+/// `default`; an error at `key` for a joint the module's table lacks).
 fn motor_params(
-    table: &str,
+    table: MotorTable,
     robot: &Robot,
     joint: &str,
     effort: f64,
-    cfg: &Config<'_>,
+    key: &str,
 ) -> Result<MotorParams, ConfigError> {
-    match table {
-        "module" => robot
-            .module
-            .as_ref()
-            .and_then(|m| module_params_for_joint(m.as_ref(), joint))
-            .ok_or_else(|| {
-                cfg.error(
-                    "motors",
-                    match &robot.module {
-                        Some(m) => format!(
-                            "joint '{joint}' of robot '{}' is not in robot module '{}''s motor table",
-                            robot.name,
-                            m.name()
-                        ),
-                        None => format!(
-                            "robot '{}' has no robot module, hence no motor table",
-                            robot.name
-                        ),
-                    },
-                )
-            }),
-        _ => Ok(MotorParams::default_for_effort(effort)),
+    if table != MotorTable::Module {
+        return Ok(MotorParams::default_for_effort(effort));
     }
+    robot
+        .module
+        .as_ref()
+        .and_then(|m| module_params_for_joint(m.as_ref(), joint))
+        .ok_or_else(|| {
+            error(
+                key,
+                match &robot.module {
+                    Some(m) => format!(
+                        "joint '{joint}' of robot '{}' is not in robot module '{}''s motor table",
+                        robot.name,
+                        m.name()
+                    ),
+                    None => format!(
+                        "robot '{}' has no robot module, hence no motor table",
+                        robot.name
+                    ),
+                },
+            )
+        })
+}
+
+/// The sensors, grippers and device names the robot modules declare.
+struct DeclaredDevices {
+    sensors: Vec<TouchSensor>,
+    grippers: Vec<GripperDevice>,
+    names: Vec<Option<Vec<String>>>,
 }
 
 impl Simulation {
@@ -81,146 +90,20 @@ impl Simulation {
         ctl: &Controller,
         seed: u64,
     ) -> Result<Simulation, ConfigError> {
-        let cfg = Config::new(OWNER, table);
-        cfg.check_keys(&[
-            "physics_dt",
-            "effects",
-            "contact_stiffness",
-            "contact_damping",
-            "contact_friction",
-            "touch_threshold",
-            "robots",
-            "touches",
-            "obstacles",
-            "human",
-            "agents",
-            "tracker",
-        ])?;
-        let physics_dt = cfg.f64_in("physics_dt", 0.001, PHYSICS_DT)?;
-        let effects = settings::effects(&cfg, "effects", EffectSwitches::ALL)?;
-        let law = ContactLaw {
-            stiffness: cfg.f64_in("contact_stiffness", 3000.0, CONTACT_STIFFNESS)?,
-            damping: cfg.f64_in("contact_damping", 30.0, CONTACT_DAMPING)?,
-            friction: cfg.f64_in("contact_friction", 0.5, FRICTION)?,
-        };
-        let touch_threshold = cfg.f64_in("touch_threshold", 0.5, FORCE_THRESHOLD)?;
+        let cfg: SimulationConfig = typed::from_table(OWNER, table)?;
+        Self::from_settings(&cfg, ctl, seed)
+    }
 
-        let robot_index = |c: &Config<'_>, key: &str, name: &str| {
-            ctl.robot_index(name).ok_or_else(|| {
-                let names: Vec<&str> = ctl.robots.iter().map(|r| r.name.as_str()).collect();
-                c.error(
-                    key,
-                    format!("no robot '{name}' (robots: {})", names.join(", ")),
-                )
-            })
-        };
-        let frame_index = |c: &Config<'_>, key: &str, robot: &Robot, name: &str| {
-            robot.frame(name).ok_or_else(|| {
-                c.error(key, format!("robot '{}' has no frame '{name}'", robot.name))
-            })
-        };
-
-        // The agents, and which robot each drives.
-        let agents = Self::build_agents(&cfg, ctl)?;
-        let mut driver: Vec<Option<usize>> = vec![None; ctl.robots.len()];
-        for (k, a) in agents.iter().enumerate() {
-            let Some(ri) = a.driven_robot() else { continue };
-            if ri >= ctl.robots.len() {
-                return Err(cfg.error(
-                    "agents",
-                    format!(
-                        "agent {k} (`{}`) drives robot {ri}, beyond the {} robots",
-                        a.type_name(),
-                        ctl.robots.len()
-                    ),
-                ));
-            }
-            if let Some(first) = driver[ri] {
-                return Err(cfg.error(
-                    "agents",
-                    format!(
-                        "robot '{}' is driven by two agents ({first} and {k})",
-                        ctl.robots[ri].name
-                    ),
-                ));
-            }
-            driver[ri] = Some(k);
-        }
+    /// Builds the simulation from the `[simulation]` table already read.
+    pub fn from_settings(
+        cfg: &SimulationConfig,
+        ctl: &Controller,
+        seed: u64,
+    ) -> Result<Simulation, ConfigError> {
+        let agents = Self::build_agents(cfg, ctl)?;
+        let driver = Self::drivers(&agents, ctl)?;
         let first_driven = agents.iter().find_map(|a| a.driven_robot());
-
-        // Per-robot settings.
-        let robots_cfg = cfg.opt_table("robots")?;
-        if let Some(rc) = &robots_cfg {
-            for name in rc.table().keys() {
-                robot_index(rc, name, name)?;
-            }
-        }
-        let mut bodies = Vec::with_capacity(ctl.robots.len());
-        let mut current_keys = Vec::new();
-        for (ri, robot) in ctl.robots.iter().enumerate() {
-            let empty = toml::Table::new();
-            let rcfg = match robots_cfg.as_ref().map(|rc| rc.opt_table(&robot.name)) {
-                Some(r) => r?.unwrap_or_else(|| Config::new("", &empty)),
-                None => Config::new("", &empty),
-            };
-            rcfg.check_keys(&["drive", "motors", "feedback", "effects", "base", "joints"])?;
-            let drive = match rcfg.opt_str("drive")? {
-                None if driver[ri].is_some() => Drive::Agent,
-                None | Some("actuators") => Drive::Actuators,
-                Some("passive") => Drive::Passive,
-                Some("kinematic") => Drive::Kinematic,
-                Some("agent") if driver[ri].is_some() => Drive::Agent,
-                Some(other) => {
-                    return Err(rcfg.error(
-                        "drive",
-                        format!(
-                            "unknown drive '{other}' (expected actuators, passive or \
-                             kinematic; \"agent\" needs an agent driving the robot)"
-                        ),
-                    ))
-                }
-            };
-            let module_limits = robot
-                .module
-                .as_ref()
-                .and_then(|m| m.base_limits())
-                .unwrap_or(BaseLimits::GENERIC);
-            let mut body = PlantBody::new(
-                &robot.name,
-                robot.model.clone(),
-                &robot.q,
-                drive,
-                module_limits,
-            );
-            if body.base.is_some() {
-                body.base = Some(settings::base_limits(&rcfg, module_limits)?);
-                body.bumper_brake = settings::bumper_brake(&rcfg)?;
-            }
-            if drive == Drive::Actuators {
-                body.set_actuators(Self::build_actuators(robot, &rcfg, effects)?);
-                current_keys.push(format!("{}.motor_currents", robot.name));
-            } else {
-                current_keys.push(String::new());
-            }
-            bodies.push(body);
-        }
-
-        // A driven robot takes its drive from its agent only.
-        if let Some(ri) =
-            (0..bodies.len()).find(|&i| driver[i].is_some() && bodies[i].drive != Drive::Agent)
-        {
-            let rc = robots_cfg
-                .as_ref()
-                .and_then(|rc| rc.opt_table(&ctl.robots[ri].name).ok().flatten());
-            let at = rc.as_ref().unwrap_or(&cfg);
-            return Err(at.error(
-                "drive",
-                format!(
-                    "robot '{}' is driven by an agent, so its drive is \"agent\"",
-                    ctl.robots[ri].name
-                ),
-            ));
-        }
+        let (bodies, current_keys) = Self::build_bodies(cfg, ctl, &driver)?;
         let agent_drives: Vec<Vec<DrivenJoint>> = agents
             .iter()
             .map(|a| match a.driven_robot() {
@@ -228,128 +111,18 @@ impl Simulation {
                 None => Vec::new(),
             })
             .collect();
-
-        // Touches.
-        let mut touches = Vec::new();
-        for t in settings::table_list(&cfg, "touches", OWNER)? {
-            t.check_keys(&[
-                "robot", "frame", "point", "force", "start", "duration", "ramp",
-            ])?;
-            let ri = robot_index(&t, "robot", t.str("robot")?)?;
-            let robot = &ctl.robots[ri];
-            let frame = frame_index(&t, "frame", robot, t.str("frame")?)?;
-            let force = t
-                .opt_f64_array_in("force", 3, TOUCH_FORCE)?
-                .map(|f| Vector3::new(f[0], f[1], f[2]))
-                .ok_or_else(|| t.error("force", "missing (expected 3 numbers)"))?;
-            touches.push(Touch {
-                robot: ri,
-                body: robot.model.frames[frame].body,
-                frame,
-                point: t
-                    .opt_finite_vector3("point")?
-                    .unwrap_or_else(Vector3::zeros),
-                force,
-                start: t.f64_in("start", 0.0, ranges::DURATION)?,
-                // Unset: the touch lasts for ever.
-                duration: t.f64_in("duration", f64::INFINITY, ranges::DURATION)?,
-                ramp: t.f64_in("ramp", 0.0, ranges::DURATION)?,
-            });
-        }
-
-        // Contact shapes: robots' and obstacles'.
-        let mut shapes = Vec::new();
-        for (ri, robot) in ctl.robots.iter().enumerate() {
-            for s in &robot.shapes {
-                shapes.push(ContactShape {
-                    owner: Owner::Robot {
-                        robot: ri,
-                        body: robot.model.frames[s.frame].body,
-                        frame: s.frame,
-                    },
-                    placement: s.placement,
-                    radius: bounding_radius(&s.shape),
-                    shape: s.shape.clone(),
-                });
-            }
-        }
-        let mut obstacle_names = Vec::new();
-        for (i, o) in settings::table_list(&cfg, "obstacles", OWNER)?
-            .into_iter()
+        let touches = cfg
+            .touches
+            .iter()
             .enumerate()
-        {
-            o.check_keys(&[
-                "name",
-                "shape",
-                "half_extents",
-                "radius",
-                "half_length",
-                "position",
-                "rpy",
-            ])?;
-            let name = o
-                .opt_str("name")?
-                .map_or_else(|| format!("obstacle{i}"), str::to_string);
-            let shape = Shape::new(&name, &settings::geometry(&o)?)
-                .map_err(|e| o.error("shape", e.to_string()))?;
-            shapes.push(ContactShape {
-                owner: Owner::Obstacle(obstacle_names.len()),
-                placement: settings::pose(&o)?,
-                radius: bounding_radius(&shape),
-                shape,
-            });
-            obstacle_names.push(name);
-        }
-        let contacts = ContactWorld::new(shapes);
-
-        // Devices declared by the robot modules.
-        let mut sensors = Vec::new();
-        let mut grippers = Vec::new();
-        let mut declared_devices = Vec::new();
-        for (ri, robot) in ctl.robots.iter().enumerate() {
-            let Some(module) = &robot.module else {
-                declared_devices.push(None);
-                continue;
-            };
-            let decls = module.devices();
-            declared_devices.push(Some(decls.iter().map(|d| d.name.clone()).collect()));
-            for d in decls {
-                let Some(frame) = robot.frame(&d.link) else {
-                    continue;
-                };
-                match &d.kind {
-                    DeviceKind::TouchSensor => sensors.push(TouchSensor {
-                        robot: ri,
-                        key: format!("{}.touch.{}", robot.name, d.name),
-                        device: d.name.clone(),
-                        body: robot.model.frames[frame].body,
-                        peak_force: 0.0,
-                        pressed: false,
-                        bumper: BumperSector::from_name(&d.name),
-                    }),
-                    DeviceKind::Gripper { joint } => {
-                        let found = bodies[ri].actuators.iter().position(|a| &a.name == joint);
-                        if let (Some(actuator), Some(b)) = (found, robot.joint(joint)) {
-                            let j = &robot.model.joints[b];
-                            grippers.push(GripperDevice {
-                                robot: ri,
-                                device: d.name.clone(),
-                                actuator,
-                                lower: j.lower,
-                                upper: j.upper,
-                            });
-                        }
-                    }
-                    _ => {}
-                }
-            }
-        }
-
-        // Tracker.
-        let tracker = match cfg.opt_table("tracker")? {
+            .map(|(i, t)| Self::build_touch(t, &format!("touches[{i}]"), ctl))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (contacts, obstacle_names) = Self::build_contacts(&cfg.obstacles, ctl)?;
+        let devices = Self::declared_devices(ctl, &bodies);
+        let tracker = match &cfg.tracker {
             None => None,
             Some(t) => Some(Tracker::new(
-                Self::tracker_settings(&t, ctl, first_driven, &agents)?,
+                Self::tracker_settings(t, ctl, first_driven, &agents)?,
                 ctl.time,
             )),
         };
@@ -357,16 +130,20 @@ impl Simulation {
 
         Ok(Simulation {
             bodies,
-            physics_dt,
+            physics_dt: *cfg.physics_dt,
             time: ctl.time,
             touches,
             contacts,
-            law,
-            touch_threshold,
+            law: ContactLaw {
+                stiffness: *cfg.contact_stiffness,
+                damping: *cfg.contact_damping,
+                friction: *cfg.contact_friction,
+            },
+            touch_threshold: *cfg.touch_threshold,
             tracker,
-            sensors,
-            grippers,
-            declared_devices,
+            sensors: devices.sensors,
+            grippers: devices.grippers,
+            declared_devices: devices.names,
             events: Vec::new(),
             rng: StdRng::seed_from_u64(seed),
             applied: Vec::new(),
@@ -385,63 +162,162 @@ impl Simulation {
         })
     }
 
-    /// The actuators of a robot from its `[simulation.robots.<name>]` table.
+    /// Per robot, the agent driving it; two agents on one robot are refused.
+    fn drivers(
+        agents: &[Box<dyn SimAgent>],
+        ctl: &Controller,
+    ) -> Result<Vec<Option<usize>>, ConfigError> {
+        let mut driver: Vec<Option<usize>> = vec![None; ctl.robots.len()];
+        for (k, a) in agents.iter().enumerate() {
+            let Some(ri) = a.driven_robot() else { continue };
+            if ri >= ctl.robots.len() {
+                return Err(error(
+                    "agents",
+                    format!(
+                        "agent {k} (`{}`) drives robot {ri}, beyond the {} robots",
+                        a.type_name(),
+                        ctl.robots.len()
+                    ),
+                ));
+            }
+            if let Some(first) = driver[ri] {
+                return Err(error(
+                    "agents",
+                    format!(
+                        "robot '{}' is driven by two agents ({first} and {k})",
+                        ctl.robots[ri].name
+                    ),
+                ));
+            }
+            driver[ri] = Some(k);
+        }
+        Ok(driver)
+    }
+
+    /// Every robot's plant body, and the datastore key of its motor currents (empty for a
+    /// robot without actuators).
+    fn build_bodies(
+        cfg: &SimulationConfig,
+        ctl: &Controller,
+        driver: &[Option<usize>],
+    ) -> Result<(Vec<PlantBody>, Vec<String>), ConfigError> {
+        for name in cfg.robots.keys() {
+            robot_index(ctl, &format!("robots.{name}"), name)?;
+        }
+        let default = RobotSimConfig::default();
+        let mut bodies = Vec::with_capacity(ctl.robots.len());
+        let mut current_keys = Vec::new();
+        for (ri, robot) in ctl.robots.iter().enumerate() {
+            let rcfg = cfg.robots.get(&robot.name).unwrap_or(&default);
+            let key = format!("robots.{}", robot.name);
+            let driven = driver[ri].is_some();
+            let drive = match rcfg.drive {
+                None if driven => Drive::Agent,
+                None | Some(DriveName::Actuators) => Drive::Actuators,
+                Some(DriveName::Passive) => Drive::Passive,
+                Some(DriveName::Kinematic) => Drive::Kinematic,
+                Some(DriveName::Agent) if driven => Drive::Agent,
+                Some(DriveName::Agent) => {
+                    return Err(error(
+                        format!("{key}.drive"),
+                        "\"agent\" needs an agent driving the robot (else actuators, passive \
+                         or kinematic)",
+                    ))
+                }
+            };
+            // A driven robot takes its drive from its agent only.
+            if driven && drive != Drive::Agent {
+                return Err(error(
+                    format!("{key}.drive"),
+                    format!(
+                        "robot '{}' is driven by an agent, so its drive is \"agent\"",
+                        robot.name
+                    ),
+                ));
+            }
+            let module_limits = robot
+                .module
+                .as_ref()
+                .and_then(|m| m.base_limits())
+                .unwrap_or(BaseLimits::GENERIC);
+            let mut body = PlantBody::new(
+                &robot.name,
+                robot.model.clone(),
+                &robot.q,
+                drive,
+                module_limits,
+            );
+            if body.base.is_some() {
+                body.base = Some(rcfg.base.limits(module_limits));
+                body.bumper_brake = rcfg.base.bumper_brake();
+            }
+            if drive == Drive::Actuators {
+                let global = cfg.effects.over(EffectSwitches::ALL);
+                body.set_actuators(Self::build_actuators(robot, rcfg, &key, global)?);
+                current_keys.push(format!("{}.motor_currents", robot.name));
+            } else {
+                current_keys.push(String::new());
+            }
+            bodies.push(body);
+        }
+        Ok((bodies, current_keys))
+    }
+
+    /// The actuators of a robot from its `[simulation.robots.<name>]` table (at `key`).
     fn build_actuators(
         robot: &Robot,
-        rcfg: &Config<'_>,
+        rcfg: &RobotSimConfig,
+        key: &str,
         global: EffectSwitches,
     ) -> Result<Vec<JointActuator>, ConfigError> {
-        let effects = settings::effects(rcfg, "effects", global)?;
-        let feedback = settings::feedback(rcfg)?;
-        let mut table = rcfg.opt_str("motors")?.unwrap_or("auto");
-        if !matches!(table, "auto" | "module" | "default") {
-            return Err(rcfg.error(
-                "motors",
-                format!("unknown motor table '{table}' (expected auto, module or default)"),
-            ));
-        }
-        if table == "auto" {
+        let effects = rcfg.effects.over(global);
+        let table = match rcfg.motors {
             // The module's table when it covers every actuated joint, else sized from
             // each joint's effort limit.
-            let covered = robot.module.as_ref().is_some_and(|m| {
-                robot
-                    .model
-                    .actuated_joints()
-                    .all(|j| module_params_for_joint(m.as_ref(), &j.name).is_some())
-            });
-            table = if covered { "module" } else { "default" };
-        }
-        let joints_cfg = rcfg.opt_table("joints")?;
-        if let Some(jc) = &joints_cfg {
-            for name in jc.table().keys() {
-                if robot.joint(name).is_none() {
-                    return Err(jc.error(
-                        name,
-                        format!("robot '{}' has no joint '{name}'", robot.name),
-                    ));
+            MotorTable::Auto => {
+                let covered = robot.module.as_ref().is_some_and(|m| {
+                    robot
+                        .model
+                        .actuated_joints()
+                        .all(|j| module_params_for_joint(m.as_ref(), &j.name).is_some())
+                });
+                if covered {
+                    MotorTable::Module
+                } else {
+                    MotorTable::Default
                 }
+            }
+            t => t,
+        };
+        for name in rcfg.joints.keys() {
+            if robot.joint(name).is_none() {
+                return Err(error(
+                    format!("{key}.joints.{name}"),
+                    format!("robot '{}' has no joint '{name}'", robot.name),
+                ));
             }
         }
         let mut out = Vec::new();
         for j in robot.model.actuated_joints() {
-            let mut p =
-                motor_params(table, robot, &j.name, j.effort_limit, rcfg)?.with_effects(effects);
-            if let Some(fb) = feedback {
-                p.feedback = fb;
+            let mut p = motor_params(
+                table,
+                robot,
+                &j.name,
+                j.effort_limit,
+                &format!("{key}.motors"),
+            )?
+            .with_effects(effects);
+            if let Some(fb) = rcfg.feedback {
+                p.feedback = fb.servo();
             }
-            if let Some(Some(jt)) = joints_cfg
-                .as_ref()
-                .map(|jc| jc.opt_table(&j.name))
-                .transpose()?
-            {
-                jt.check_keys(&["kp", "kd", "backlash"])?;
-                p.kp = jt.f64_in("kp", p.kp, SERVO_KP)?;
-                p.kd = jt.f64_in("kd", p.kd, SERVO_KD)?;
-                p.backlash = jt.f64_in("backlash", p.backlash, BACKLASH)?;
+            if let Some(jt) = rcfg.joints.get(&j.name) {
+                p.kp = jt.kp.map_or(p.kp, |x| x.get());
+                p.kd = jt.kd.map_or(p.kd, |x| x.get());
+                p.backlash = jt.backlash.map_or(p.backlash, |x| x.get());
             }
             let q0 = robot.q[j.q_index];
             let actuator = Actuator::new(p, q0)
-                .map_err(|e| rcfg.error("joints", format!("joint '{}': {e}", j.name)))?;
+                .map_err(|e| error(format!("{key}.joints"), format!("joint '{}': {e}", j.name)))?;
             let b = robot.joint(&j.name).unwrap_or(usize::MAX);
             out.push(JointActuator {
                 name: j.name.clone(),
@@ -457,48 +333,141 @@ impl Simulation {
         Ok(out)
     }
 
+    /// A scripted touch (`[[simulation.touches]]`, at `key`).
+    fn build_touch(t: &TouchConfig, key: &str, ctl: &Controller) -> Result<Touch, ConfigError> {
+        let ri = robot_index(ctl, &format!("{key}.robot"), &t.robot)?;
+        let robot = &ctl.robots[ri];
+        let frame = frame_index(&format!("{key}.frame"), robot, &t.frame)?;
+        let force = t.force.map(|f| f.get());
+        Ok(Touch {
+            robot: ri,
+            body: robot.model.frames[frame].body,
+            frame,
+            point: Vector3::from(triple(&t.point)),
+            force: Vector3::from(force),
+            start: *t.start,
+            // Unset: the touch lasts for ever.
+            duration: t.duration.map_or(f64::INFINITY, |d| d.get()),
+            ramp: *t.ramp,
+        })
+    }
+
+    /// The contact world (every robot shape, then the obstacles) and the obstacles' names.
+    fn build_contacts(
+        obstacles: &[ObstacleConfig],
+        ctl: &Controller,
+    ) -> Result<(ContactWorld, Vec<String>), ConfigError> {
+        let mut shapes = Vec::new();
+        for (ri, robot) in ctl.robots.iter().enumerate() {
+            for s in &robot.shapes {
+                shapes.push(ContactShape {
+                    owner: Owner::Robot {
+                        robot: ri,
+                        body: robot.model.frames[s.frame].body,
+                        frame: s.frame,
+                    },
+                    placement: s.placement,
+                    radius: bounding_radius(&s.shape),
+                    shape: s.shape.clone(),
+                });
+            }
+        }
+        let mut names = Vec::new();
+        for (i, o) in obstacles.iter().enumerate() {
+            let key = format!("obstacles[{i}]");
+            let name = o.name.clone().unwrap_or_else(|| format!("obstacle{i}"));
+            let geometry = o.geometry().map_err(|missing| {
+                error(
+                    format!("{key}.{missing}"),
+                    format!("missing (required by a {:?} shape)", o.shape),
+                )
+            })?;
+            let shape = Shape::new(&name, &geometry)
+                .map_err(|e| error(format!("{key}.shape"), e.to_string()))?;
+            shapes.push(ContactShape {
+                owner: Owner::Obstacle(names.len()),
+                placement: o.pose(),
+                radius: bounding_radius(&shape),
+                shape,
+            });
+            names.push(name);
+        }
+        Ok((ContactWorld::new(shapes), names))
+    }
+
+    /// The devices the robot modules declare: touch sensors, grippers (on an actuated
+    /// joint) and every device name.
+    fn declared_devices(ctl: &Controller, bodies: &[PlantBody]) -> DeclaredDevices {
+        let mut out = DeclaredDevices {
+            sensors: Vec::new(),
+            grippers: Vec::new(),
+            names: Vec::new(),
+        };
+        for (ri, robot) in ctl.robots.iter().enumerate() {
+            let Some(module) = &robot.module else {
+                out.names.push(None);
+                continue;
+            };
+            let decls = module.devices();
+            out.names
+                .push(Some(decls.iter().map(|d| d.name.clone()).collect()));
+            for d in decls {
+                let Some(frame) = robot.frame(&d.link) else {
+                    continue;
+                };
+                match &d.kind {
+                    DeviceKind::TouchSensor => out.sensors.push(TouchSensor {
+                        robot: ri,
+                        key: format!("{}.touch.{}", robot.name, d.name),
+                        device: d.name.clone(),
+                        body: robot.model.frames[frame].body,
+                        peak_force: 0.0,
+                        pressed: false,
+                        bumper: BumperSector::from_name(&d.name),
+                    }),
+                    DeviceKind::Gripper { joint } => {
+                        let found = bodies[ri].actuators.iter().position(|a| &a.name == joint);
+                        if let (Some(actuator), Some(b)) = (found, robot.joint(joint)) {
+                            let j = &robot.model.joints[b];
+                            out.grippers.push(GripperDevice {
+                                robot: ri,
+                                device: d.name.clone(),
+                                actuator,
+                                lower: j.lower,
+                                upper: j.upper,
+                            });
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        out
+    }
+
     /// The tracker's settings from `[simulation.tracker]`.
     fn tracker_settings(
-        t: &Config<'_>,
+        t: &TrackerConfig,
         ctl: &Controller,
         human: Option<usize>,
         agents: &[Box<dyn SimAgent>],
     ) -> Result<TrackerSettings, ConfigError> {
-        t.check_keys(&[
-            "robot",
-            "camera_frame",
-            "human",
-            "pelvis_frame",
-            "head_frame",
-            "rate",
-            "latency",
-            "noise_position",
-            "noise_angle",
-            "dropout_probability",
-            "min_range",
-            "max_range",
-            "field_of_view_deg",
-            "occlusions",
-        ])?;
-        let find = |key: &str, name: &str| {
-            ctl.robot_index(name)
-                .ok_or_else(|| t.error(key, format!("no robot '{name}'")))
-        };
-        let human = match t.opt_str("human")? {
-            Some(n) => find("human", n)?,
+        let key = |k: &str| format!("tracker.{k}");
+        let human = match &t.human {
+            Some(n) => robot_index(ctl, &key("human"), n)?,
             None => {
-                human.ok_or_else(|| t.error("human", "missing (and no agent drives a robot)"))?
+                human.ok_or_else(|| error(key("human"), "missing (and no agent drives a robot)"))?
             }
         };
-        let robot = match t.opt_str("robot")? {
-            Some(n) => find("robot", n)?,
-            None => (0..ctl.robots.len())
-                .find(|&i| i != human)
-                .ok_or_else(|| t.error("robot", "missing (no robot besides the tracked one)"))?,
+        let robot = match &t.robot {
+            Some(n) => robot_index(ctl, &key("robot"), n)?,
+            None => (0..ctl.robots.len()).find(|&i| i != human).ok_or_else(|| {
+                error(key("robot"), "missing (no robot besides the tracked one)")
+            })?,
         };
         let r = &ctl.robots[robot];
-        let camera_name = match t.opt_str("camera_frame")? {
-            Some(c) => c.to_string(),
+        let camera_name = match &t.camera_frame {
+            Some(c) => c.clone(),
             None => r
                 .module
                 .as_ref()
@@ -508,12 +477,12 @@ impl Simulation {
                         .find(|d| d.kind == DeviceKind::Camera)
                         .map(|d| d.link)
                 })
-                .ok_or_else(|| t.error("camera_frame", "missing (the robot declares no camera)"))?,
-        };
-        let frame = |key: &str, robot: &Robot, name: &str| {
-            robot.frame(name).ok_or_else(|| {
-                t.error(key, format!("robot '{}' has no frame '{name}'", robot.name))
-            })
+                .ok_or_else(|| {
+                    error(
+                        key("camera_frame"),
+                        "missing (the robot declares no camera)",
+                    )
+                })?,
         };
         let h = &ctl.robots[human];
         // The frames the agent driving the tracked robot follows, if it names them.
@@ -525,42 +494,30 @@ impl Simulation {
             "missing (and no agent driving robot '{}' names the frames to track)",
             h.name
         );
-        let mut occlusions = Vec::new();
-        for o in settings::table_list(t, "occlusions", "simulation `tracker`")? {
-            o.check_keys(&["start", "duration"])?;
-            let start = o.required_f64_in("start", ranges::DURATION)?;
-            let duration = o.required_f64_in("duration", ranges::DURATION)?;
-            occlusions.push((start, start + duration));
-        }
-        let probability = t.f64_in("dropout_probability", 0.02, ranges::FRACTION)?;
+        let tracked = |k: &str, given: &Option<String>, from_agent: Option<usize>| match given {
+            Some(n) => frame_index(&key(k), h, n),
+            None => from_agent.ok_or_else(|| error(key(k), no_frames.as_str())),
+        };
         Ok(TrackerSettings {
             robot,
-            camera_frame: frame("camera_frame", r, &camera_name)?,
+            camera_frame: frame_index(&key("camera_frame"), r, &camera_name)?,
             human,
-            pelvis_frame: match t.opt_str("pelvis_frame")? {
-                Some(n) => frame("pelvis_frame", h, n)?,
-                None => agent_frames
-                    .map(|f| f.0)
-                    .ok_or_else(|| t.error("pelvis_frame", no_frames.as_str()))?,
-            },
-            head_frame: match t.opt_str("head_frame")? {
-                Some(n) => frame("head_frame", h, n)?,
-                None => agent_frames
-                    .map(|f| f.1)
-                    .ok_or_else(|| t.error("head_frame", no_frames.as_str()))?,
-            },
-            rate: t.f64_in("rate", 15.0, TRACKER_RATE)?,
-            latency: t.f64_in("latency", 0.1, ranges::DURATION)?,
-            noise_position: t.f64_in("noise_position", 0.01, ranges::LENGTH)?,
-            noise_angle: t.f64_in("noise_angle", 0.02, NOISE_ANGLE)?,
-            dropout_probability: probability,
-            min_range: t.f64_in("min_range", 0.3, ranges::LENGTH)?,
+            pelvis_frame: tracked("pelvis_frame", &t.pelvis_frame, agent_frames.map(|f| f.0))?,
+            head_frame: tracked("head_frame", &t.head_frame, agent_frames.map(|f| f.1))?,
+            rate: *t.rate,
+            latency: *t.latency,
+            noise_position: *t.noise_position,
+            noise_angle: *t.noise_angle,
+            dropout_probability: *t.dropout_probability,
+            min_range: *t.min_range,
             // Unset: no far limit.
-            max_range: t.f64_in("max_range", f64::INFINITY, ranges::LENGTH)?,
-            field_of_view: t
-                .f64_in("field_of_view_deg", 360.0, FIELD_OF_VIEW_DEG)?
-                .to_radians(),
-            occlusions,
+            max_range: t.max_range.map_or(f64::INFINITY, |m| m.get()),
+            field_of_view: t.field_of_view_deg.to_radians(),
+            occlusions: t
+                .occlusions
+                .iter()
+                .map(|o| (*o.start, *o.start + *o.duration))
+                .collect(),
         })
     }
 }
@@ -573,29 +530,39 @@ impl Simulation {
     /// The agents of `[simulation.human]` (first) and `[[simulation.agents]]`, built by
     /// their registered types.
     fn build_agents(
-        cfg: &Config<'_>,
+        cfg: &SimulationConfig,
         ctl: &Controller,
     ) -> Result<Vec<Box<dyn SimAgent>>, ConfigError> {
-        let mut tables: Vec<(String, String, toml::Table)> = Vec::new();
-        if let Some(h) = cfg.opt_table("human")? {
-            tables.push((
-                format!("{OWNER} `human`"),
-                HUMAN_SHORTHAND_TYPE.to_string(),
-                h.table().clone(),
-            ));
+        let mut tables: Vec<(String, String, &toml::Table)> = Vec::new();
+        if let Some(h) = &cfg.human {
+            let owner = format!("{OWNER} `human`");
+            tables.push((owner, HUMAN_SHORTHAND_TYPE.to_string(), &h.0));
         }
-        for (i, a) in settings::table_list(cfg, "agents", OWNER)?
-            .into_iter()
-            .enumerate()
-        {
-            let ty = a.str("type")?.to_string();
+        for (i, a) in cfg.agents.iter().enumerate() {
             let owner = format!("{OWNER} `agents[{i}]`");
-            tables.push((owner, ty, a.table().clone()));
+            let ty = match a.0.get("type") {
+                Some(toml::Value::String(s)) => s.clone(),
+                Some(v) => {
+                    return Err(ConfigError {
+                        owner,
+                        key: "type".into(),
+                        message: format!("expected a string, found {}", v.type_str()),
+                    })
+                }
+                None => {
+                    return Err(ConfigError {
+                        owner,
+                        key: "type".into(),
+                        message: "missing (expected a string)".into(),
+                    })
+                }
+            };
+            tables.push((owner, ty, &a.0));
         }
         let mut agents = Vec::with_capacity(tables.len());
         for (owner, ty, table) in tables {
             let setup = AgentSetup { ctl, owner: &owner };
-            let agent = make_agent(&ty, &table, &setup).map_err(|e| match e {
+            let agent = make_agent(&ty, table, &setup).map_err(|e| match e {
                 PluginError::Config(c) => c,
                 other => ConfigError {
                     owner: owner.clone(),

@@ -81,7 +81,6 @@ use super::devices::{
     device_set_key, BumperSector, DeviceAction, DeviceCommand, DeviceEvent, GripperDevice,
     TouchSensor, DEVICE_COMMANDS,
 };
-use super::settings;
 use super::tracker::{
     TrackedFrame, Tracker, TrackerSample, TrackerSettings, TRACKER_HEAD, TRACKER_PELVIS,
     TRACKER_VISIBLE,
@@ -91,7 +90,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use tact_framework::agent::{AgentForce, BodyContact, DrivenJoint, SimAgent};
 use tact_framework::collision::Shape;
-use tact_framework::config::{ranges, Config, ConfigError, Range};
+use tact_framework::config::ConfigError;
 use tact_framework::controller::Controller;
 use tact_framework::dynamics;
 use tact_framework::interface::{joint_targets, Interface, InterfaceError};
