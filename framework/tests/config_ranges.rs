@@ -5,7 +5,9 @@ mod common;
 
 use std::sync::Arc;
 
-use tact_framework::config::{ranges, Config, Range};
+use serde::Deserialize;
+use tact_framework::config::typed::{self, bounds, Num};
+use tact_framework::config::{ranges, Range};
 use tact_framework::controller::Controller;
 use tact_framework::fsm::{Pause, State};
 use tact_framework::model::{Model, RootJoint};
@@ -30,31 +32,41 @@ fn controller() -> Controller {
     ctl
 }
 
+/// One key of each shared range the test reads.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct Ranged {
+    stiffness: Option<Num<bounds::Stiffness>>,
+    weight: Option<Num<bounds::Weight>>,
+    threshold: Option<Num<bounds::AngleThreshold>>,
+    absent: Option<Num<bounds::Length>>,
+}
+
+fn ranged(text: &str) -> Result<Ranged, tact_framework::config::ConfigError> {
+    typed::from_table("task 'p'", &table(text))
+}
+
 #[test]
 fn a_range_error_names_the_key_the_range_and_the_unit() {
-    let t = table("stiffness = nan\nweight = -1\nk = 2e6\nthreshold = 0");
-    let c = Config::new("task 'p'", &t);
-    let e = c.f64_in("stiffness", 1.0, ranges::STIFFNESS).unwrap_err();
+    let e = ranged("stiffness = nan").unwrap_err();
     assert_eq!(e.key, "stiffness");
     assert_eq!(
         e.message,
         "must be a finite number in [0, 1e6] 1/s², found NaN"
     );
-    assert!(c.f64_in("weight", 1.0, ranges::WEIGHT).is_err());
-    assert!(c.f64_in("k", 1.0, ranges::STIFFNESS).is_err());
+    assert!(ranged("weight = -1").is_err());
+    // 2e6 is twice the stiffness cap.
+    assert!(ranged("stiffness = 2e6").is_err());
     // `(0, …]`: a threshold of exactly 0 is refused, and the message says so.
-    let e = c
-        .f64_in("threshold", 0.05, ranges::ANGLE_THRESHOLD)
-        .unwrap_err();
+    let e = ranged("threshold = 0").unwrap_err();
     assert!(
         e.message.starts_with("must be a finite number in (0, "),
         "{e}"
     );
-    // Absent keys take the default, unchecked (a default may be "no limit").
-    assert_eq!(
-        c.f64_in("absent", f64::INFINITY, ranges::LENGTH).unwrap(),
-        f64::INFINITY
-    );
+    // Absent keys are absent: the type's default applies, outside the range check (a
+    // default may be "no limit").
+    assert!(ranged("").unwrap().absent.is_none());
     // The bounds themselves are accepted.
     let r = Range::closed(0.0, 1.0, "");
     assert!(r.contains(0.0) && r.contains(1.0) && !r.contains(1.0 + 1e-12));

@@ -624,10 +624,11 @@ fn parallel_config_errors_name_the_key() {
     )
     .unwrap();
     let err = Arc::new(f).create("P", None).err().unwrap();
-    // The message is serde's for an enum: the variants it knows, in backticks.
+    // An unknown value of an enum lists the values it knows ("some" is close to neither,
+    // so there is no hint).
     assert_eq!(
         err.to_string(),
-        "state `P`: config key `until`: unknown variant `some`, expected `all` or `any`"
+        "state `P`: config key `until`: unknown value `some`; known: all, any"
     );
     // A key Parallel does not have, with the closest one.
     let mut f = factory();

@@ -5,7 +5,9 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use tact_framework::config::{Config, ConfigError};
+use serde::{Deserialize, Serialize};
+use tact_framework::config::typed::{self, Num};
+use tact_framework::config::{ConfigError, Range};
 use tact_framework::controller::Controller;
 use tact_framework::interface::{Interface, InterfaceError};
 use tact_framework::plugin::{registrations, Kind, Registrar};
@@ -40,24 +42,38 @@ impl Interface for OffsetInterface {
     }
 }
 
+tact_framework::bound!(
+    /// Any encoder offset below a radian is plausible for a miscalibrated joint.
+    EncoderOffset = Range::closed(-1.0, 1.0, "rad")
+);
+
+/// The `[interface]` table of `offset`.
+#[derive(Deserialize, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct OffsetConfig {
+    /// Added to every measured joint position.
+    #[serde(default = "no_offset")]
+    offset: Num<EncoderOffset>,
+}
+
+fn no_offset() -> Num<EncoderOffset> {
+    Num::constant(0.0)
+}
+
 fn offset_factory(
     table: &toml::Table,
     _ctl: &Controller,
     _seed: u64,
 ) -> Result<Box<dyn Interface>, ConfigError> {
-    let c = Config::new("interface 'offset'", table);
-    c.check_keys(&["offset"])?;
-    // Any encoder offset below a radian is plausible for a miscalibrated joint.
-    let offset = c.f64_in(
-        "offset",
-        0.0,
-        tact_framework::config::Range::closed(-1.0, 1.0, "rad"),
-    )?;
-    Ok(Box::new(OffsetInterface { offset, reads: 0.0 }))
+    let c: OffsetConfig = typed::from_table("interface 'offset'", table)?;
+    Ok(Box::new(OffsetInterface {
+        offset: *c.offset,
+        reads: 0.0,
+    }))
 }
 
 fn register(r: &mut Registrar) {
-    r.interface("offset", offset_factory);
+    r.interface_typed::<OffsetConfig>("offset", "interface", offset_factory);
 }
 
 /// A one-joint pendulum with a posture task on the interface `interface`, with `extra`

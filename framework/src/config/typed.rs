@@ -363,6 +363,32 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
             return e;
         }
     }
+    // serde: "unknown variant `x`, expected `a` or `b`" / "expected one of `a`, `b`, `c`"
+    if let Some(rest) = message.strip_prefix("unknown variant `") {
+        if let Some((value, expected)) = rest.split_once('`') {
+            let known: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+            return ConfigError {
+                owner: owner.into(),
+                key: path,
+                message: format!("unknown value `{value}`{}", super::unknown_tail(value, &known)),
+            };
+        }
+    }
+    // serde: "invalid length 1, expected an array of length 3"
+    if let Some(rest) = message.strip_prefix("invalid length ") {
+        if let Some((found, expected)) = rest.split_once(", expected ") {
+            // `an array of length 3`, `3 elements in sequence`: the count is what matters.
+            let count = expected
+                .split(|c: char| !c.is_ascii_digit())
+                .find(|t| !t.is_empty());
+            let expected = count.map_or_else(|| expected.to_string(), |n| format!("{n} entries"));
+            return ConfigError {
+                owner: owner.into(),
+                key: path,
+                message: format!("expected {expected}, found {found}"),
+            };
+        }
+    }
     if let Some(rest) = message.strip_prefix("missing field `") {
         if let Some((key, _)) = rest.split_once('`') {
             return ConfigError {
@@ -498,8 +524,17 @@ fn collect(schema: &serde_json::Value, prefix: &str, out: &mut Vec<KeyDoc>) {
                 .map(|d| d.split("\n\n").next().unwrap_or("").replace('\n', " "))
                 .unwrap_or_default(),
         });
+        // Nested tables, arrays of tables (`touches[].robot`) and tables of tables keyed
+        // by a name (`robots.<name>.drive`) list their keys too.
+        let table_of = |s: Option<&'_ serde_json::Value>| {
+            s.map(non_null).filter(|s| s.get("properties").is_some()).cloned()
+        };
         if prop.get("properties").is_some() {
             collect(prop, &key, out);
+        } else if let Some(items) = table_of(prop.get("items")) {
+            collect(&items, &format!("{key}[]"), out);
+        } else if let Some(values) = table_of(prop.get("additionalProperties")) {
+            collect(&values, &format!("{key}.<name>"), out);
         }
     }
 }
@@ -776,7 +811,10 @@ mod tests {
 
         let e = parse("robot = 'p'\nkind = 'slidin'").unwrap_err();
         assert_eq!(e.key, "kind");
-        assert!(e.message.contains("`sliding`"), "{}", e.message);
+        assert_eq!(
+            e.message,
+            "unknown value `slidin`; did you mean `sliding`?; known: fixed, sliding"
+        );
 
         let e = parse("robot = 3").unwrap_err();
         assert_eq!(e.key, "robot");
@@ -807,6 +845,8 @@ mod tests {
         assert_eq!(get("completion.eval").range, "(0, 100]");
         assert_eq!(get("kind").ty, "one of \"fixed\", \"sliding\"");
         assert_eq!(get("targets").ty, "array of table");
+        // The keys of an array's tables follow it.
+        assert_eq!(get("targets[].yaw").doc, "Yaw (rad).");
         let md = markdown_table(&rows);
         assert!(
             md.contains(

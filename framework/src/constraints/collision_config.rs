@@ -274,7 +274,8 @@ fn values<B: Bound>(v: &[Num<B>; 3]) -> [f64; 3] {
 impl EnvironmentConfig {
     /// The shape, or the error (its key relative to the shape's table, and the message).
     fn shape(&self) -> Result<EnvironmentShape, (&'static str, String)> {
-        let missing = |key: &'static str| (key, format!("missing (required by a {:?})", self.kind));
+        let kind = format!("{:?}", self.kind).to_lowercase();
+        let missing = |key: &'static str| (key, format!("missing (a {kind} needs `{key}`)"));
         let radius = || self.radius.map(Num::get).ok_or_else(|| missing("radius"));
         let half_length = || {
             self.half_length
@@ -433,5 +434,19 @@ mod tests {
         let k = build("robot = 'r'\npairs = [['a', 'b']]\nenvironment = [{ name = 'b', type = 'box', size = [1, 2, 4] }]")
             .unwrap();
         assert_eq!(k.environment[0].name, "b");
+        // Triples are three numbers, no fewer, no more.
+        let env = |xyz: &str| {
+            build(&format!("robot = 'r'\npairs = [['a', 'b']]\nenvironment = [{{ name = 'b', type = 'sphere', radius = 0.1, xyz = {xyz} }}]"))
+        };
+        let e = env("[0, 0]").unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.message.as_str()),
+            ("environment[0].xyz", "expected 3 entries, found 2")
+        );
+        let e = env("[0, 0, 0, 0]").unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.message.as_str()),
+            ("environment[0].xyz", "expected 3 entries, found 4")
+        );
     }
 }

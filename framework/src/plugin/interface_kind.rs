@@ -36,9 +36,14 @@ pub struct InterfaceRegistration {
 /// The name of the built-in open-loop interface (measured = desired).
 pub const KINEMATIC_INTERFACE: &str = "kinematic";
 
+/// The `kinematic` interface's keys: none. Its factory ignores the `[interface]` table,
+/// which belongs to the interface that `tact run --kinematic` replaces.
+#[derive(serde::Deserialize, serde::Serialize, schemars::JsonSchema)]
+pub struct KinematicConfig {}
+
 /// Registers the built-in `kinematic` interface.
 pub(crate) fn register(r: &mut Registrar) {
-    r.interface(KINEMATIC_INTERFACE, |_, _, _| {
+    r.interface_typed::<KinematicConfig>(KINEMATIC_INTERFACE, "interface", |_, _, _| {
         Ok(Box::new(KinematicInterface))
     });
 }

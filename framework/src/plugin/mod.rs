@@ -69,7 +69,7 @@ pub use hostlog::{
 };
 pub use interface_kind::{
     config_error_path, find_interface, interface_factory, interface_types, InterfaceFactory,
-    InterfaceRegistration, KINEMATIC_INTERFACE,
+    InterfaceRegistration, KinematicConfig, KINEMATIC_INTERFACE,
 };
 pub use kinds::{AgentType, ConstraintType, ObserverType, RobotType, StateType, TaskType};
 pub use registrar::{__run_registration, Registrar};

@@ -72,8 +72,9 @@ impl Entry {
 /// registrations cannot go through it.
 ///
 /// Typed registrations (`task::<T>()` and siblings) read the manifest table as the type's
-/// `Config` and keep its schema; the `_fn` forms take a raw factory and have no schema
-/// (for types whose configuration is not typed yet).
+/// `Config` and keep its schema; the `_fn` forms take a raw factory, which gets the type's
+/// name and its `toml::Table` (read it with [`crate::config::typed::from_table`]), and
+/// have no schema unless given one (`task_fn_typed`, `interface_typed`).
 pub struct Registrar {
     origin: &'static str,
     kind: OriginKind,
@@ -141,6 +142,18 @@ impl Registrar {
     /// Registers a task type under `type_name` with a raw factory (no schema).
     pub fn task_fn(&mut self, type_name: &'static str, make: TaskFactory) {
         self.push(type_name, None, Maker::Task(make));
+    }
+
+    /// Registers a task type under `type_name` with a raw factory that reads its table as
+    /// `C` (whose schema `tact plugins list --schema` prints): for a type registered under
+    /// a second name, or built by more than `TaskType::build`.
+    pub fn task_fn_typed<C: schemars::JsonSchema>(
+        &mut self,
+        type_name: &'static str,
+        make: TaskFactory,
+    ) {
+        let schema: SchemaFn = kinds::schema::<C>;
+        self.push(type_name, Some(schema), Maker::Task(make));
     }
 
     /// Registers constraint type `T`.

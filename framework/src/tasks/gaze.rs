@@ -303,7 +303,7 @@ pub(crate) fn register(r: &mut crate::plugin::Registrar) {
     // `look_at`: the same task under the name used by the SPEC's task list (a `GazeTask`
     // whose `type_name` says `look_at`, so that it downcasts like one); its keys are
     // `gaze`'s.
-    r.task_fn("look_at", |name, table| {
+    r.task_fn_typed::<GazeTaskConfig>("look_at", |name, table| {
         let c = crate::config::typed::read::<GazeTaskConfig>(&format!("task '{name}'"), table)?;
         Ok(Box::new(GazeTask::from_config(name, c, "look_at")?))
     });

@@ -757,7 +757,7 @@ fn behaviour_keys_are_checked_with_named_errors() {
         &format!("{SCENE}[human.look_at]\nrobot = \"pepper\"\nframe = \"tablett\"\n"),
     );
     assert!(
-        e.contains("`look_at`") && e.contains("no frame 'tablett'"),
+        e.contains("`look_at.frame`") && e.contains("no frame 'tablett'"),
         "{e}"
     );
     // The key's path within [simulation], for locating it in the manifest.
@@ -788,12 +788,48 @@ fn behaviour_keys_are_checked_with_named_errors() {
             "{SCENE}[human.hand_offer]\nwhen_said = \"x\"\nrobot = \"pepper\"\nframe = \"r_gripper\"\nhand = \"middle\"\n"
         ),
     );
-    assert!(e.contains("`hand_offer`") && e.contains("middle"), "{e}");
+    assert!(
+        e.contains("`hand_offer.hand`") && e.contains("unknown value `middle`"),
+        "{e}"
+    );
     let e = sim_err(
         &ctl,
         &format!("{SCENE}[human.look_at]\nrobot = \"pepper\"\nframe = \"tablet\"\ndelay = -1\n"),
     );
     assert!(e.contains("delay"), "{e}");
+}
+
+#[test]
+fn a_typo_in_an_agents_table_is_refused_with_its_path_and_the_closest_key() {
+    let ctl = controller(vec![pepper(), seated_human([0.9, 0.5])], 0.012);
+    let read = |text: &str| {
+        let table: toml::Table = toml::from_str(text).unwrap();
+        Simulation::from_config(&table, &ctl, 0).unwrap_err()
+    };
+    for (text, path, hint) in [
+        (
+            "[[agents]]\ntype = \"seated_person\"\nrobot = \"human\"\nstifness = 50\n",
+            "agents[0].stifness",
+            "stiffness",
+        ),
+        (
+            "[[agents]]\ntype = \"seated_person\"\nrobot = \"human\"\n\
+             [[agents.hand_offer]]\nwhen_said = \"x\"\nrobot = \"pepper\"\n\
+             frame = \"r_gripper\"\npress_forse = 2\n",
+            "agents[0].hand_offer[0].press_forse",
+            "press_force",
+        ),
+        (
+            "[human]\nrobot = \"human\"\n[[human.sway]]\njoint = \"Head_0\"\namplitude = 0.1\n\
+             perod = 3\n",
+            "human.sway[0].perod",
+            "period",
+        ),
+    ] {
+        let e = read(text);
+        assert_eq!(manifest_key(&e), path, "{text}: {e}");
+        assert!(e.message.contains(&format!("did you mean `{hint}`?")), "{text}: {e}");
+    }
 }
 
 /// The human model with only its hand boxes as collision shapes (as the human module

@@ -661,6 +661,32 @@ fn configuration_errors_name_the_key() {
         e.contains("touches[0]") && e.contains("no frame 'hand'"),
         "{e}"
     );
-    assert!(bad("[robots.pepper]\nmotors = \"maxon\"").contains("`motors`"));
-    assert!(bad("[tracker]\ncamera_frame = \"x\"").contains("`human`"));
+    assert!(bad("[robots.pepper]\nmotors = \"maxon\"").contains("`robots.pepper.motors`"));
+    assert!(bad("[tracker]\ncamera_frame = \"x\"").contains("`tracker.human`"));
+}
+
+#[test]
+fn a_typo_in_a_robots_table_is_refused_with_its_path_and_the_closest_key() {
+    let ctl = controller(vec![pepper_robot()], 0.012);
+    let read = |text: &str| {
+        let t: toml::Table = toml::from_str(text).unwrap();
+        Simulation::from_config(&t, &ctl, 0).unwrap_err()
+    };
+    for (text, key, hint) in [
+        ("[robots.pepper]\nfeedbak = \"link\"", "robots.pepper.feedbak", "feedback"),
+        ("[robots.pepper.base]\nmax_sped = 0.3", "robots.pepper.base.max_sped", "max_speed"),
+        ("[robots.pepper.joints.HeadYaw]\nkpp = 10", "robots.pepper.joints.HeadYaw.kpp", "kp"),
+        ("[tracker]\nrat = 10", "tracker.rat", "rate"),
+    ] {
+        let e = read(text);
+        assert_eq!((e.owner.as_str(), e.key.as_str()), ("simulation", key), "{text}: {e}");
+        assert!(
+            e.message.contains(&format!("did you mean `{hint}`?")),
+            "{text}: {e}"
+        );
+    }
+    // A value of a fixed set gets the closest one too.
+    let e = read("[robots.pepper]\ndrive = \"pasive\"");
+    assert_eq!(e.key, "robots.pepper.drive");
+    assert!(e.message.contains("did you mean `passive`?"), "{e}");
 }

@@ -6,7 +6,8 @@
 
 mod common;
 
-use tact_framework::config::{Config, ConfigError};
+use tact_framework::config::typed::{self, bounds, Num};
+use tact_framework::config::ConfigError;
 use tact_framework::interface::joint_targets;
 use tact_framework::qp::constraint::{Constraint, ConstraintRows};
 use tact_framework::qp::task::{QpContext, UpdateError};
@@ -33,11 +34,18 @@ impl Constraint for InfeasibleAfter {
     }
 }
 
+/// The fault's table: `at`, the time from which the QP is infeasible.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InfeasibleAfterConfig {
+    at: Num<bounds::Duration>,
+}
+
 fn infeasible_after(name: &str, table: &toml::Table) -> Result<Box<dyn Constraint>, ConfigError> {
-    let c = Config::new(format!("constraint '{name}'"), table);
+    let c: InfeasibleAfterConfig = typed::from_table(&format!("constraint '{name}'"), table)?;
     Ok(Box::new(InfeasibleAfter {
         name: name.into(),
-        at: c.f64("at")?,
+        at: *c.at,
     }))
 }
 

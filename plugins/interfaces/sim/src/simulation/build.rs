@@ -379,7 +379,10 @@ impl Simulation {
             let geometry = o.geometry().map_err(|missing| {
                 error(
                     format!("{key}.{missing}"),
-                    format!("missing (required by a {:?} shape)", o.shape),
+                    format!(
+                        "missing (a {} needs `{missing}`)",
+                        format!("{:?}", o.shape).to_lowercase()
+                    ),
                 )
             })?;
             let shape = Shape::new(&name, &geometry)
