@@ -41,6 +41,8 @@ fn every_readme_schema_table_matches_the_registered_type() {
         "MakeContact",
         "RemoveContacts",
         "NavigateToHuman",
+        "collision",
+        "sim",
     ] {
         assert!(
             blocks.iter().any(|(n, _)| n == expected),
