@@ -231,12 +231,15 @@ fn schema_prints_the_keys_of_a_registered_type() {
         stderr.contains("unknown plugin type `joint_limit`; did you mean `joint_limits`?; known: "),
         "{stderr}"
     );
-    // A type registered with a raw factory (`look_at`, an alias of `gaze`) says so
-    // instead of printing nothing.
-    let out = tact(&["plugins", "list", "--schema", "look_at"]);
+    // A raw factory registered with its table's type (`look_at`, an alias of `gaze`)
+    // lists the keys like a typed registration.
+    let text = stdout_of(&["plugins", "list", "--schema", "look_at"]);
+    assert!(text.contains("camera_frame"), "{text}");
+    // A robot module reads no table: it says so instead of printing nothing.
+    let out = tact(&["plugins", "list", "--schema", "pepper"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("task type `look_at` (from tact-framework) has no typed configuration"),
+        stderr.contains("robot module `pepper` (from tact-pepper) reads no table of its own"),
         "{stderr}"
     );
 }

@@ -78,6 +78,15 @@ fn schema_text(name: &str, args: &ListArgs) -> anyhow::Result<String> {
     let mut out = String::new();
     for r in found {
         let Some(schema) = plugin::schema(r.kind, r.name)? else {
+            if r.kind == Kind::Robot {
+                bail!(
+                    "{} `{}` (from {}) reads no table of its own: a `[[robots]]` entry names \
+                     it with `module`, and the entry's keys are the manifest's",
+                    r.kind,
+                    r.name,
+                    r.origin
+                );
+            }
             bail!(
                 "{} `{}` (from {}) has no typed configuration: its factory reads the table \
                  itself, so its keys cannot be listed",
