@@ -127,9 +127,10 @@ fn bad_manifests_report_file_line_and_key() {
             "key `log.datastore[0]`: \"task.pepper_posture.error_norm\" is already a column of the run log",
         ),
         // A key of a nested simulation table is located at its own line (25), not at the
-        // `[simulation]` header (21); `manifest check` builds the simulator to see it.
+        // `[simulation]` header (21); `manifest check` builds the simulator to see it (the
+        // touch is complete, so that the table reads and the frame is what is wrong).
         (
-            format!("{GOOD}\n[simulation]\nphysics_dt = 0.001\n[[simulation.touches]]\nrobot = \"pepper\"\nframe = \"r_wristt\"\n"),
+            format!("{GOOD}\n[simulation]\nphysics_dt = 0.001\n[[simulation.touches]]\nrobot = \"pepper\"\nframe = \"r_wristt\"\nforce = [0, 0, 1]\n"),
             25,
             "simulation.touches[0].frame",
         ),
