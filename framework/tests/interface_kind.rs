@@ -4,8 +4,8 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 use tact_framework::config::typed::{self, Num};
 use tact_framework::config::{ConfigError, Range};
 use tact_framework::controller::Controller;

@@ -56,10 +56,8 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
                 })
             }
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
-                Vec::<T>::deserialize(SeqAccessDeserializer::new(seq)).map(|items| OneOrMany {
-                    items,
-                    one: false,
-                })
+                Vec::<T>::deserialize(SeqAccessDeserializer::new(seq))
+                    .map(|items| OneOrMany { items, one: false })
             }
         }
         d.deserialize_any(V(PhantomData))

@@ -370,7 +370,10 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
             return ConfigError {
                 owner: owner.into(),
                 key: path,
-                message: format!("unknown value `{value}`{}", super::unknown_tail(value, &known)),
+                message: format!(
+                    "unknown value `{value}`{}",
+                    super::unknown_tail(value, &known)
+                ),
             };
         }
     }
@@ -527,7 +530,9 @@ fn collect(schema: &serde_json::Value, prefix: &str, out: &mut Vec<KeyDoc>) {
         // Nested tables, arrays of tables (`touches[].robot`) and tables of tables keyed
         // by a name (`robots.<name>.drive`) list their keys too.
         let table_of = |s: Option<&'_ serde_json::Value>| {
-            s.map(non_null).filter(|s| s.get("properties").is_some()).cloned()
+            s.map(non_null)
+                .filter(|s| s.get("properties").is_some())
+                .cloned()
         };
         if prop.get("properties").is_some() {
             collect(prop, &key, out);

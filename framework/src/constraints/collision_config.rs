@@ -401,20 +401,33 @@ mod tests {
 
     #[test]
     fn a_typo_in_a_pair_table_names_its_path_and_the_closest_key() {
-        let e = build("robot = 'r'\npairs = [['a', 'b'], { first = 'a', second = 'b', interactoin = 0.1 }]")
-            .unwrap_err();
+        let e = build(
+            "robot = 'r'\npairs = [['a', 'b'], { first = 'a', second = 'b', interactoin = 0.1 }]",
+        )
+        .unwrap_err();
         assert_eq!(e.key, "pairs[1].interactoin");
-        assert!(e.message.contains("did you mean `interaction`?"), "{}", e.message);
+        assert!(
+            e.message.contains("did you mean `interaction`?"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
     fn a_malformed_pair_array_is_refused_at_its_entry() {
         let e = build("robot = 'r'\npairs = [['a', 'b', 0.1]]").unwrap_err();
-        assert_eq!((e.key.as_str(), e.message.as_str()), ("pairs[0]", PAIR_SHAPES));
+        assert_eq!(
+            (e.key.as_str(), e.message.as_str()),
+            ("pairs[0]", PAIR_SHAPES)
+        );
         let e = build("robot = 'r'\npairs = [['a', 'b', 20, 0.01]]").unwrap_err();
         assert_eq!(e.key, "pairs[0][2]");
         // 20 m is beyond PairDistance's 10 m.
-        assert!(e.message.starts_with("interaction must be"), "{}", e.message);
+        assert!(
+            e.message.starts_with("interaction must be"),
+            "{}",
+            e.message
+        );
         let e = build("robot = 'r'\npairs = [['a', 'b', 0.01, 0.02]]").unwrap_err();
         assert_eq!(
             (e.key.as_str(), e.message.as_str()),

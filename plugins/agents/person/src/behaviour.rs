@@ -41,8 +41,8 @@
 //! - **Sway** (`sway`): `amplitude · sin(2π (t − t₀) / period + phase)` is added to a
 //!   joint's target.
 
-use super::drive::PersonDrive;
 use super::config::{triple, After, Hand, SeatedPersonConfig};
+use super::drive::PersonDrive;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::sync::Arc;
 use tact_framework::agent::{BodyContact, ContactSide, SceneView};

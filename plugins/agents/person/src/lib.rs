@@ -32,11 +32,11 @@ pub mod drive;
 
 use behaviour::Behaviour;
 pub use behaviour::HandOfferStatus;
+use config::{Mode, SeatedPersonConfig};
 pub use drive::TorqueProfile;
 use drive::{checked_profile, PersonDrive, PersonJoint};
 use std::any::Any;
 use tact_framework::agent::{AgentError, AgentSetup, AgentStep, SceneEvent, SimAgent};
-use config::{Mode, SeatedPersonConfig};
 use tact_framework::config::{typed, ConfigError};
 use tact_framework::plugin::AgentType;
 
@@ -108,12 +108,15 @@ impl SeatedPerson {
             ));
         }
         for (i, p) in h.profile.iter().enumerate() {
-            let slot = joints.iter_mut().find(|(n, _)| *n == p.joint).ok_or_else(|| {
-                error(
-                    &format!("profile[{i}].joint"),
-                    format!("robot '{}' has no actuated joint '{}'", robot.name, p.joint),
-                )
-            })?;
+            let slot = joints
+                .iter_mut()
+                .find(|(n, _)| *n == p.joint)
+                .ok_or_else(|| {
+                    error(
+                        &format!("profile[{i}].joint"),
+                        format!("robot '{}' has no actuated joint '{}'", robot.name, p.joint),
+                    )
+                })?;
             let times = p.times.iter().map(|x| x.get()).collect();
             let torques = p.torques.iter().map(|x| x.get()).collect();
             let profile = checked_profile(times, torques)

@@ -828,7 +828,10 @@ fn a_typo_in_an_agents_table_is_refused_with_its_path_and_the_closest_key() {
     ] {
         let e = read(text);
         assert_eq!(manifest_key(&e), path, "{text}: {e}");
-        assert!(e.message.contains(&format!("did you mean `{hint}`?")), "{text}: {e}");
+        assert!(
+            e.message.contains(&format!("did you mean `{hint}`?")),
+            "{text}: {e}"
+        );
     }
 }
 

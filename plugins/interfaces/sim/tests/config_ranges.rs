@@ -60,9 +60,18 @@ fn simulation_parameters_out_of_range_are_refused_with_the_key() {
             "[[touches]]\nrobot = \"arm\"\nframe = \"l1\"\nforce = [0, 0, 1]\nduration = nan",
             "touches[0].duration",
         ),
-        ("[[obstacles]]\nshape = \"sphere\"\nradius = inf", "obstacles[0].radius"),
-        ("[robots.arm.joints.j0]\nkp = 1e9", "robots.arm.joints.j0.kp"),
-        ("[robots.arm.joints.j0]\nbacklash = 1.0", "robots.arm.joints.j0.backlash"),
+        (
+            "[[obstacles]]\nshape = \"sphere\"\nradius = inf",
+            "obstacles[0].radius",
+        ),
+        (
+            "[robots.arm.joints.j0]\nkp = 1e9",
+            "robots.arm.joints.j0.kp",
+        ),
+        (
+            "[robots.arm.joints.j0]\nbacklash = 1.0",
+            "robots.arm.joints.j0.backlash",
+        ),
     ] {
         let e = Simulation::from_config(&table(text), &ctl, 0)
             .err()

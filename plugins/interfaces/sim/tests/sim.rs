@@ -673,13 +673,29 @@ fn a_typo_in_a_robots_table_is_refused_with_its_path_and_the_closest_key() {
         Simulation::from_config(&t, &ctl, 0).unwrap_err()
     };
     for (text, key, hint) in [
-        ("[robots.pepper]\nfeedbak = \"link\"", "robots.pepper.feedbak", "feedback"),
-        ("[robots.pepper.base]\nmax_sped = 0.3", "robots.pepper.base.max_sped", "max_speed"),
-        ("[robots.pepper.joints.HeadYaw]\nkpp = 10", "robots.pepper.joints.HeadYaw.kpp", "kp"),
+        (
+            "[robots.pepper]\nfeedbak = \"link\"",
+            "robots.pepper.feedbak",
+            "feedback",
+        ),
+        (
+            "[robots.pepper.base]\nmax_sped = 0.3",
+            "robots.pepper.base.max_sped",
+            "max_speed",
+        ),
+        (
+            "[robots.pepper.joints.HeadYaw]\nkpp = 10",
+            "robots.pepper.joints.HeadYaw.kpp",
+            "kp",
+        ),
         ("[tracker]\nrat = 10", "tracker.rat", "rate"),
     ] {
         let e = read(text);
-        assert_eq!((e.owner.as_str(), e.key.as_str()), ("simulation", key), "{text}: {e}");
+        assert_eq!(
+            (e.owner.as_str(), e.key.as_str()),
+            ("simulation", key),
+            "{text}: {e}"
+        );
         assert!(
             e.message.contains(&format!("did you mean `{hint}`?")),
             "{text}: {e}"

@@ -464,9 +464,9 @@ impl Simulation {
         };
         let robot = match &t.robot {
             Some(n) => robot_index(ctl, &key("robot"), n)?,
-            None => (0..ctl.robots.len()).find(|&i| i != human).ok_or_else(|| {
-                error(key("robot"), "missing (no robot besides the tracked one)")
-            })?,
+            None => (0..ctl.robots.len())
+                .find(|&i| i != human)
+                .ok_or_else(|| error(key("robot"), "missing (no robot besides the tracked one)"))?,
         };
         let r = &ctl.robots[robot];
         let camera_name = match &t.camera_frame {
