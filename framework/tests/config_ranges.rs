@@ -255,7 +255,7 @@ fn constraint_parameters_out_of_range_are_refused_with_the_key() {
         ("contact", "damping = nan", "damping"),
         ("collision", "robot = \"arm\"\nself_collisions = true\ndamping_offset = inf", "damping_offset"),
         ("collision", "robot = \"arm\"\npairs = [[\"l0\", \"l1\", nan, 0.01]]", "pairs[0][2]"),
-        ("collision", "robot = \"arm\"\nenvironment = [{ name = \"b\", type = \"sphere\", radius = 0 }]\nself_collisions = true", "radius"),
+        ("collision", "robot = \"arm\"\nenvironment = [{ name = \"b\", type = \"sphere\", radius = 0 }]\nself_collisions = true", "environment[0].radius"),
         ("bounded_speed", "robot = \"arm\"\nframe = \"l1\"\nupper = [1, 1, 1, 1, 1, nan]", "upper[5]"),
     ] {
         let bad = table(&format!("type = \"{ty}\"\n{keys}"));

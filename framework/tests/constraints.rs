@@ -920,7 +920,9 @@ fn facing_arms(kind_a: usize, kind_b: usize) -> (Robot, Robot) {
 }
 
 fn collision_from_toml(text: &str) -> Box<dyn tact_framework::qp::constraint::Constraint> {
-    let table: toml::Table = toml::from_str(text).unwrap();
+    let mut table: toml::Table = toml::from_str(text).unwrap();
+    // A factory reads only its own keys: the manifest consumes `type`.
+    table.remove("type");
     let f = tact_framework::plugin::constraint_factory("collision").expect("collision registered");
     (f.make)("collisions", &table).unwrap()
 }

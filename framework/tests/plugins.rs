@@ -566,8 +566,8 @@ fn typed_types_keep_their_schema_and_report_keys_alike() {
     let k = com.iter().find(|k| k.key == "stiffness").unwrap();
     assert_eq!(k.default.as_deref(), Some("5.0"));
     assert!(
-        plugin::schema(Kind::Task, "look_at").unwrap().is_none(),
-        "look_at has a raw factory (an alias of gaze)"
+        plugin::schema(Kind::Task, "look_at").unwrap().is_some(),
+        "look_at, the alias of gaze, is registered with gaze's schema"
     );
     assert!(plugin::schema(Kind::State, "Pause").unwrap().is_some());
     assert!(plugin::schema(Kind::Task, "postur").is_err());

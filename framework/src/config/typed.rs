@@ -384,7 +384,12 @@ fn describe_error(owner: &str, path: String, message: String) -> ConfigError {
             let count = expected
                 .split(|c: char| !c.is_ascii_digit())
                 .find(|t| !t.is_empty());
-            let expected = count.map_or_else(|| expected.to_string(), |n| format!("{n} entries"));
+            // toml says only `fewer elements in array` when a fixed-size array gets too many.
+            let expected = match count {
+                Some(n) => format!("{n} entries"),
+                None if expected.starts_with("fewer elements") => "fewer entries".to_string(),
+                None => expected.to_string(),
+            };
             return ConfigError {
                 owner: owner.into(),
                 key: path,

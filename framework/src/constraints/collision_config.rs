@@ -459,7 +459,7 @@ mod tests {
         let e = env("[0, 0, 0, 0]").unwrap_err();
         assert_eq!(
             (e.key.as_str(), e.message.as_str()),
-            ("environment[0].xyz", "expected 3 entries, found 4")
+            ("environment[0].xyz", "expected fewer entries, found 4")
         );
     }
 }

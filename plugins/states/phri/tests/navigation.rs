@@ -266,7 +266,7 @@ fn configuration_errors_name_the_state_and_key() {
     );
     let msg = error(manifest("target_position = [0.1]", ""));
     assert!(
-        msg.contains("target_position") && msg.contains("length 2"),
+        msg.contains("target_position") && msg.contains("expected 2 entries, found 1"),
         "{msg}"
     );
     let msg = error(manifest("waypoints = [{ position = [1.0] }]", ""));
